@@ -13,19 +13,13 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
+#include "cli/progress.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/simulate.hpp"
 
 namespace pupilxt::cli {
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-
-extern "C" void on_sigint(int) {
-  g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once (outputs are atomic)
-}
 
 struct SimulateArguments {
   std::string beta;
@@ -62,41 +56,6 @@ std::pair<int, int> parse_modes(const std::string& text) {
   throw InputError("--remove-modes", "'" + text + "' is not a range of Noll indices", "i..j, e.g. 3..15");
 }
 
-class Progress {
- public:
-  explicit Progress(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
-  void operator()(long done, long total) {
-    if (!enabled_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (done < total && now - last_ < std::chrono::milliseconds(200)) return;
-    last_ = now;
-    if (first_done_ < 0) first_done_ = done;
-    const double elapsed = std::chrono::duration<double>(now - start_).count();
-    const double rate = elapsed > 0 ? (done - first_done_) / elapsed : 0;
-    const int width = 30;
-    const int filled = total > 0 ? static_cast<int>(width * static_cast<double>(done) / total) : width;
-    std::string bar(filled, '=');
-    bar.resize(width, ' ');
-    char line[160];
-    if (rate > 0 && done < total)
-      std::snprintf(line, sizeof line, "\r[%s] %ld/%ld realisations  %.0f/s  %.0f s left ", bar.c_str(), done, total,
-                    rate, (total - done) / rate);
-    else
-      std::snprintf(line, sizeof line, "\r[%s] %ld/%ld realisations              ", bar.c_str(), done, total);
-    std::cerr << line << std::flush;
-    shown_ = true;
-  }
-  void finish() {
-    if (shown_) std::cerr << "\n";
-  }
-
- private:
-  bool enabled_;
-  bool shown_ = false;
-  long first_done_ = -1;
-  std::chrono::steady_clock::time_point start_, last_{};
-};
-
 int run_simulate(SimulateArguments& a) {
   SimulationOptions o;
   if (!a.config_path.empty()) o = SimulationOptions::from_json(read_json_file(a.config_path));
@@ -108,28 +67,21 @@ int run_simulate(SimulateArguments& a) {
   o.validate();
 
   Progress progress(!a.quiet && isatty(STDERR_FILENO));
+  const InterruptGuard interrupt;
   SimulationControl control;
-  control.progress = [&progress](long done, long total) { progress(done, total); };
-  control.cancel = &g_interrupted;
+  control.progress = [&progress](long done, long total) { progress.update("", done, total); };
+  control.cancel = interrupt.flag();
   control.checkpoint_path = a.checkpoint_path;
-  g_interrupted = false;
-  auto previous = std::signal(SIGINT, on_sigint);
   SimulationResult result;
   try {
     result = simulate(o, control);
   } catch (const SimulationInterrupted&) {
-    std::signal(SIGINT, previous);
     progress.finish();
     std::cerr << "pupilxt: interrupted"
               << (a.checkpoint_path.empty() ? "; nothing written" : "; finished bins are in " + a.checkpoint_path)
               << "\n";
     return 130;
-  } catch (...) {
-    std::signal(SIGINT, previous);
-    progress.finish();
-    throw;
   }
-  std::signal(SIGINT, previous);
   progress.finish();
 
   if (!a.json_path.empty()) write_json_atomically(a.json_path, result_to_json(result));

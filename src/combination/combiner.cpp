@@ -47,11 +47,14 @@ struct Combiner::Workspace {
   fft::aligned_vector<cfloat> czt_work_x, czt_work_y, czt_t;  // separate: each keeps its zero padding
   std::vector<fft::aligned_vector<cfloat>> e;
   std::vector<double> lsf, re, im;
+  std::vector<cdouble> term_lsf;                    // one term's LSF, per u
 };
 
 Combiner::Combiner(const CombinerConfig& config)
     : config_(config), n_(2 * config.half + 1), beams_(static_cast<int>(config.positions_px.size())) {
   const int k_count = config_.frequencies;
+  for (int lag : config_.term_lags)
+    if (lag < 0 || lag >= k_count) throw std::invalid_argument("term lag outside the frequency range");
   if (!config_.pinhole) {
     corr_length_ = fft::fast_length(2L * n_ - 1);
     row_forward_ = std::make_unique<fft::BatchPlanF>(corr_length_, n_, corr_length_, FFTW_FORWARD);
@@ -180,23 +183,61 @@ Combiner::WorkspacePtr Combiner::make_workspace() const {
     w->lsf.assign(nu, 0.0);
     w->re.assign(k_count, 0.0);
     w->im.assign(k_count, 0.0);
+    w->term_lsf.assign(nu, cdouble(0, 0));
   }
   return w;
 }
 
 double Combiner::mtf2(const std::vector<const cfloat*>& fields, Workspace& work, double* out) const {
-  if (config_.pinhole) {
-    image(fields, work, out);
-  } else {
-    correlations(fields, work);
-    for (int k = 0; k < config_.frequencies; ++k) out[k] = std::norm(work.r[k]);
-  }
-  return std::sqrt(out[0]);
+  return combine(fields, work, {out, nullptr});
 }
 
-void Combiner::correlations(const std::vector<const cfloat*>& fields, Workspace& work) const {
+double Combiner::combine(const std::vector<const cfloat*>& fields, Workspace& work, const CombinerOutput& out) const {
+  if (out.terms) std::fill(out.terms, out.terms + static_cast<std::size_t>(term_count()) * config_.term_lags.size(), cdouble(0, 0));
+  if (config_.pinhole) {
+    beam_images(fields, work);
+    if (out.terms) image_terms(work, out.terms);
+    if (out.mtf2) {
+      image(fields, work, out.mtf2);
+      return std::sqrt(out.mtf2[0]);
+    }
+    double f = 0;  // MTF(0) = the flux inside the pinhole: the LSF's sum
+    image(fields, work, nullptr);
+    for (double v : work.lsf) f += v;
+    return std::abs(f);
+  }
+  correlations(fields, work, out.terms);
+  if (out.mtf2)
+    for (int k = 0; k < config_.frequencies; ++k) out.mtf2[k] = std::norm(work.r[k]);
+  return std::abs(work.r[0]);
+}
+
+template <typename ValueAt>
+void Combiner::deposit(int pair, long o, long t_lo, long t_hi, ValueAt value_at, Workspace& work, cdouble* terms) const {
+  // C(t) lands at k = t + o (the mirror term, centred at o = x_i - x_j < 0) and, conjugated, at
+  // k = -t - o (the baseline term).
+  const int k_count = config_.frequencies;
+  for (long t = t_lo; t <= t_hi; ++t) {
+    const cdouble c = value_at(t);
+    const long k1 = t + o, k2 = -t - o;
+    if (k1 >= 0 && k1 < k_count) work.r[k1] += c;
+    if (k2 >= 0 && k2 < k_count) work.r[k2] += std::conj(c);
+  }
+  if (!terms) return;
+  const std::size_t q_count = config_.term_lags.size();
+  cdouble* plus = terms + static_cast<std::size_t>(beams_ + 2 * pair) * q_count;
+  cdouble* minus = plus + q_count;
+  for (std::size_t q = 0; q < q_count; ++q) {
+    const long k = config_.term_lags[q];
+    if (-k - o >= t_lo && -k - o <= t_hi) plus[q] = std::conj(value_at(-k - o));
+    if (k - o >= t_lo && k - o <= t_hi) minus[q] = value_at(k - o);
+  }
+}
+
+void Combiner::correlations(const std::vector<const cfloat*>& fields, Workspace& work, cdouble* terms) const {
   const int l = corr_length_;
   const int k_count = config_.frequencies;
+  const std::size_t q_count = config_.term_lags.size();
   std::fill(work.r.begin(), work.r.end(), cdouble(0, 0));
   // Row spectra of every beam.
   for (int b = 0; b < beams_; ++b) {
@@ -208,21 +249,27 @@ void Combiner::correlations(const std::vector<const cfloat*>& fields, Workspace&
     }
     row_forward_->execute(s);
   }
-  // Auto terms: every beam's own autocorrelation sits at lag 0.
-  std::fill(work.auto_spec.begin(), work.auto_spec.end(), 0.0f);
-  for (int b = 0; b < beams_; ++b) {
-    const cfloat* s = work.spectra.data() + static_cast<std::size_t>(b) * n_ * l;
-    for (int y = 0; y < n_; ++y) {
-      const cfloat* row = s + static_cast<std::size_t>(y) * l;
-      float* a = work.auto_spec.data();
-      for (int f = 0; f < l; ++f) a[f] += row[f].real() * row[f].real() + row[f].imag() * row[f].imag();
-    }
-  }
+  // Auto terms sit at lag 0: summed into one transform, or one per beam when the terms are wanted.
   const double scale = 1.0 / l;
-  for (int f = 0; f < l; ++f) work.corr[f] = cdouble(work.auto_spec[f], 0.0);
-  corr_backward_->execute(work.corr.data());
-  for (int t = 0; t < n_ && t < k_count; ++t) work.r[t] += work.corr[t] * scale;
-  // Cross terms C_ij(t) = sum A_i(x + t) conj(A_j(x)), placed at k = t + (x_i - x_j) and mirrored.
+  const int auto_groups = terms ? beams_ : 1;
+  for (int g = 0; g < auto_groups; ++g) {
+    std::fill(work.auto_spec.begin(), work.auto_spec.end(), 0.0f);
+    for (int b = terms ? g : 0; b < (terms ? g + 1 : beams_); ++b) {
+      const cfloat* s = work.spectra.data() + static_cast<std::size_t>(b) * n_ * l;
+      for (int y = 0; y < n_; ++y) {
+        const cfloat* row = s + static_cast<std::size_t>(y) * l;
+        float* a = work.auto_spec.data();
+        for (int f = 0; f < l; ++f) a[f] += row[f].real() * row[f].real() + row[f].imag() * row[f].imag();
+      }
+    }
+    for (int f = 0; f < l; ++f) work.corr[f] = cdouble(work.auto_spec[f], 0.0);
+    corr_backward_->execute(work.corr.data());
+    for (int t = 0; t < n_ && t < k_count; ++t) work.r[t] += work.corr[t] * scale;
+    if (terms)
+      for (std::size_t q = 0; q < q_count; ++q)
+        if (config_.term_lags[q] < n_) terms[g * q_count + q] = work.corr[config_.term_lags[q]] * scale;
+  }
+  // Cross terms C_ij(t) = sum A_i(x + t) conj(A_j(x)).
   for (std::size_t p = 0; p < direct_pairs_.size(); ++p) {
     const auto [i, j] = direct_pairs_[p];
     const cfloat* si = work.spectra.data() + static_cast<std::size_t>(i) * n_ * l;
@@ -237,17 +284,12 @@ void Combiner::correlations(const std::vector<const cfloat*>& fields, Workspace&
     for (int f = 0; f < l; ++f) work.corr[f] = cdouble(acc[f]);
     corr_backward_->execute(work.corr.data());
     const long o = config_.positions_px[i] - config_.positions_px[j];
-    for (int t = -(n_ - 1); t <= n_ - 1; ++t) {
-      const cdouble c = work.corr[(t + l) % l] * scale;
-      const long k1 = t + o, k2 = -t - o;
-      if (k1 >= 0 && k1 < k_count) work.r[k1] += c;
-      if (k2 >= 0 && k2 < k_count) work.r[k2] += std::conj(c);
-    }
+    deposit(pair_index(i, j, beams_), o, -(n_ - 1), n_ - 1,
+            [&](long t) { return work.corr[(t + l) % l] * scale; }, work, terms);
   }
   // Pairs with different propagation and no stop.
   for (std::size_t pi = 0; pi < relative_pairs_.size(); ++pi) {
     const auto& pair = relative_pairs_[pi];
-    const int h = config_.half;
     const int lr = pair->length;
     // Beam j's pupil, [y][x] -> [x][y], propagated by lambda_z_j - lambda_z_i.
     for (int y = 0; y < n_; ++y)
@@ -274,25 +316,24 @@ void Combiner::correlations(const std::vector<const cfloat*>& fields, Workspace&
     pair->backward->execute(work.corr.data());
     const double rscale = 1.0 / lr;
     const long o = config_.positions_px[pair->i] - config_.positions_px[pair->j];
-    (void)h;
-    for (long t = pair->t_lo; t <= pair->t_hi; ++t) {
-      const long s = ((t - pair->t_hi) % lr + lr) % lr;
-      const cdouble c = work.corr[s] * rscale;
-      const long k1 = t + o, k2 = -t - o;
-      if (k1 >= 0 && k1 < k_count) work.r[k1] += c;
-      if (k2 >= 0 && k2 < k_count) work.r[k2] += std::conj(c);
-    }
+    const long t_hi = pair->t_hi;
+    deposit(pair_index(pair->i, pair->j, beams_), o, pair->t_lo, t_hi,
+            [&](long t) { return work.corr[((t - t_hi) % lr + lr) % lr] * rscale; }, work, terms);
   }
 }
 
-void Combiner::image(const std::vector<const cfloat*>& fields, Workspace& work, double* out) const {
+void Combiner::beam_images(const std::vector<const cfloat*>& fields, Workspace& work) const {
   const int nu = 2 * pin_half_ + 1;
-  const int k_count = config_.frequencies;
   for (int b = 0; b < beams_; ++b) {
     // Along x for every row y (written [u][y]), then along y for every u.
     czt_x_->apply(fields[b], n_, 1, work.czt_t.data(), 1, n_, work.czt_work_x.data());
     czt_y_->apply(work.czt_t.data(), n_, 1, work.e[b].data(), nu, 1, work.czt_work_y.data());
   }
+}
+
+void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double* out) const {
+  const int nu = 2 * pin_half_ + 1;
+  const int k_count = config_.frequencies;
   for (int i = 0; i < nu; ++i) {
     const int vmax = pin_rows_[i];
     double sum = 0;
@@ -307,6 +348,7 @@ void Combiner::image(const std::vector<const cfloat*>& fields, Workspace& work, 
     }
     work.lsf[i] = sum;
   }
+  if (!out) return;
   // MTF(k) = |sum_u LSF(u) exp(-2 pi i u k / N)| from the symmetric and antisymmetric parts.
   std::fill(work.re.begin(), work.re.end(), work.lsf[pin_half_]);
   std::fill(work.im.begin(), work.im.end(), 0.0);
@@ -323,6 +365,59 @@ void Combiner::image(const std::vector<const cfloat*>& fields, Workspace& work, 
     }
   }
   for (int k = 0; k < k_count; ++k) out[k] = work.re[k] * work.re[k] + work.im[k] * work.im[k];
+}
+
+void Combiner::image_terms(Workspace& work, cdouble* terms) const {
+  const int nu = 2 * pin_half_ + 1;
+  const std::size_t q_count = config_.term_lags.size();
+  auto beam_value = [&](int b, int i, int v) {
+    const cfloat* f = beam_phase_[b].data();
+    return cdouble(fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]));
+  };
+  // Own terms: LSF = sum over the pinhole column of |E_b|^2 (real, so its mirror is itself).
+  for (int b = 0; b < beams_; ++b) {
+    for (int i = 0; i < nu; ++i) {
+      double sum = 0;
+      for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv) sum += std::norm(work.e[b][static_cast<std::size_t>(i) * nu + vv + pin_half_]);
+      work.term_lsf[i] = cdouble(sum, 0);
+    }
+    lsf_transform(work.term_lsf.data(), terms + b * q_count, nullptr);
+  }
+  // Pair (i < j): LSF = sum E_i conj(E_j), centred at +(x_j - x_i); its conjugate gives the mirror.
+  for (int bi = 0; bi < beams_; ++bi)
+    for (int bj = bi + 1; bj < beams_; ++bj) {
+      for (int i = 0; i < nu; ++i) {
+        cdouble sum(0, 0);
+        for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv)
+          sum += beam_value(bi, i, vv + pin_half_) * std::conj(beam_value(bj, i, vv + pin_half_));
+        work.term_lsf[i] = sum;
+      }
+      cdouble* plus = terms + static_cast<std::size_t>(beams_ + 2 * pair_index(bi, bj, beams_)) * q_count;
+      lsf_transform(work.term_lsf.data(), plus, plus + q_count);
+    }
+}
+
+void Combiner::lsf_transform(const cdouble* lsf, cdouble* plus, cdouble* minus) const {
+  const int k_count = config_.frequencies;
+  const std::size_t q_count = config_.term_lags.size();
+  const int* lags = config_.term_lags.data();
+  for (std::size_t q = 0; q < q_count; ++q) {
+    plus[q] = lsf[pin_half_];
+    if (minus) minus[q] = std::conj(lsf[pin_half_]);
+  }
+  // sum_u c(u) e^{-i theta u} = c(0) + sum_{u>0} [(c(u) + c(-u)) cos - i (c(u) - c(-u)) sin]; the
+  // conjugate LSF gives conj(even) cos - i conj(odd) sin from the same two products.
+  for (int u = 1; u <= pin_half_; ++u) {
+    const cdouble even = lsf[pin_half_ + u] + lsf[pin_half_ - u];
+    const cdouble odd = lsf[pin_half_ + u] - lsf[pin_half_ - u];
+    const double* c = cos_table_.data() + static_cast<std::size_t>(u - 1) * k_count;
+    const double* s = sin_table_.data() + static_cast<std::size_t>(u - 1) * k_count;
+    for (std::size_t q = 0; q < q_count; ++q) {
+      const cdouble a = even * c[lags[q]], b = odd * s[lags[q]];
+      plus[q] += cdouble(a.real() + b.imag(), a.imag() - b.real());
+      if (minus) minus[q] += cdouble(a.real() - b.imag(), -a.imag() - b.real());
+    }
+  }
 }
 
 }  // namespace pupilxt::combination

@@ -6,6 +6,9 @@
 // is formed only on the pinhole's pixels (chirp-z / matrix Fourier transform at sampling 1/N),
 // masked by the pixelated disc, summed along the fringes (LSF) and Fourier transformed.
 // Beams sit at arbitrary integer pixel offsets, so n beams are the same code as two.
+// The slice is also available term by term (each beam's own term, each pair's baseline term and its
+// mirror), because a term depends only on the fields of its beams: that is what the crosstalk
+// breakdown and the screening curves are made of.
 #include <memory>
 #include <vector>
 
@@ -28,6 +31,13 @@ struct CombinerConfig {
   double pinhole_radius_px = 55.7;   // image pixels; disc u^2 + v^2 < r^2
   int image_grid = 5480;             // N: image sampling 1/N cycles per pupil px
   int frequencies = 2740;            // number of lags k = 0 .. frequencies - 1
+  std::vector<int> term_lags;        // lags (each < frequencies) at which terms are resolved
+};
+
+// What one combination produces; a null pointer skips that output.
+struct CombinerOutput {
+  double* mtf2 = nullptr;            // |MTF(k)|^2 for every lag k < frequencies
+  fft::cdouble* terms = nullptr;     // X_t(term_lags[q]) at [t * term_lags.size() + q]
 };
 
 class Combiner {
@@ -46,14 +56,30 @@ class Combiner {
 
   // fields[j]: beam j's field. Writes |MTF(k)|^2 for every lag, returns F = MTF(0).
   double mtf2(const std::vector<const fft::cfloat*>& fields, Workspace& work, double* out) const;
+  // The same with the terms: X(k) = sum over t of X_t(k) exactly. Returns F = |MTF(0)|.
+  double combine(const std::vector<const fft::cfloat*>& fields, Workspace& work, const CombinerOutput& out) const;
+
+  // Terms: t < beams is beam t's own term (centred at lag 0; their sum is the DC term); pair
+  // p = (i < j), numbered (0,1), (0,2), ..., (n-2,n-1), gives t = beams + 2p, the baseline term
+  // centred at +(x_j - x_i), and t = beams + 2p + 1, its mirror centred at -(x_j - x_i).
+  int term_count() const { return beams_ * beams_; }
+  static int pair_index(int i, int j, int beams) { return i * (2 * beams - i - 1) / 2 + (j - i - 1); }
 
   int pinhole_half() const { return pin_half_; }
   const CombinerConfig& config() const { return config_; }
 
  private:
   struct RelativePair;
-  void correlations(const std::vector<const fft::cfloat*>& fields, Workspace& work) const;
+  // Adds a pair's correlation C(t), t in [t_lo, t_hi], to the slice and to its two terms.
+  template <typename ValueAt>
+  void deposit(int pair, long offset, long t_lo, long t_hi, ValueAt value_at, Workspace& work,
+               fft::cdouble* terms) const;
+  void correlations(const std::vector<const fft::cfloat*>& fields, Workspace& work, fft::cdouble* terms) const;
   void image(const std::vector<const fft::cfloat*>& fields, Workspace& work, double* out) const;
+  void image_terms(Workspace& work, fft::cdouble* terms) const;
+  void beam_images(const std::vector<const fft::cfloat*>& fields, Workspace& work) const;
+  // X(lag) = sum_u lsf(u) exp(-2 pi i u lag / N) at every term lag, for lsf and its conjugate.
+  void lsf_transform(const fft::cdouble* lsf, fft::cdouble* plus, fft::cdouble* minus) const;
 
   CombinerConfig config_;
   int n_;            // field side

@@ -35,6 +35,26 @@ struct Engine::Workspace {
   combination::Combiner::WorkspacePtr combine;
 };
 
+long propagation_grid_bound(const EngineConfig& c) {
+  double lz_max = 0, lz_min = 0;
+  for (std::size_t b = 0; b < c.beams.size(); ++b) {
+    lz_max = b == 0 ? c.beams[b].lambda_z : std::max(lz_max, c.beams[b].lambda_z);
+    lz_min = b == 0 ? c.beams[b].lambda_z : std::min(lz_min, c.beams[b].lambda_z);
+  }
+  double bound;
+  if (c.stop) {
+    bound = propagation::no_wrap_grid(lz_max, c.beta, c.pupil_px);
+  } else {
+    const int n = 2 * disc_half(c.pupil_px / 2.0) + 1;
+    bound = (lz_max - lz_min) / 2.0 + 2.0 * c.frequencies + 2.0 * n;
+  }
+  return static_cast<long>(std::ceil(bound));
+}
+
+long automatic_propagation_grid(const EngineConfig& c) {
+  return fft::fast_length(std::max<long>(16L * propagation_grid_bound(c), 8192));
+}
+
 namespace {
 combination::CombinerConfig combiner_config(const EngineConfig& c, int field_half) {
   combination::CombinerConfig cc;
@@ -49,6 +69,7 @@ combination::CombinerConfig combiner_config(const EngineConfig& c, int field_hal
   cc.pinhole_radius_px = c.pinhole_radius_px;
   cc.image_grid = c.image_grid;
   cc.frequencies = c.frequencies;
+  cc.term_lags = c.term_lags;
   return cc;
 }
 int field_half_of(const EngineConfig& c) {
@@ -69,6 +90,9 @@ Engine::Engine(const EngineConfig& config) : config_(config) {
         pixel_index_.push_back((x + pupil_half_) * pupil_side_ + (y + pupil_half_));
         px_.push_back(x);
         py_.push_back(y);
+        // 1/e^2 intensity radius w: amplitude exp(-r^2 / w^2).
+        const double w = config_.gaussian_diameter_px / 2.0;
+        amplitude_.push_back(w > 0 ? static_cast<float>(std::exp(-(x * x + y * y) / (w * w))) : 1.0f);
       }
   if (config_.stop)
     for (int y = -field_half_; y <= field_half_; ++y) stop_rows_.push_back(disc_row_half(config_.beta * d / 2.0, y));
@@ -161,7 +185,7 @@ void Engine::pupil_fields(std::uint64_t seed, long r, Workspace& w) const {
     }
     cfloat* pupil = w.pupil[b].data();
     if (!screens_) {
-      for (std::size_t p = 0; p < pixels; ++p) pupil[pixel_index_[p]] = cfloat(1, 0);
+      for (std::size_t p = 0; p < pixels; ++p) pupil[pixel_index_[p]] = cfloat(amplitude_[p], 0);
       continue;
     }
     // Reduce to [-pi, pi) in double so float sin/cos stay accurate for large tip/tilt.
@@ -171,7 +195,7 @@ void Engine::pupil_fields(std::uint64_t seed, long r, Workspace& w) const {
     w.sines = w.wrapped.sin();
     w.cosines = w.wrapped.cos();
     for (std::size_t p = 0; p < pixels; ++p)
-      pupil[pixel_index_[p]] = cfloat(w.cosines[static_cast<Eigen::Index>(p)], w.sines[static_cast<Eigen::Index>(p)]);
+      pupil[pixel_index_[p]] = amplitude_[p] * cfloat(w.cosines[static_cast<Eigen::Index>(p)], w.sines[static_cast<Eigen::Index>(p)]);
   }
 }
 
@@ -211,12 +235,17 @@ double thread_seconds() {
 }  // namespace
 
 double Engine::realise(std::uint64_t seed, long r, Workspace& w, double* mtf2, StageTimes* times) const {
+  return realise(seed, r, w, combination::CombinerOutput{mtf2, nullptr}, times);
+}
+
+double Engine::realise(std::uint64_t seed, long r, Workspace& w, const combination::CombinerOutput& out,
+                       StageTimes* times) const {
   const double t0 = times ? thread_seconds() : 0;
   pupil_fields(seed, r, w);
   const double t1 = times ? thread_seconds() : 0;
   propagate(w);
   const double t2 = times ? thread_seconds() : 0;
-  const double flux = combiner_->mtf2(w.field_pointers, *w.combine, mtf2);
+  const double flux = combiner_->combine(w.field_pointers, *w.combine, out);
   if (times) {
     const double t3 = thread_seconds();
     times->screens += t1 - t0;

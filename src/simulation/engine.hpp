@@ -32,6 +32,10 @@ struct EngineConfig {
   double pinhole_radius_px = 55.7;
   int image_grid = 5480;
   int frequencies = 2740;
+  std::vector<int> term_lags;       // lags at which the MTF terms are resolved (see Combiner)
+  // Fibre-fed beams: 1/e^2 intensity diameter of a Gaussian amplitude across the pupil disc, px
+  // (0 = uniform top-hat beams).
+  double gaussian_diameter_px = 0;
 };
 
 struct StageTimes {
@@ -42,6 +46,13 @@ struct StageTimes {
 int disc_row_half(double radius, int y);
 // Largest integer offset strictly inside radius r: ceil(r) - 1.
 int disc_half(double radius);
+
+// The no-wrap bound of the periodic propagation grid for these beams, px (DESIGN.md): with a stop
+// pi delta d^2 / 8 + (beta + 1) d / 2 for the most propagated beam; without one, what the largest
+// relative propagation between two beams needs over the output lags.
+long propagation_grid_bound(const EngineConfig& config);
+// 16x the bound (the cost does not depend on G), at least 8192, rounded up to a fast length.
+long automatic_propagation_grid(const EngineConfig& config);
 
 class Engine {
  public:
@@ -59,6 +70,9 @@ class Engine {
 
   // Realisation r of the stream `seed`: writes |MTF(k)|^2 (config.frequencies values); returns F.
   double realise(std::uint64_t seed, long r, Workspace& work, double* mtf2, StageTimes* times = nullptr) const;
+  // The same with any of the combiner's outputs (the slice and/or the terms at config.term_lags).
+  double realise(std::uint64_t seed, long r, Workspace& work, const combination::CombinerOutput& out,
+                 StageTimes* times = nullptr) const;
 
   // Pieces, exposed for the physics tests.
   void pupil_fields(std::uint64_t seed, long r, Workspace& work) const;   // -> pupil(work, j)
@@ -80,6 +94,7 @@ class Engine {
   int pupil_half_, pupil_side_, field_half_, field_side_;
   std::vector<int> pixel_index_;    // pupil pixels: index into the [x][y] pupil window
   std::vector<double> px_, py_;     // their offsets from the centre, px
+  std::vector<float> amplitude_;    // beam amplitude per pupil pixel (1, or the Gaussian profile)
   std::vector<int> stop_rows_;      // per field row: largest |x| inside the stop
   std::unique_ptr<atmosphere::PhaseScreenGenerator> screens_;
   std::unique_ptr<atmosphere::ZernikeFilter> filter_;

@@ -18,6 +18,7 @@
 #include "pupilxt/simulate.hpp"
 #include "pupilxt/version.hpp"
 #include "simulation/engine.hpp"
+#include "simulation/runner.hpp"
 
 namespace pupilxt {
 
@@ -33,17 +34,6 @@ std::string range_text(double lo, double hi) {
 
 void check_range(const char* field, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi)) throw InputError(field, "out of range", range_text(lo, hi));
-}
-
-double available_memory_bytes() {
-  std::ifstream in("/proc/meminfo");
-  std::string key;
-  double value;
-  std::string unit;
-  while (in >> key >> value >> unit)
-    if (key == "MemAvailable:") return value * 1024.0;
-  const long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGE_SIZE);
-  return static_cast<double>(pages) * size;
 }
 
 struct Setup {
@@ -82,38 +72,16 @@ Setup make_setup(const SimulationOptions& o) {
   e.frequencies = std::max(e.image_grid / 2, static_cast<int>(std::ceil(reach * d)) + 1);
   e.pinhole = o.pinhole;
   e.pinhole_radius_px = o.pinhole_radius * e.image_grid / static_cast<double>(d);
-  // Propagation grid: the no-wrap bound, then generous headroom (the cost does not depend on G).
-  double bound;
-  if (e.stop) {
-    bound = propagation::no_wrap_grid(std::max(lz1, lz2), o.beta, d);
-  } else {
-    const int n = 2 * simulation::disc_half(d / 2.0) + 1;
-    bound = std::abs(lz1 - lz2) / 2.0 + 2.0 * e.frequencies + 2.0 * n;
-  }
-  s.grid_minimum = static_cast<long>(std::ceil(bound));
-  if (o.propagation_grid > 0) {
-    e.grid = o.propagation_grid;
-    s.forced = true;
-  } else {
-    e.grid = fft::fast_length(std::max<long>(16L * s.grid_minimum, 8192));
-  }
+  s.grid_minimum = simulation::propagation_grid_bound(e);
+  s.forced = o.propagation_grid > 0;
+  e.grid = s.forced ? o.propagation_grid : simulation::automatic_propagation_grid(e);
   s.threads = o.threads > 0 ? o.threads : std::max(1, omp_get_num_procs());
   return s;
 }
 
 void check_memory(const SimulationOptions& o, const Setup& s) {
-  const double per_thread = static_cast<double>(simulation::Engine::workspace_bytes(s.engine));
-  const double shared = static_cast<double>(simulation::Engine::shared_bytes(s.engine)) +
-                        8.0 * s.engine.frequencies * (o.bins + 64.0);
-  const double need = shared + per_thread * s.threads;
-  const double limit = o.memory_limit_gib > 0 ? o.memory_limit_gib * 1073741824.0 : 0.9 * available_memory_bytes();
-  if (need > limit) {
-    std::ostringstream msg;
-    msg << "needs about " << need / 1073741824.0 << " GiB (grid " << s.engine.grid << " px, " << s.threads
-        << " threads), more than the " << limit / 1073741824.0 << " GiB available";
-    throw InputError(o.propagation_grid > 0 ? "propagation_grid" : "memory", msg.str(),
-                     "a grid and thread count that fit in memory");
-  }
+  simulation::check_memory(s.engine, s.threads, 8.0 * s.engine.frequencies * (o.bins + 64.0), o.memory_limit_gib,
+                           o.propagation_grid > 0 ? "propagation_grid" : "memory");
 }
 
 nlohmann::json fingerprint(const SimulationOptions& o) {
@@ -121,55 +89,6 @@ nlohmann::json fingerprint(const SimulationOptions& o) {
   j.erase("threads");
   j.erase("memory_limit_gib");
   return j;
-}
-
-struct BinSums {
-  long realisations = 0;
-  double sum_f = 0;
-  std::vector<double> sum_x2;
-  bool done = false;
-  bool resumed = false;
-};
-
-void write_checkpoint(const std::string& path, const SimulationOptions& o, int frequencies,
-                      const std::vector<BinSums>& bins) {
-  nlohmann::json doc;
-  doc["format"] = "pupilxt-simulate-checkpoint";
-  doc["version"] = 1;
-  doc["parameters"] = fingerprint(o);
-  doc["frequencies"] = frequencies;
-  nlohmann::json list = nlohmann::json::array();
-  for (std::size_t b = 0; b < bins.size(); ++b) {
-    if (!bins[b].done) continue;
-    list.push_back({{"index", b}, {"realisations", bins[b].realisations}, {"sum_f", bins[b].sum_f},
-                    {"sum_x2", bins[b].sum_x2}});
-  }
-  doc["bins"] = list;
-  write_text_atomically(path, doc.dump() + "\n");
-}
-
-void read_checkpoint(const std::string& path, const SimulationOptions& o, int frequencies, std::vector<BinSums>& bins) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return;
-  const nlohmann::json doc = read_json_file(path);
-  if (!doc.is_object() || doc.value("format", "") != "pupilxt-simulate-checkpoint")
-    throw InputError("checkpoint", "is not a pupilxt simulate checkpoint", "a file written by --checkpoint");
-  if (doc.at("parameters") != fingerprint(o))
-    throw InputError("checkpoint", "was written for different parameters",
-                     "the parameters of the run that wrote it, or a new file");
-  if (doc.at("frequencies").get<int>() != frequencies)
-    throw InputError("checkpoint", "has a different frequency grid", "a checkpoint of this pupilxt version");
-  for (const auto& entry : doc.at("bins")) {
-    const std::size_t b = entry.at("index").get<std::size_t>();
-    if (b >= bins.size()) throw InputError("checkpoint", "names a bin that does not exist", "bins of this run");
-    bins[b].realisations = entry.at("realisations").get<long>();
-    bins[b].sum_f = entry.at("sum_f").get<double>();
-    bins[b].sum_x2 = entry.at("sum_x2").get<std::vector<double>>();
-    if (static_cast<int>(bins[b].sum_x2.size()) != frequencies)
-      throw InputError("checkpoint", "is damaged (wrong length)", "an intact checkpoint");
-    bins[b].done = true;
-    bins[b].resumed = true;
-  }
 }
 
 }  // namespace
@@ -302,98 +221,24 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
   const bool random = setup.engine.atmosphere;
   const long total = random ? options.realisations : 1;
   const int bin_count = random ? options.bins : 1;
-  const long per_bin = total / bin_count;
-  // Fixed chunks (independent of the thread count): each is summed in realisation order, and the
-  // chunks of a bin are added in chunk order, so every bit of the result is thread-count free.
-  const long chunk = std::max<long>(1, (per_bin + 24) / 25);
-  const long chunks_per_bin = (per_bin + chunk - 1) / chunk;
 
-  std::vector<BinSums> bins(bin_count);
-  if (!control.checkpoint_path.empty()) read_checkpoint(control.checkpoint_path, options, k_count, bins);
-  std::vector<long> work;  // global chunk ids (bin * chunks_per_bin + c) still to do
-  for (int b = 0; b < bin_count; ++b)
-    if (!bins[b].done)
-      for (long c = 0; c < chunks_per_bin; ++c) work.push_back(b * chunks_per_bin + c);
-  struct Pending {
-    std::vector<std::vector<double>> x2;
-    std::vector<double> f;
-    long remaining = 0;
-  };
-  std::vector<Pending> pending(bin_count);
-  for (int b = 0; b < bin_count; ++b)
-    if (!bins[b].done) {
-      pending[b].x2.resize(chunks_per_bin);
-      pending[b].f.assign(chunks_per_bin, 0.0);
-      pending[b].remaining = chunks_per_bin;
-    }
-  long done = 0;
-  for (const auto& b : bins)
-    if (b.done) done += b.realisations;
-  std::atomic<long> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex mutex;
+  // Sums per realisation: |MTF(k)|^2 for every lag, then F.
+  simulation::RunPlan plan{total, bin_count, setup.threads, static_cast<std::size_t>(k_count) + 1};
+  simulation::RunControl run_control{control.progress, control.cancel, control.checkpoint_path,
+                                     "pupilxt-simulate-checkpoint", fingerprint(options)};
   std::vector<simulation::StageTimes> times(setup.threads);
-  const int threads = static_cast<int>(std::min<long>(setup.threads, std::max<std::size_t>(1, work.size())));
-  if (control.progress) control.progress(done, total);
-
-#pragma omp parallel num_threads(threads)
-  {
-    const int tid = omp_get_thread_num();
-    simulation::Engine::WorkspacePtr ws;
-    std::vector<double> mtf2(k_count), acc(k_count);
-    try {
-      ws = engine.make_workspace();
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      failed = true;
-    }
-    while (!failed) {
-      if (control.cancel && control.cancel->load()) break;
-      const long w = next.fetch_add(1);
-      if (w >= static_cast<long>(work.size())) break;
-      const long id = work[w];
-      const int b = static_cast<int>(id / chunks_per_bin);
-      const long c = id % chunks_per_bin;
-      const long first = b * per_bin + c * chunk;
-      const long last = std::min(first + chunk, (b + 1) * per_bin);
-      try {
-        std::fill(acc.begin(), acc.end(), 0.0);
-        double f_sum = 0;
-        for (long r = first; r < last; ++r) {
-          const double flux = engine.realise(options.seed, r, *ws, mtf2.data(), &times[tid]);
-          f_sum += flux;
-          for (int k = 0; k < k_count; ++k) acc[k] += mtf2[k];
-        }
-        std::lock_guard<std::mutex> lock(mutex);
-        pending[b].x2[c] = acc;
-        pending[b].f[c] = f_sum;
-        done += last - first;
-        if (--pending[b].remaining == 0) {
-          BinSums& bin = bins[b];
-          bin.sum_x2.assign(k_count, 0.0);
-          bin.sum_f = 0;
-          for (long cc = 0; cc < chunks_per_bin; ++cc) {
-            for (int k = 0; k < k_count; ++k) bin.sum_x2[k] += pending[b].x2[cc][k];
-            bin.sum_f += pending[b].f[cc];
-          }
-          bin.realisations = per_bin;
-          bin.done = true;
-          pending[b] = Pending{};
-          if (!control.checkpoint_path.empty()) write_checkpoint(control.checkpoint_path, options, k_count, bins);
-        }
-        if (control.progress) control.progress(done, total);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-    }
-  }
-  if (error) std::rethrow_exception(error);
-  for (const auto& b : bins)
-    if (!b.done) throw SimulationInterrupted("simulation interrupted; finished bins are in the checkpoint");
+  auto make_worker = [&]() -> simulation::Accumulate {
+    auto ws = std::shared_ptr<simulation::Engine::Workspace>(engine.make_workspace().release(),
+                                                             simulation::Engine::WorkspaceDeleter{});
+    auto mtf2 = std::make_shared<std::vector<double>>(k_count);
+    simulation::StageTimes* t = &times[omp_get_thread_num()];
+    return [&engine, &options, ws, mtf2, t, k_count](long r, double* sums) {
+      const double flux = engine.realise(options.seed, r, *ws, mtf2->data(), t);
+      for (int k = 0; k < k_count; ++k) sums[k] += (*mtf2)[k];
+      sums[k_count] += flux;
+    };
+  };
+  const std::vector<simulation::BinSums> bins = simulation::run_realisations(plan, make_worker, run_control);
 
   SimulationResult result;
   result.options = options;
@@ -414,8 +259,8 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
   for (const auto& b : bins) {
     if (b.resumed) ++result.bins_resumed;
     std::vector<double> v(k_count);
-    const double mean_f = b.sum_f / b.realisations;
-    for (int k = 0; k < k_count; ++k) v[k] = n2 * (b.sum_x2[k] / b.realisations) / (mean_f * mean_f);
+    const double mean_f = b.sums[k_count] / b.realisations;
+    for (int k = 0; k < k_count; ++k) v[k] = n2 * (b.sums[k] / b.realisations) / (mean_f * mean_f);
     result.v2_bins.push_back(std::move(v));
   }
   result.v2.assign(k_count, 0.0);

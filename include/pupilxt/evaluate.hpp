@@ -1,0 +1,160 @@
+#pragma once
+// Crosstalk of a whole layout: the full n-beam simulation (every beam with its own screen, delta
+// and stop, all beams in one image) with each baseline's measured V^2 split into its own fringe
+// term and the leaks of every other MTF term, worst case over an envelope of conditions.
+// Units: positions and spatial frequencies in beam diameters d; the pinhole radius in lambda/d.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pupilxt/layout.hpp"
+
+namespace pupilxt {
+
+enum class BeamModel {
+  atmosphere,  // top-hat beams through Von Karman screens (the paper's model)
+  classical,   // no atmosphere, no propagation: the textbook MTF
+  gaussian,    // fibre-fed beams: Gaussian amplitude, flat wavefront (the fibre filters it)
+};
+
+// One observing condition in the simulator's dimensionless parameters.
+struct Condition {
+  std::string name;                 // for reports; "" = described by its parameters
+  BeamModel model = BeamModel::atmosphere;
+  double alpha = 3.14;              // D / r0, [0, 20]
+  double beta = 2.0;                // stop diameter / d, [1, 10] or infinity (no stop)
+  double delta = 0.446;             // 4 lambda z / (pi d^2) of the most propagated beam, [0, 1]
+  double gamma = 1.29;              // largest / smallest delta, [1, 3]
+  std::vector<double> deltas;       // per beam in position order; empty: delta, delta/gamma alternately
+  double tiptilt = 1.0;             // T, fraction of the tip/tilt amplitude removed, [0, 1]
+  bool pinhole = false;
+  double pinhole_radius = 1.22;     // lambda/d, [0.1, 10]
+  double gaussian_diameter = 1.0;   // gaussian model: 1/e^2 intensity diameter, beam diameters (0.1, 4]
+  double outer_scale = 58.0;        // L0 / D
+
+  // The defaults above: the MROI worst case of the paper (section 4.1), pinhole off.
+  static Condition mroi_worst_case();
+  // Every beam's delta (classical: all 0).
+  std::vector<double> beam_deltas(int beams) const;
+  // InputError naming `field`.key and the accepted range; `beams` checks the deltas' count.
+  void validate(int beams, const std::string& field = "condition") const;
+  std::string label() const;        // name, or "alpha 3.14 beta 2 delta 0.446 ..." when unnamed
+  nlohmann::json to_json(int beams) const;
+  // Keys as in to_json (deltas, delta + gamma, ...); a "physical" object is converted with the
+  // conditions module (pupilxt conditions). Unknown keys are an InputError.
+  static Condition from_json(const nlohmann::json& document, const std::string& field);
+};
+
+// An envelope: a JSON list of conditions (or one object, or {"conditions": [...]}).
+std::vector<Condition> conditions_from_json(const nlohmann::json& document, const std::string& field);
+
+struct EvaluateOptions {
+  long realisations = 10000;
+  int bins = 20;
+  int pupil_px = 120;               // d in pixels, [8, 1024]
+  std::uint64_t seed = 1;
+  int threads = 0;                  // 0 = all cores; never changes a result bit
+  int image_grid = 0;               // N px (image sampling 1/N per pupil px); 0 = 5000 + L d
+  long propagation_grid = 0;        // G px; 0 = automatic (16x the no-wrap bound)
+  bool curves = true;               // also the measured V^2 over all spatial frequencies
+  double memory_limit_gib = 0;      // 0 = the memory available
+
+  void validate() const;            // InputError naming the field
+  nlohmann::json to_json() const;
+};
+
+// One MTF term's leak onto a baseline.
+struct TermLeak {
+  int beam_i = 0, beam_j = 0;       // the term's pair
+  double centre = 0;                // the term's centre, beam diameters (negative: mirrored)
+  double offset = 0;                // distance from the measured peak to that centre, beam diameters
+  double delta_v2 = 0;
+  double delta_v2_stderr = 0;
+};
+
+// Figures at one baseline's peak. "Measured" is the estimator with every beam present, averaged
+// over uniformly random beam pistons (as every real instrument has): distinct MTF terms carry
+// distinct piston combinations, so they add in power, which is exact for the expectation and
+// removes the noise of the random cross terms. The single-image estimator (`_direct`) is kept as
+// the check: `interference` = delta_v2_direct - delta_v2 must vanish within its standard error.
+struct BaselineCrosstalk {
+  int beam_i = 0, beam_j = 0;
+  double spatial_frequency = 0;     // beam diameters
+  double v2_own = 0, v2_own_stderr = 0;
+  double v2_measured = 0, v2_measured_stderr = 0;
+  double delta_v2 = 0, delta_v2_stderr = 0;  // measured - own, same realisations (= sum of the leaks)
+  double relative_delta_v2 = 0;
+  double dc = 0, dc_stderr = 0;     // the DC term's leak
+  std::vector<TermLeak> baselines;  // the other pairs' baseline terms, largest first
+  std::vector<TermLeak> mirrored;   // every pair's mirrored term, largest first
+  double v2_measured_direct = 0, v2_measured_direct_stderr = 0;  // |sum of the terms|^2 per image
+  double delta_v2_direct = 0, delta_v2_direct_stderr = 0;
+  double interference = 0, interference_stderr = 0;
+};
+
+struct Curve {
+  std::vector<double> spatial_frequency;  // beam diameters
+  std::vector<double> v2, v2_stderr;
+};
+
+struct ConditionEvaluation {
+  Condition condition;
+  std::vector<BaselineCrosstalk> baselines;  // sorted by spatial frequency
+  Curve curve;                               // empty unless options.curves
+  long realisations = 0;                     // 1 for deterministic models
+  int bins = 0;
+  int image_grid = 0;
+  long propagation_grid = 0;
+  double seconds = 0;
+};
+
+struct LayoutEvaluation {
+  std::string name;                          // catalogue name, "" if none
+  Layout layout{{0, 1}, Rational{1, 1}};
+  std::vector<int> positions_px;
+  EvaluateOptions options;
+  std::vector<ConditionEvaluation> per_condition;
+  // Per baseline, the condition with the largest delta_v2 and its figures.
+  std::vector<BaselineCrosstalk> baselines;
+  std::vector<int> baseline_condition;
+  struct Worst {
+    double delta_v2 = 0, delta_v2_stderr = 0;
+    int beam_i = 0, beam_j = 0;
+    double spatial_frequency = 0;
+    int condition = 0;
+  } worst;
+  std::string method = "verified";           // "verified": full simulation; "screened": term curves
+  double seconds = 0;
+
+  std::string brief_report() const;          // a table of the baselines and the worst
+};
+
+struct EvaluateControl {
+  // (what, done, total): what = "condition 1/2" etc., called serially.
+  std::function<void(const std::string&, long, long)> progress;
+  const std::atomic<bool>* cancel = nullptr;
+  std::string checkpoint_path;               // per condition: path + ".c<i>"; resumed when present
+};
+
+// Throws InputError for a layout the beams cannot take (spacing below a stop, redundant), deltas
+// whose count does not match, or options out of range.
+LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope,
+                                 const EvaluateOptions& options, const EvaluateControl& control = {},
+                                 const std::string& name = "");
+
+// Beam offsets in pupil pixels; InputError when a position is not a whole number of pixels.
+std::vector<int> positions_in_pixels(const Layout& layout, int pupil_px);
+// Layout checks shared with rank: non-redundant, every adjacent spacing >= each condition's stop.
+void check_layout_for(const Layout& layout, const std::vector<Condition>& envelope, const std::string& field);
+// The worst-over-conditions baselines and the overall worst, from per_condition.
+void summarise_worst(LayoutEvaluation& evaluation);
+
+// JSON documented in docs/evaluate.md (schema_version 1).
+nlohmann::json to_json(const LayoutEvaluation& evaluation);
+nlohmann::json to_json(const BaselineCrosstalk& baseline);
+
+}  // namespace pupilxt

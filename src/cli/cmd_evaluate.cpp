@@ -1,0 +1,71 @@
+// `pupilxt evaluate`: the full n-beam crosstalk simulation of one layout over a condition or an
+// envelope, with the per-baseline breakdown; JSON in the format of docs/evaluate.md.
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include "cli/commands.hpp"
+#include "cli/evaluation_options.hpp"
+#include "cli/progress.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/simulate.hpp"
+
+namespace pupilxt::cli {
+
+namespace {
+
+struct EvaluateCommand {
+  std::string layout;
+  ConditionArguments conditions;
+  EvaluateArguments size;
+  std::string json_path, checkpoint_path;
+  bool no_curves = false;
+  bool quiet = false;
+};
+
+int run_evaluate(EvaluateCommand& a) {
+  std::string name;
+  const Layout layout = resolve_layout_on_any_grid(a.layout, "--layout", &name);
+  const std::vector<Condition> envelope = a.conditions.envelope();
+  EvaluateOptions options = a.size.values;
+  options.curves = !a.no_curves;
+  Progress progress(!a.quiet && isatty(STDERR_FILENO));
+  const InterruptGuard interrupt;
+  EvaluateControl control;
+  control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
+  control.cancel = interrupt.flag();
+  control.checkpoint_path = a.checkpoint_path;
+  LayoutEvaluation result;
+  try {
+    result = evaluate_layout(layout, envelope, options, control, name);
+  } catch (const SimulationInterrupted&) {
+    progress.finish();
+    std::cerr << "pupilxt: interrupted"
+              << (a.checkpoint_path.empty() ? "; nothing written" : "; finished bins are in " + a.checkpoint_path + ".c*")
+              << "\n";
+    return 130;
+  }
+  progress.finish();
+  if (!a.json_path.empty()) write_json_atomically(a.json_path, to_json(result));
+  if (!a.quiet) std::cout << result.brief_report();
+  return 0;
+}
+
+}  // namespace
+
+void add_evaluate_command(CLI::App& app, ExitStatus& status) {
+  auto a = std::make_shared<EvaluateCommand>();
+  CLI::App* cmd = app.add_subcommand("evaluate", "Full n-beam crosstalk simulation of one layout, per baseline");
+  cmd->add_option("--layout", a->layout, "positions (0,3,9,11,16), a JSON file, or a catalogue name")->required();
+  a->conditions.add_to(*cmd);
+  a->size.add_to(*cmd, 10000);
+  cmd->add_option("--json", a->json_path, "write the result as JSON (docs/evaluate.md)");
+  cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins to FILE.c<condition>; rerun to resume");
+  cmd->add_flag("--no-curves", a->no_curves, "skip the V^2 curve over all spatial frequencies");
+  cmd->add_flag("--quiet", a->quiet, "no progress or report");
+  cmd->callback([a, &status] { status.value = run_evaluate(*a); });
+}
+
+}  // namespace pupilxt::cli

@@ -1,0 +1,63 @@
+#include "cli/progress.hpp"
+
+#include <cstdio>
+#include <iostream>
+
+namespace pupilxt::cli {
+
+namespace {
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_sigint(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);
+}
+}  // namespace
+
+Progress::Progress(bool enabled) : enabled_(enabled), start_(std::chrono::steady_clock::now()) {}
+
+void Progress::update(const std::string& stage, long done, long total, const char* unit) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (stage != stage_) {
+    if (shown_) std::cerr << "\n";
+    stage_ = stage;
+    start_ = now;
+    first_done_ = -1;
+  } else if (done < total && now - last_ < std::chrono::milliseconds(200)) {
+    return;
+  }
+  last_ = now;
+  if (first_done_ < 0) first_done_ = done;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? (done - first_done_) / elapsed : 0;
+  const int width = 30;
+  const int filled = total > 0 ? static_cast<int>(width * static_cast<double>(done) / total) : width;
+  std::string bar(filled, '=');
+  bar.resize(width, ' ');
+  const std::string label = stage.empty() ? "" : stage + " ";
+  char line[256];
+  if (rate > 0 && done < total)
+    std::snprintf(line, sizeof line, "\r[%s] %s%ld/%ld %s  %.0f/s  %.0f s left ", bar.c_str(), label.c_str(), done,
+                  total, unit, rate, (total - done) / rate);
+  else
+    std::snprintf(line, sizeof line, "\r[%s] %s%ld/%ld %s              ", bar.c_str(), label.c_str(), done, total, unit);
+  std::cerr << line << std::flush;
+  shown_ = true;
+}
+
+void Progress::finish() {
+  if (shown_) std::cerr << "\n";
+  shown_ = false;
+}
+
+InterruptGuard::InterruptGuard() {
+  g_interrupted = false;
+  previous_ = std::signal(SIGINT, on_sigint);
+}
+
+InterruptGuard::~InterruptGuard() { std::signal(SIGINT, previous_); }
+
+const std::atomic<bool>* InterruptGuard::flag() const { return &g_interrupted; }
+
+}  // namespace pupilxt::cli

@@ -1,0 +1,39 @@
+#pragma once
+// Progress on stderr (only on a terminal) and Ctrl-C as a cancel flag, for every long command.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <string>
+
+namespace pupilxt::cli {
+
+class Progress {
+ public:
+  explicit Progress(bool enabled);
+  // One line redrawn in place: "[====   ] stage done/total unit rate time-left".
+  void update(const std::string& stage, long done, long total, const char* unit = "realisations");
+  void finish();
+
+ private:
+  bool enabled_;
+  bool shown_ = false;
+  std::string stage_;
+  long first_done_ = -1;
+  std::chrono::steady_clock::time_point start_, last_{};
+};
+
+// While alive, the first Ctrl-C sets flag() (the run stops at its next chunk); a second one ends
+// the process at once (outputs are written atomically, so nothing half-written is left).
+class InterruptGuard {
+ public:
+  InterruptGuard();
+  ~InterruptGuard();
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+  const std::atomic<bool>* flag() const;
+
+ private:
+  void (*previous_)(int);
+};
+
+}  // namespace pupilxt::cli

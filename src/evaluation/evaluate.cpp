@@ -1,0 +1,311 @@
+// The full n-beam evaluation of one layout: per condition, one engine with every beam at its
+// position, the MTF terms resolved at every baseline's peak, per-bin estimators of the measured
+// V^2, the own term's V^2 and every other term's leak, then the worst over the envelope.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <memory>
+#include <sstream>
+
+#include "evaluation/setup.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/version.hpp"
+#include "simulation/runner.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+using cdouble = std::complex<double>;
+
+// Where each baseline's figures sit in the per-realisation sums: [F piston-averaged, F direct],
+// then per baseline [|X|^2 direct, |X_dc|^2, then |X_t|^2 for every fringe term t = 2p (baseline
+// term) and 2p + 1 (mirror)], then the curve.
+struct SumLayout {
+  int beams = 0, pairs = 0, baselines = 0, curve = 0;
+  std::size_t block() const { return 2 + 2 * static_cast<std::size_t>(pairs); }
+  std::size_t base(int b) const { return 2 + b * block(); }
+  std::size_t curve_base() const { return 2 + baselines * block(); }
+  std::size_t width() const { return curve_base() + curve; }
+};
+
+struct ProbePlan {
+  std::vector<Baseline> baselines;  // sorted by separation
+  std::vector<int> pair;            // pair index of each baseline
+  std::vector<int> term_lags;       // lags the combiner resolves
+  std::vector<int> probe;           // per baseline: its index in term_lags
+};
+
+ProbePlan probe_plan(const Layout& layout, const std::vector<int>& px, bool all_lags, int frequencies) {
+  ProbePlan p;
+  p.baselines = layout.baselines();
+  const int n = layout.beam_count();
+  if (all_lags) {
+    for (int k = 0; k < frequencies; ++k) p.term_lags.push_back(k);
+  } else {
+    p.term_lags.push_back(0);
+  }
+  for (const auto& b : p.baselines) {
+    p.pair.push_back(combination::Combiner::pair_index(b.beam_i, b.beam_j, n));
+    const int lag = px[b.beam_j] - px[b.beam_i];
+    if (all_lags) {
+      p.probe.push_back(lag);
+    } else {
+      p.probe.push_back(static_cast<int>(p.term_lags.size()));
+      p.term_lags.push_back(lag);
+    }
+  }
+  return p;
+}
+
+// One realisation's contribution to the sums.
+void accumulate_terms(const cdouble* terms, std::size_t q_count, double flux, bool random, const ProbePlan& plan,
+                      const SumLayout& layout, const double* mtf2, double* sums) {
+  const int n = layout.beams;
+  auto term = [&](int t, std::size_t q) { return terms[static_cast<std::size_t>(t) * q_count + q]; };
+  auto dc_at = [&](std::size_t q) {
+    cdouble dc(0, 0);
+    for (int b = 0; b < n; ++b) dc += term(b, q);
+    return dc;
+  };
+  auto fringe_power = [&](std::size_t q) {
+    double p = 0;
+    for (int t = n; t < n * n; ++t) p += std::norm(term(t, q));
+    return p;
+  };
+  auto fringe_sum = [&](std::size_t q) {
+    cdouble s(0, 0);
+    for (int t = n; t < n * n; ++t) s += term(t, q);
+    return s;
+  };
+  // The expectation over uniformly random beam pistons: distinct terms carry distinct piston
+  // combinations, so they add in power and F is the DC term's value.
+  sums[0] += dc_at(0).real();
+  sums[1] += random ? flux : dc_at(0).real();
+  for (int b = 0; b < layout.baselines; ++b) {
+    const std::size_t q = static_cast<std::size_t>(plan.probe[b]);
+    double* block = sums + layout.base(b);
+    const cdouble dc = dc_at(q);
+    block[0] += random ? std::norm(dc + fringe_sum(q)) : std::norm(dc) + fringe_power(q);
+    block[1] += std::norm(dc);
+    for (int t = n; t < n * n; ++t) block[2 + (t - n)] += std::norm(term(t, q));
+  }
+  double* curve = sums + layout.curve_base();
+  for (int k = 0; k < layout.curve; ++k)
+    curve[k] += random ? mtf2[k] : std::norm(dc_at(static_cast<std::size_t>(k))) + fringe_power(static_cast<std::size_t>(k));
+}
+
+simulation::MeanError over_bins(const std::vector<simulation::BinSums>& bins, const std::function<double(const simulation::BinSums&)>& estimate) {
+  std::vector<double> v;
+  for (const auto& b : bins) v.push_back(estimate(b));
+  return simulation::mean_and_error(v);
+}
+
+// n^2 / <F>^2 / R for a bin, F from sums[which].
+double bin_norm(const simulation::BinSums& b, int which, int beams) {
+  const double f = b.sums[which] / b.realisations;
+  return static_cast<double>(beams) * beams / (f * f) / b.realisations;
+}
+
+std::vector<BaselineCrosstalk> baseline_figures(const std::vector<simulation::BinSums>& bins, const ProbePlan& plan,
+                                                const SumLayout& layout, const Layout& geometry) {
+  const int n = layout.beams;
+  auto v2 = [&](std::size_t index) {
+    return over_bins(bins, [&, index](const simulation::BinSums& b) { return b.sums[index] * bin_norm(b, 0, n); });
+  };
+  std::vector<Baseline> by_pair(geometry.baselines().size());
+  for (const auto& p : geometry.baselines()) by_pair[combination::Combiner::pair_index(p.beam_i, p.beam_j, n)] = p;
+  std::vector<BaselineCrosstalk> out;
+  for (int b = 0; b < layout.baselines; ++b) {
+    const std::size_t base = layout.base(b);
+    const std::size_t own = base + 2 + 2 * static_cast<std::size_t>(plan.pair[b]);
+    const std::size_t end = base + layout.block();
+    auto leaks_in_bin = [&](const simulation::BinSums& s) {
+      double sum = s.sums[base + 1];
+      for (std::size_t t = base + 2; t < end; ++t)
+        if (t != own) sum += s.sums[t];
+      return sum * bin_norm(s, 0, n);
+    };
+    BaselineCrosstalk x;
+    x.beam_i = plan.baselines[b].beam_i;
+    x.beam_j = plan.baselines[b].beam_j;
+    x.spatial_frequency = geometry.to_beam_diameters(plan.baselines[b].separation_in_steps);
+    const auto own_v2 = v2(own), dc = v2(base + 1);
+    const auto delta = over_bins(bins, leaks_in_bin);
+    const auto measured = over_bins(bins, [&](const simulation::BinSums& s) { return leaks_in_bin(s) + s.sums[own] * bin_norm(s, 0, n); });
+    const auto direct = over_bins(bins, [&](const simulation::BinSums& s) { return s.sums[base] * bin_norm(s, 1, n); });
+    const auto delta_direct = over_bins(bins, [&](const simulation::BinSums& s) { return (s.sums[base] - s.sums[own]) * bin_norm(s, 1, n); });
+    const auto interference = over_bins(bins, [&](const simulation::BinSums& s) {
+      return (s.sums[base] - s.sums[own]) * bin_norm(s, 1, n) - leaks_in_bin(s);
+    });
+    x.v2_own = own_v2.mean, x.v2_own_stderr = own_v2.standard_error;
+    x.v2_measured = measured.mean, x.v2_measured_stderr = measured.standard_error;
+    x.delta_v2 = delta.mean, x.delta_v2_stderr = delta.standard_error;
+    x.v2_measured_direct = direct.mean, x.v2_measured_direct_stderr = direct.standard_error;
+    x.delta_v2_direct = delta_direct.mean, x.delta_v2_direct_stderr = delta_direct.standard_error;
+    x.interference = interference.mean, x.interference_stderr = interference.standard_error;
+    x.relative_delta_v2 = x.v2_own != 0 ? x.delta_v2 / x.v2_own : 0;
+    x.dc = dc.mean, x.dc_stderr = dc.standard_error;
+    for (int p = 0; p < layout.pairs; ++p)
+      for (int mirror = 0; mirror < 2; ++mirror) {
+        const std::size_t index = base + 2 + 2 * static_cast<std::size_t>(p) + mirror;
+        if (index == own) continue;
+        const auto leak = v2(index);
+        const double centre = geometry.to_beam_diameters(by_pair[p].separation_in_steps) * (mirror ? -1 : 1);
+        (mirror ? x.mirrored : x.baselines)
+            .push_back({by_pair[p].beam_i, by_pair[p].beam_j, centre, centre - x.spatial_frequency, leak.mean,
+                        leak.standard_error});
+      }
+    auto larger = [](const TermLeak& a, const TermLeak& b) { return a.delta_v2 > b.delta_v2; };
+    std::stable_sort(x.baselines.begin(), x.baselines.end(), larger);
+    std::stable_sort(x.mirrored.begin(), x.mirrored.end(), larger);
+    out.push_back(std::move(x));
+  }
+  return out;
+}
+
+Curve curve_figures(const std::vector<simulation::BinSums>& bins, const SumLayout& layout, int pupil_px) {
+  Curve c;
+  for (int k = 0; k < layout.curve; ++k) {
+    const std::size_t index = layout.curve_base() + k;
+    const auto m = over_bins(bins, [&](const simulation::BinSums& b) { return b.sums[index] * bin_norm(b, 1, layout.beams); });
+    c.spatial_frequency.push_back(static_cast<double>(k) / pupil_px);
+    c.v2.push_back(m.mean);
+    c.v2_stderr.push_back(m.standard_error);
+  }
+  return c;
+}
+
+nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, const Condition& c,
+                           const EvaluateOptions& o, int image_grid) {
+  return {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"options", o.to_json()},
+          {"image_grid", image_grid}, {"curves", o.curves}, {"version", kVersion}};
+}
+
+ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<int>& px, const Condition& condition,
+                                       const EvaluateOptions& o, int image_grid, const EvaluateControl& control,
+                                       const std::string& stage, const std::string& checkpoint) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool random = evaluation::is_random(condition);
+  evaluation::EngineRequest request{px, image_grid, 0, {}};
+  simulation::EngineConfig config = evaluation::engine_config(condition, o, request);
+  const ProbePlan plan = probe_plan(layout, px, !random, config.frequencies);
+  config.term_lags = plan.term_lags;
+  const int threads = evaluation::thread_count(o);
+  const std::size_t q_count = plan.term_lags.size();
+  const int n = layout.beam_count();
+  SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), o.curves ? config.frequencies : 0};
+  const std::size_t terms_bytes = 16 * q_count * static_cast<std::size_t>(n) * n;
+  simulation::check_memory(config, threads, static_cast<double>(sums.width()) * 8.0 * (o.bins + 2.0 * threads) +
+                                                static_cast<double>(terms_bytes) * threads,
+                           o.memory_limit_gib, o.propagation_grid > 0 ? "propagation_grid" : "memory");
+  const simulation::Engine engine(config);
+  const long total = random ? o.realisations : 1;
+  simulation::RunPlan run{total, random ? o.bins : 1, threads, sums.width()};
+  simulation::RunControl rc;
+  if (control.progress) rc.progress = [&](long done, long all) { control.progress(stage, done, all); };
+  rc.cancel = control.cancel;
+  rc.checkpoint_path = checkpoint;
+  rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
+  rc.fingerprint = fingerprint(layout, px, condition, o, image_grid);
+  const bool need_mtf = random && o.curves;
+  auto make_worker = [&]() -> simulation::Accumulate {
+    auto ws = std::shared_ptr<simulation::Engine::Workspace>(engine.make_workspace().release(),
+                                                             simulation::Engine::WorkspaceDeleter{});
+    auto terms = std::make_shared<std::vector<cdouble>>(q_count * n * n);
+    auto mtf2 = std::make_shared<std::vector<double>>(need_mtf ? config.frequencies : 0);
+    return [&, ws, terms, mtf2](long r, double* s) {
+      const double flux = engine.realise(o.seed, r, *ws, {need_mtf ? mtf2->data() : nullptr, terms->data()});
+      accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), s);
+    };
+  };
+  const auto bins = simulation::run_realisations(run, make_worker, rc);
+  ConditionEvaluation e;
+  e.condition = condition;
+  e.baselines = baseline_figures(bins, plan, sums, layout);
+  if (o.curves) e.curve = curve_figures(bins, sums, o.pupil_px);
+  e.realisations = total;
+  e.bins = run.bins;
+  e.image_grid = image_grid;
+  e.propagation_grid = config.grid;
+  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
+}  // namespace
+
+std::vector<int> positions_in_pixels(const Layout& layout, int pupil_px) {
+  std::vector<int> px;
+  const Rational& step = layout.grid_step();
+  for (std::int64_t m : layout.marks_in_steps()) {
+    const std::int64_t scaled = m * step.numerator * pupil_px;
+    if (scaled % step.denominator != 0)
+      throw InputError("pupil_px", "puts a beam between two pixels (grid step " + step.to_string() + ")",
+                       "a pupil size that makes every position a whole number of pixels");
+    px.push_back(static_cast<int>(scaled / step.denominator));
+  }
+  return px;
+}
+
+void check_layout_for(const Layout& layout, const std::vector<Condition>& envelope, const std::string& field) {
+  if (const auto r = layout.first_redundancy()) throw InputError(field, describe(*r, layout), "a non-redundant layout");
+  const auto marks = layout.marks_in_steps();
+  for (std::size_t c = 0; c < envelope.size(); ++c) {
+    const double beta = std::isinf(envelope[c].beta) ? 1.0 : envelope[c].beta;  // beams are d wide
+    for (std::size_t j = 1; j < marks.size(); ++j) {
+      const double spacing = layout.to_beam_diameters(marks[j] - marks[j - 1]);
+      if (spacing + 1e-9 < beta) {
+        std::ostringstream msg;
+        msg << "beams " << j - 1 << " and " << j << " are " << spacing << " beam diameters apart, closer than the stop"
+            << " diameter beta = " << beta << " of condition '" << envelope[c].label() << "'";
+        throw InputError(field, msg.str(), "adjacent spacings >= beta (>= 1 without a stop)");
+      }
+    }
+  }
+}
+
+void summarise_worst(LayoutEvaluation& e) {
+  e.baselines.clear();
+  e.baseline_condition.clear();
+  if (e.per_condition.empty()) return;
+  const std::size_t count = e.per_condition[0].baselines.size();
+  for (std::size_t b = 0; b < count; ++b) {
+    int worst = 0;
+    for (std::size_t c = 1; c < e.per_condition.size(); ++c)
+      if (e.per_condition[c].baselines[b].delta_v2 > e.per_condition[worst].baselines[b].delta_v2) worst = static_cast<int>(c);
+    e.baselines.push_back(e.per_condition[worst].baselines[b]);
+    e.baseline_condition.push_back(worst);
+  }
+  std::size_t w = 0;
+  for (std::size_t b = 1; b < count; ++b)
+    if (e.baselines[b].delta_v2 > e.baselines[w].delta_v2) w = b;
+  const auto& x = e.baselines[w];
+  e.worst = {x.delta_v2, x.delta_v2_stderr, x.beam_i, x.beam_j, x.spatial_frequency, e.baseline_condition[w]};
+}
+
+LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope, const EvaluateOptions& o,
+                                 const EvaluateControl& control, const std::string& name) {
+  const auto t0 = std::chrono::steady_clock::now();
+  o.validate();
+  if (envelope.empty()) throw InputError("conditions", "is empty", "at least one condition");
+  for (std::size_t c = 0; c < envelope.size(); ++c)
+    envelope[c].validate(layout.beam_count(), envelope.size() == 1 ? "condition" : "conditions[" + std::to_string(c) + "]");
+  check_layout_for(layout, envelope, "layout");
+  LayoutEvaluation e;
+  e.name = name;
+  e.layout = layout;
+  e.options = o;
+  e.positions_px = positions_in_pixels(layout, o.pupil_px);
+  const int image_grid = o.image_grid > 0 ? o.image_grid : 5000 + e.positions_px.back();
+  for (std::size_t c = 0; c < envelope.size(); ++c) {
+    const std::string stage = "condition " + std::to_string(c + 1) + "/" + std::to_string(envelope.size());
+    const std::string checkpoint = control.checkpoint_path.empty() ? "" : control.checkpoint_path + ".c" + std::to_string(c);
+    e.per_condition.push_back(evaluate_condition(layout, e.positions_px, envelope[c], o, image_grid, control, stage, checkpoint));
+  }
+  summarise_worst(e);
+  e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return e;
+}
+
+}  // namespace pupilxt

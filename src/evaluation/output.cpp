@@ -1,0 +1,140 @@
+// The evaluation's JSON (docs/evaluate.md, schema_version 1) and its short text report.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "pupilxt/evaluate.hpp"
+#include "pupilxt/version.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+nlohmann::json finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+nlohmann::json leaks_json(const std::vector<TermLeak>& leaks) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& t : leaks)
+    list.push_back({{"beams", {t.beam_i, t.beam_j}}, {"spatial_frequency", t.centre}, {"offset", t.offset},
+                    {"delta_v2", finite(t.delta_v2)}, {"delta_v2_stderr", finite(t.delta_v2_stderr)}});
+  return list;
+}
+
+const char* mode_of(const LayoutEvaluation& e) {
+  if (e.per_condition.empty()) return "atmosphere";
+  switch (e.per_condition[0].condition.model) {
+    case BeamModel::classical: return "classical";
+    case BeamModel::gaussian: return "gaussian";
+    default: return "atmosphere";
+  }
+}
+
+}  // namespace
+
+nlohmann::json to_json(const BaselineCrosstalk& x) {
+  return {{"beams", {x.beam_i, x.beam_j}},
+          {"spatial_frequency", x.spatial_frequency},
+          {"v2_own", finite(x.v2_own)},
+          {"v2_own_stderr", finite(x.v2_own_stderr)},
+          {"v2_measured", finite(x.v2_measured)},
+          {"v2_measured_stderr", finite(x.v2_measured_stderr)},
+          {"delta_v2", finite(x.delta_v2)},
+          {"delta_v2_stderr", finite(x.delta_v2_stderr)},
+          {"relative_delta_v2", finite(x.relative_delta_v2)},
+          {"leak",
+           {{"dc", finite(x.dc)},
+            {"dc_stderr", finite(x.dc_stderr)},
+            {"baselines", leaks_json(x.baselines)},
+            {"mirrored", leaks_json(x.mirrored)},
+            {"interference", finite(x.interference)},
+            {"interference_stderr", finite(x.interference_stderr)}}},
+          {"v2_measured_direct", finite(x.v2_measured_direct)},
+          {"v2_measured_direct_stderr", finite(x.v2_measured_direct_stderr)},
+          {"delta_v2_direct", finite(x.delta_v2_direct)},
+          {"delta_v2_direct_stderr", finite(x.delta_v2_direct_stderr)}};
+}
+
+nlohmann::json to_json(const LayoutEvaluation& e) {
+  const int n = e.layout.beam_count();
+  nlohmann::json j;
+  j["schema_version"] = 1;
+  j["program"] = {{"name", "pupilxt"}, {"version", kVersion}};
+  nlohmann::json layout = pupilxt::to_json(e.layout);
+  layout["name"] = e.name.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.name);
+  layout["positions_px"] = e.positions_px;
+  j["layout"] = layout;
+  nlohmann::json conditions = nlohmann::json::array();
+  for (const auto& c : e.per_condition) conditions.push_back(c.condition.to_json(n));
+  j["conditions"] = conditions;
+  nlohmann::json sim = e.options.to_json();
+  sim["mode"] = mode_of(e);
+  sim["method"] = e.method;
+  if (!e.per_condition.empty()) {
+    sim["image_grid"] = e.per_condition[0].image_grid;
+    sim["realisations"] = e.per_condition[0].realisations;
+    sim["bins"] = e.per_condition[0].bins;
+  }
+  nlohmann::json grids = nlohmann::json::array();
+  for (const auto& c : e.per_condition) grids.push_back(c.propagation_grid);
+  sim["propagation_grid"] = grids;
+  sim["seconds"] = e.seconds;
+  j["simulation"] = sim;
+  nlohmann::json baselines = nlohmann::json::array();
+  for (std::size_t b = 0; b < e.baselines.size(); ++b) {
+    nlohmann::json x = to_json(e.baselines[b]);
+    x["condition"] = e.baseline_condition[b];
+    nlohmann::json per = nlohmann::json::array();
+    for (std::size_t c = 0; c < e.per_condition.size(); ++c) {
+      const auto& y = e.per_condition[c].baselines[b];
+      per.push_back({{"condition", c}, {"v2_own", finite(y.v2_own)}, {"v2_measured", finite(y.v2_measured)},
+                     {"delta_v2", finite(y.delta_v2)}, {"delta_v2_stderr", finite(y.delta_v2_stderr)}});
+    }
+    x["per_condition"] = per;
+    baselines.push_back(x);
+  }
+  j["baselines"] = baselines;
+  const auto& w = e.worst;
+  j["worst"] = {{"delta_v2", finite(w.delta_v2)},
+                {"delta_v2_stderr", finite(w.delta_v2_stderr)},
+                {"beams", {w.beam_i, w.beam_j}},
+                {"spatial_frequency", w.spatial_frequency},
+                {"condition", w.condition},
+                {"condition_name", e.per_condition.empty() ? "" : e.per_condition[w.condition].condition.label()}};
+  nlohmann::json curves = nlohmann::json::array();
+  for (std::size_t c = 0; c < e.per_condition.size(); ++c) {
+    const Curve& k = e.per_condition[c].curve;
+    if (k.v2.empty()) continue;
+    curves.push_back({{"condition", c}, {"spatial_frequency", k.spatial_frequency}, {"v2", k.v2}, {"v2_stderr", k.v2_stderr}});
+  }
+  j["curves"] = curves;
+  return j;
+}
+
+std::string LayoutEvaluation::brief_report() const {
+  std::ostringstream s;
+  char line[256];
+  s << "layout " << (name.empty() ? "" : name + " ") << "[";
+  const auto pos = layout.positions_in_beam_diameters();
+  for (std::size_t i = 0; i < pos.size(); ++i) s << (i ? "," : "") << pos[i];
+  s << "], length " << layout.length_in_beam_diameters() << ", " << method << "\n";
+  for (std::size_t c = 0; c < per_condition.size(); ++c)
+    s << "condition " << c << ": " << per_condition[c].condition.label() << " (" << per_condition[c].realisations
+      << " realisations, " << per_condition[c].seconds << " s)\n";
+  s << "  beams  freq    v2_own      v2_measured  delta_v2    +-stderr    dc          neighbours  mirrored    direct      cond\n";
+  for (std::size_t b = 0; b < baselines.size(); ++b) {
+    const auto& x = baselines[b];
+    double neighbours = 0, mirrored_sum = 0;
+    for (const auto& t : x.baselines) neighbours += t.delta_v2;
+    for (const auto& t : x.mirrored) mirrored_sum += t.delta_v2;
+    std::snprintf(line, sizeof line, "  %d-%d  %6.2f  %.4e  %.4e  %+.3e  %.2e  %+.3e  %+.3e  %+.3e  %+.3e  %d\n",
+                  x.beam_i, x.beam_j, x.spatial_frequency, x.v2_own, x.v2_measured, x.delta_v2, x.delta_v2_stderr, x.dc,
+                  neighbours, mirrored_sum, x.delta_v2_direct, baseline_condition.empty() ? 0 : baseline_condition[b]);
+    s << line;
+  }
+  std::snprintf(line, sizeof line, "worst delta V2 %.4e +- %.1e on baseline %d-%d (f = %g) in condition %d\n",
+                worst.delta_v2, worst.delta_v2_stderr, worst.beam_i, worst.beam_j, worst.spatial_frequency, worst.condition);
+  s << line;
+  return s.str();
+}
+
+}  // namespace pupilxt

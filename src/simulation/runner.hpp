@@ -1,0 +1,57 @@
+#pragma once
+// Runs realisations 0..N-1 over OpenMP threads in fixed chunks and sums each bin's per-realisation
+// values in realisation order, chunks in chunk order: every bit of the sums is independent of the
+// thread count. Finished bins go to an optional checkpoint (JSON) and are read back on resume.
+#include <atomic>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "simulation/engine.hpp"
+
+namespace pupilxt::simulation {
+
+struct RunPlan {
+  long realisations = 1;
+  int bins = 1;            // must divide realisations
+  int threads = 1;
+  std::size_t width = 0;   // values summed per realisation
+};
+
+struct RunControl {
+  std::function<void(long, long)> progress;   // (done, total), called serially
+  const std::atomic<bool>* cancel = nullptr;  // stop at the next chunk
+  std::string checkpoint_path;                // empty: none
+  std::string checkpoint_format;              // e.g. "pupilxt-simulate-checkpoint"
+  nlohmann::json fingerprint;                 // parameters a checkpoint must match
+};
+
+struct BinSums {
+  long realisations = 0;
+  std::vector<double> sums;  // width values
+  bool done = false;
+  bool resumed = false;      // read back from the checkpoint
+};
+
+// One per thread: adds realisation r's values into sums[0 .. width).
+using Accumulate = std::function<void(long r, double* sums)>;
+
+// Calls make_worker() once per thread. Throws SimulationInterrupted (pupilxt/simulate.hpp) when
+// cancelled, rethrows the first worker exception, InputError for a checkpoint that does not match.
+std::vector<BinSums> run_realisations(const RunPlan& plan, const std::function<Accumulate()>& make_worker,
+                                      const RunControl& control);
+
+// Throws InputError(field) when `threads` workspaces of this engine plus `extra_bytes` exceed the
+// limit (GiB; 0 = 90 % of the memory available now).
+void check_memory(const EngineConfig& engine, int threads, double extra_bytes, double limit_gib, const char* field);
+
+// Mean and standard error of the mean over bins of per-bin estimates est[bin].
+struct MeanError {
+  double mean = 0;
+  double standard_error = 0;
+};
+MeanError mean_and_error(const std::vector<double>& per_bin);
+
+}  // namespace pupilxt::simulation
