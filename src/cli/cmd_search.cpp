@@ -32,18 +32,10 @@ struct SearchArguments {
   bool quiet = false;
 };
 
-std::optional<Rational> optional_rational(const std::string& text, const std::string& field) {
-  if (text.empty()) return std::nullopt;
-  return Rational::parse(text, field);
-}
-
 SearchOptions search_options(const SearchArguments& arguments) {
   SearchOptions options;
   options.beams = arguments.beams;
-  options.grid_step = arguments.limits.grid_step();
-  options.min_spacing = optional_rational(arguments.limits.min_spacing, "--min-spacing");
-  options.min_baseline = optional_rational(arguments.limits.min_baseline, "--min-baseline");
-  options.gap = optional_rational(arguments.limits.gap, "--gap");
+  arguments.limits.apply_to(options);
   options.max_length = optional_rational(arguments.max_length, "--max-length");
   options.slack = optional_rational(arguments.slack, "--slack");
   if (arguments.limit_given) options.limit = arguments.limit;

@@ -15,5 +15,6 @@ void add_check_command(CLI::App& app, ExitStatus& status);
 void add_simulate_command(CLI::App& app, ExitStatus& status);
 void add_conditions_command(CLI::App& app, ExitStatus& status);
 void add_evaluate_command(CLI::App& app, ExitStatus& status);
+void add_rank_command(CLI::App& app, ExitStatus& status);
 
 }  // namespace pupilxt::cli

@@ -44,4 +44,16 @@ nlohmann::json LimitArguments::to_json() const {
           {"gap", diameters(in_steps.gap_in_steps)}};
 }
 
+std::optional<Rational> optional_rational(const std::string& text, const std::string& field) {
+  if (text.empty()) return std::nullopt;
+  return Rational::parse(text, field);
+}
+
+void LimitArguments::apply_to(SearchOptions& options) const {
+  options.grid_step = grid_step();
+  options.min_spacing = optional_rational(min_spacing, "--min-spacing");
+  options.min_baseline = optional_rational(min_baseline, "--min-baseline");
+  options.gap = optional_rational(gap, "--gap");
+}
+
 }  // namespace pupilxt::cli

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include "pupilxt/layout.hpp"
+#include "pupilxt/search.hpp"
 
 namespace pupilxt::cli {
 
@@ -20,6 +21,11 @@ struct LimitArguments {
   Rational grid_step() const;        // InputError("--grid") unless > 0
   LayoutLimits limits() const;       // InputError naming the option that is off-grid or <= 0
   nlohmann::json to_json() const;    // the query as beam diameters
+  // Grid, spacing, baseline and gap into a search; options the user left out stay unset.
+  void apply_to(SearchOptions& options) const;
 };
+
+// An optional exact decimal: unset when the text is empty; InputError(field) when malformed.
+std::optional<Rational> optional_rational(const std::string& text, const std::string& field);
 
 }  // namespace pupilxt::cli

@@ -1,0 +1,110 @@
+#pragma once
+// Ranking many candidate layouts by their worst crosstalk. Screening: each pair's MTF term and
+// the DC term are simulated once per condition (beams stacked at one position, every term
+// resolved at every lag) and cached on disk; a candidate's leak on a baseline is then the power
+// sum of the other terms' curves at their separations. The best candidates are verified by the
+// full n-beam evaluation. Units: beam diameters.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pupilxt/evaluate.hpp"
+#include "pupilxt/layout.hpp"
+#include "pupilxt/search.hpp"
+
+namespace pupilxt {
+
+// The term curves of one condition for n beams (beam j has the condition's delta for beam j), in
+// the n-beam estimator's units n^2 <|X_t(lag)|^2> / <F>^2, lag in pupil pixels.
+struct ScreeningCurves {
+  Condition condition;
+  int beams = 0;
+  int pupil_px = 0;
+  int image_grid = 0;                     // N px: with a pinhole the terms are N-periodic in lag
+  bool periodic = false;                  // pinhole: fold lags modulo N
+  std::vector<std::vector<double>> pair_v2, pair_v2_stderr;  // [pair][lag], symmetric in lag
+  std::vector<double> dc_v2, dc_v2_stderr;                   // [lag]
+  long realisations = 0;
+  double seconds = 0;                     // simulation time (0 when read from the cache)
+  bool from_cache = false;
+  std::string cache_file;                 // "" when not cached
+
+  int lags() const { return static_cast<int>(dc_v2.size()); }
+  // The term's value at `offset_px` from its centre (folded for the pinhole; 0 beyond the curve).
+  double pair_at(int pair, long offset_px) const;
+  double pair_stderr_at(int pair, long offset_px) const;
+  double dc_at(long offset_px) const;
+  double dc_stderr_at(long offset_px) const;
+};
+
+struct ScreeningRequest {
+  int beams = 5;
+  int image_grid = 5000;       // N px, as the verification will use
+  long max_offset_px = 0;      // the largest lag any candidate needs (twice its length)
+  std::string cache_directory; // "" = no cache
+};
+
+// The curves for one condition: read from the cache when an entry with the same key (condition,
+// beams, size, seed, grids, program version) exists, else simulated and stored.
+ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptions& options,
+                                 const ScreeningRequest& request, const EvaluateControl& control = {});
+
+// The screened evaluation of one layout (method "screened"); `detail` false skips the per-term
+// lists (the worst and the per-baseline totals are still filled).
+LayoutEvaluation screen_layout(const Layout& layout, const std::vector<ScreeningCurves>& curves,
+                               const EvaluateOptions& options, bool detail = true);
+
+// Where the screening cache lives: $PUPILXT_CACHE, else $XDG_CACHE_HOME/pupilxt, else
+// ~/.cache/pupilxt.
+std::string default_cache_directory();
+
+struct RankOptions {
+  SearchOptions search;                   // beams and constraints of the candidates
+  std::vector<Layout> candidates;         // given instead of a search (then `search` is unused)
+  std::vector<std::string> candidate_names;
+  std::vector<Condition> envelope{Condition::mroi_worst_case()};
+  EvaluateOptions evaluation;             // size of the screening curves and of the verification
+  int top = 20;                           // layouts listed in full
+  int verify = 3;                         // best screened layouts verified by the full simulation
+  std::string cache_directory = default_cache_directory();
+
+  void validate() const;
+};
+
+struct RankedLayout {
+  LayoutEvaluation evaluation;            // verified, or screened
+  double screened_worst_delta_v2 = 0;
+  int rank = 0;
+  bool verified = false;
+};
+
+struct CandidateSummary {
+  Layout layout{{0, 1}, Rational{1, 1}};
+  double worst_delta_v2 = 0;              // verified when verified, else screened
+  int worst_beam_i = 0, worst_beam_j = 0;
+  int rank = 0;
+  bool verified = false;
+};
+
+struct RankResult {
+  RankOptions options;
+  nlohmann::json query;                   // what was asked, in beam diameters
+  std::int64_t min_length_in_steps = 0, max_length_in_steps = 0;
+  std::vector<ScreeningCurves> curves;    // per condition
+  std::vector<RankedLayout> ranking;      // the best `top`, best first
+  std::vector<CandidateSummary> all;      // every candidate, by rank
+  std::vector<int> pareto;                // indices into `all`, by length
+  double screening_seconds = 0, verification_seconds = 0, search_seconds = 0;
+
+  std::string brief_report() const;
+};
+
+RankResult rank_layouts(const RankOptions& options, const EvaluateControl& control = {});
+
+// docs/evaluate.md, schema_version 1.
+nlohmann::json to_json(const RankResult& result);
+
+}  // namespace pupilxt

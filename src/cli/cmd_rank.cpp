@@ -1,0 +1,114 @@
+// `pupilxt rank`: candidates from the search (or a JSON list) screened with cached term curves,
+// the best verified by the full n-beam simulation; ranking, Pareto front, JSON (docs/evaluate.md).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include "cli/commands.hpp"
+#include "cli/evaluation_options.hpp"
+#include "cli/options.hpp"
+#include "cli/progress.hpp"
+#include "pupilxt/catalogue.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/rank.hpp"
+#include "pupilxt/simulate.hpp"
+
+namespace pupilxt::cli {
+
+namespace {
+
+struct RankCommand {
+  int beams = 5;
+  LimitArguments limits;
+  std::string max_length, slack, candidates_path, cache;
+  ConditionArguments conditions;
+  EvaluateArguments size;
+  int top = 20, verify = 3, threads = 0;
+  bool no_cache = false, quiet = false;
+  std::string json_path;
+};
+
+// A JSON list of layouts: objects with "positions", comma lists or catalogue names as strings; or
+// the output of search/rank ({"layouts": [...]} or {"ranking": [{"layout": ...}]}).
+void read_candidates(const std::string& path, RankOptions& o) {
+  const nlohmann::json doc = read_json_file(path);
+  const nlohmann::json* list = &doc;
+  if (doc.is_object() && doc.contains("layouts")) list = &doc.at("layouts");
+  if (!list->is_array() || list->empty())
+    throw InputError(path, "must be a non-empty list of layouts", "[{\"positions\": [0, 3, 9, 11, 16]}, \"mroi-fourier\", ...]");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const std::string field = path + "[" + std::to_string(i) + "]";
+    const nlohmann::json& item = (*list)[i];
+    std::string name;
+    if (item.is_string()) {
+      o.candidates.push_back(resolve_layout_on_any_grid(item.get<std::string>(), field, &name));
+    } else {
+      const nlohmann::json& layout = item.contains("layout") ? item.at("layout") : item;
+      o.candidates.push_back(layout_from_json(layout, Rational{1, 2}, field));
+      if (layout.contains("name") && layout.at("name").is_string()) name = layout.at("name").get<std::string>();
+    }
+    o.candidate_names.push_back(name);
+  }
+}
+
+int run_rank(RankCommand& a) {
+  RankOptions o;
+  if (!a.candidates_path.empty()) {
+    read_candidates(a.candidates_path, o);
+  } else {
+    o.search.beams = a.beams;
+    a.limits.apply_to(o.search);
+    o.search.max_length = optional_rational(a.max_length, "--max-length");
+    o.search.slack = optional_rational(a.slack, "--slack");
+    o.search.threads = a.size.values.threads;
+  }
+  o.envelope = a.conditions.envelope();
+  o.evaluation = a.size.values;
+  o.top = a.top;
+  o.verify = a.verify;
+  o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
+  Progress progress(!a.quiet && isatty(STDERR_FILENO));
+  const InterruptGuard interrupt;
+  EvaluateControl control;
+  control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
+  control.cancel = interrupt.flag();
+  RankResult result;
+  try {
+    result = rank_layouts(o, control);
+  } catch (const SimulationInterrupted&) {
+    progress.finish();
+    std::cerr << "pupilxt: interrupted; nothing written (screening curves already finished are cached)\n";
+    return 130;
+  }
+  progress.finish();
+  if (!a.json_path.empty()) write_json_atomically(a.json_path, to_json(result));
+  if (!a.quiet) std::cout << result.brief_report();
+  return 0;
+}
+
+}  // namespace
+
+void add_rank_command(CLI::App& app, ExitStatus& status) {
+  auto a = std::make_shared<RankCommand>();
+  CLI::App* cmd = app.add_subcommand("rank", "Rank candidate layouts by worst crosstalk (screened, best verified)");
+  cmd->add_option("--beams", a->beams, "number of beams")->capture_default_str();
+  a->limits.add_to(*cmd);
+  auto* max_length = cmd->add_option("--max-length", a->max_length, "candidates up to this length (beam diameters)");
+  auto* slack = cmd->add_option("--slack", a->slack, "candidates up to the shortest length + this (beam diameters)");
+  max_length->excludes(slack);
+  auto* candidates = cmd->add_option("--candidates", a->candidates_path, "JSON list of layouts instead of a search");
+  candidates->excludes(max_length)->excludes(slack);
+  a->conditions.add_to(*cmd);
+  a->size.add_to(*cmd, 10000);
+  cmd->add_option("--top", a->top, "layouts listed in full")->capture_default_str();
+  cmd->add_option("--verify", a->verify, "best screened layouts verified by the full simulation")->capture_default_str();
+  cmd->add_option("--cache", a->cache, "screening-curve cache folder (default: ~/.cache/pupilxt or $PUPILXT_CACHE)");
+  cmd->add_flag("--no-cache", a->no_cache, "neither read nor write cached screening curves");
+  cmd->add_option("--json", a->json_path, "write the ranking as JSON (docs/evaluate.md)");
+  cmd->add_flag("--quiet", a->quiet, "no progress or report");
+  cmd->callback([a, &status] { status.value = run_rank(*a); });
+}
+
+}  // namespace pupilxt::cli

@@ -1,0 +1,109 @@
+// The ranking's JSON (docs/evaluate.md) and its short text report.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "pupilxt/rank.hpp"
+#include "pupilxt/version.hpp"
+
+namespace pupilxt {
+
+namespace {
+nlohmann::json finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string positions_text(const Layout& l) {
+  std::ostringstream s;
+  const auto p = l.positions_in_beam_diameters();
+  for (std::size_t i = 0; i < p.size(); ++i) s << (i ? "," : "") << p[i];
+  return s.str();
+}
+}  // namespace
+
+nlohmann::json to_json(const RankResult& r) {
+  const int beams = r.all.empty() ? 0 : r.all[0].layout.beam_count();
+  const EvaluateOptions& eval = r.ranking.empty() ? r.options.evaluation : r.ranking[0].evaluation.options;
+  nlohmann::json j;
+  j["schema_version"] = 1;
+  j["program"] = {{"name", "pupilxt"}, {"version", kVersion}};
+  j["query"] = r.query;
+  nlohmann::json conditions = nlohmann::json::array();
+  for (const auto& c : r.options.envelope) conditions.push_back(c.to_json(beams));
+  j["conditions"] = conditions;
+  nlohmann::json caches = nlohmann::json::array();
+  bool all_cached = true;
+  for (const auto& c : r.curves) {
+    caches.push_back(c.cache_file.empty() ? nlohmann::json(nullptr) : nlohmann::json(c.cache_file));
+    all_cached = all_cached && c.from_cache;
+  }
+  j["screening"] = {{"realisations", r.curves.empty() ? 0 : r.curves[0].realisations},
+                    {"bins", r.options.evaluation.bins},
+                    {"pupil_px", r.options.evaluation.pupil_px},
+                    {"seed", r.options.evaluation.seed},
+                    {"image_grid", r.curves.empty() ? 0 : r.curves[0].image_grid},
+                    {"cache", caches},
+                    {"cached", all_cached},
+                    {"seconds", r.screening_seconds},
+                    {"verification_seconds", r.verification_seconds},
+                    {"search_seconds", r.search_seconds}};
+  j["candidates"] = r.all.size();
+  nlohmann::json ranking = nlohmann::json::array();
+  for (const auto& x : r.ranking) {
+    nlohmann::json e = to_json(x.evaluation);
+    e["rank"] = x.rank;
+    e["verified"] = x.verified;
+    e["method"] = x.verified ? "verified" : "screened";
+    e["length"] = x.evaluation.layout.length_in_beam_diameters();
+    e["screened_worst_delta_v2"] = finite(x.screened_worst_delta_v2);
+    e["provenance"] = {{"seed", x.evaluation.options.seed},
+                       {"realisations", x.evaluation.options.realisations},
+                       {"pupil_px", x.evaluation.options.pupil_px},
+                       {"image_grid", eval.image_grid},
+                       {"version", kVersion}};
+    ranking.push_back(e);
+  }
+  j["ranking"] = ranking;
+  nlohmann::json pareto = nlohmann::json::array();
+  for (int i : r.pareto)
+    pareto.push_back({{"length", r.all[i].layout.length_in_beam_diameters()},
+                      {"worst_delta_v2", finite(r.all[i].worst_delta_v2)},
+                      {"positions", r.all[i].layout.positions_in_beam_diameters()},
+                      {"rank", r.all[i].rank},
+                      {"verified", r.all[i].verified}});
+  j["pareto"] = pareto;
+  nlohmann::json all = nlohmann::json::array();
+  for (const auto& c : r.all)
+    all.push_back({{"positions", c.layout.positions_in_beam_diameters()},
+                   {"length", c.layout.length_in_beam_diameters()},
+                   {"worst_delta_v2", finite(c.worst_delta_v2)},
+                   {"worst_beams", {c.worst_beam_i, c.worst_beam_j}},
+                   {"rank", c.rank},
+                   {"verified", c.verified}});
+  j["all_candidates"] = all;
+  return j;
+}
+
+std::string RankResult::brief_report() const {
+  std::ostringstream s;
+  char line[256];
+  s << all.size() << " candidates, lengths " << query.value("min_length", 0.0) << " to " << query.value("max_length", 0.0)
+    << " beam diameters; screening " << screening_seconds << " s";
+  for (const auto& c : curves) s << (c.from_cache ? " (curves cached)" : "");
+  s << ", verification " << verification_seconds << " s\n";
+  s << "  rank  worst_dV2    method    length  positions\n";
+  for (const auto& x : ranking) {
+    std::snprintf(line, sizeof line, "  %4d  %.4e  %-8s  %6g  %s\n", x.rank, x.evaluation.worst.delta_v2,
+                  x.verified ? "verified" : "screened", x.evaluation.layout.length_in_beam_diameters(),
+                  positions_text(x.evaluation.layout).c_str());
+    s << line;
+  }
+  s << "Pareto front (length: worst delta V2):";
+  for (int i : pareto) {
+    std::snprintf(line, sizeof line, " %g: %.2e [%s]", all[i].layout.length_in_beam_diameters(), all[i].worst_delta_v2,
+                  positions_text(all[i].layout).c_str());
+    s << line;
+  }
+  s << "\n";
+  return s.str();
+}
+
+}  // namespace pupilxt

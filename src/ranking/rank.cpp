@@ -1,0 +1,207 @@
+// rank_layouts(): candidates (search or list) -> screening curves per condition (cached) ->
+// screened worst delta V^2 of every candidate -> the best `verify` re-run by the full evaluation
+// with independent realisations -> ranking, Pareto front of length against worst crosstalk.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+
+#include "pupilxt/io.hpp"
+#include "pupilxt/rank.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double largest_stop(const std::vector<Condition>& envelope) {
+  double beta = 1;
+  for (const auto& c : envelope)
+    if (std::isfinite(c.beta)) beta = std::max(beta, c.beta);
+  return beta;
+}
+
+// beta rounded up to whole grid steps.
+std::int64_t steps_at_least(double beta, const Rational& step) {
+  return static_cast<std::int64_t>(std::ceil(beta / step.to_double() - 1e-9));
+}
+
+Rational in_beam_diameters(std::int64_t steps, const Rational& step) { return {steps * step.numerator, step.denominator}; }
+
+struct Candidates {
+  std::vector<Layout> layouts;
+  std::int64_t shortest = 0, longest = 0;
+  nlohmann::json query;
+  double seconds = 0;
+};
+
+Candidates searched_candidates(const RankOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  SearchOptions s = o.search;
+  const Rational step = s.grid_step;
+  const double beta = largest_stop(o.envelope);
+  const std::int64_t spacing = steps_at_least(beta, step);
+  if (s.min_spacing && s.min_spacing->to_double() + 1e-9 < beta)
+    throw InputError("--min-spacing", "is below the stop diameter beta = " + Rational::from_double(beta, "beta").to_string(),
+                     ">= the largest beta of the conditions");
+  if (!s.min_spacing) s.min_spacing = in_beam_diameters(spacing, step);
+  Candidates c;
+  if (!s.max_length && !s.slack) {
+    // Up to the shortest crosstalk-resilient layout: every MTF term at least beta from the next.
+    SearchOptions resilient = s;
+    const std::int64_t gap = std::max(steps_at_least(beta, step), s.gap ? steps_of(*s.gap, step, "--gap") : 1);
+    resilient.gap = in_beam_diameters(gap, step);
+    resilient.progress = nullptr;
+    s.max_length = in_beam_diameters(optimal_length_in_steps(resilient), step);
+  }
+  const SearchSummary summary = search_layouts(s);
+  c.layouts = summary.layouts;
+  c.shortest = summary.optimal_length_in_steps;
+  c.query = {{"beams", s.beams},
+             {"grid", step.to_double()},
+             {"min_spacing", s.min_spacing->to_double()},
+             {"min_baseline", s.min_baseline ? nlohmann::json(s.min_baseline->to_double()) : nlohmann::json(nullptr)},
+             {"gap", s.gap ? s.gap->to_double() : step.to_double()},
+             {"max_length", s.max_length ? nlohmann::json(s.max_length->to_double()) : nlohmann::json(nullptr)},
+             {"slack", s.slack ? nlohmann::json(s.slack->to_double()) : nlohmann::json(nullptr)},
+             {"candidates_file", nullptr}};
+  c.seconds = seconds_since(t0);
+  return c;
+}
+
+Candidates given_candidates(const RankOptions& o) {
+  Candidates c;
+  c.layouts = o.candidates;
+  for (std::size_t i = 0; i < c.layouts.size(); ++i) {
+    if (c.layouts[i].beam_count() != c.layouts[0].beam_count())
+      throw InputError("candidates[" + std::to_string(i) + "]", "has a different number of beams",
+                       std::to_string(c.layouts[0].beam_count()) + " beams like the first candidate");
+    check_layout_for(c.layouts[i], o.envelope, "candidates[" + std::to_string(i) + "]");
+  }
+  c.query = {{"beams", c.layouts[0].beam_count()}, {"candidates", c.layouts.size()}};
+  return c;
+}
+
+std::int64_t length_px(const Layout& l, int pupil_px) { return positions_in_pixels(l, pupil_px).back(); }
+
+// Best first: worst delta V^2, then the shorter layout, then the marks.
+bool better(double a_worst, const Layout& a, double b_worst, const Layout& b) {
+  if (a_worst != b_worst) return a_worst < b_worst;
+  if (a.length_in_beam_diameters() != b.length_in_beam_diameters())
+    return a.length_in_beam_diameters() < b.length_in_beam_diameters();
+  return a.positions_in_beam_diameters() < b.positions_in_beam_diameters();
+}
+
+std::vector<int> pareto_front(const std::vector<CandidateSummary>& all) {
+  std::vector<int> order(all.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    const double la = all[a].layout.length_in_beam_diameters(), lb = all[b].layout.length_in_beam_diameters();
+    return la != lb ? la < lb : all[a].worst_delta_v2 < all[b].worst_delta_v2;
+  });
+  std::vector<int> front;
+  double best = std::numeric_limits<double>::infinity();
+  for (int i : order)
+    if (all[i].worst_delta_v2 < best) {
+      if (!front.empty() && all[front.back()].layout.length_in_beam_diameters() == all[i].layout.length_in_beam_diameters())
+        continue;  // the same length: only its best candidate
+      front.push_back(i);
+      best = all[i].worst_delta_v2;
+    }
+  return front;
+}
+
+}  // namespace
+
+void RankOptions::validate() const {
+  if (top < 1 || top > 100000) throw InputError("--top", "out of range", "[1, 100000]");
+  if (verify < 0 || verify > 1000) throw InputError("--verify", "out of range", "[0, 1000]");
+  if (envelope.empty()) throw InputError("conditions", "is empty", "at least one condition");
+  evaluation.validate();
+  if (candidates.empty()) search.validate();
+}
+
+RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
+  o.validate();
+  RankResult r;
+  r.options = o;
+  const int beams = o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count();
+  for (std::size_t c = 0; c < o.envelope.size(); ++c)
+    o.envelope[c].validate(beams, o.envelope.size() == 1 ? "condition" : "conditions[" + std::to_string(c) + "]");
+  const Candidates candidates = o.candidates.empty() ? searched_candidates(o) : given_candidates(o);
+  if (candidates.layouts.empty()) throw InputError("candidates", "none satisfy the constraints", "a wider search");
+  r.query = candidates.query;
+  r.query["top"] = o.top;
+  r.query["verify"] = o.verify;
+  r.search_seconds = candidates.seconds;
+  const int d = o.evaluation.pupil_px;
+  std::int64_t longest = 0, shortest = length_px(candidates.layouts[0], d);
+  for (const auto& l : candidates.layouts) {
+    longest = std::max(longest, length_px(l, d));
+    shortest = std::min(shortest, length_px(l, d));
+  }
+  r.query["min_length"] = static_cast<double>(shortest) / d;
+  r.query["max_length"] = static_cast<double>(longest) / d;
+  // One image grid for every candidate, so screened and verified figures share the pinhole pixels.
+  EvaluateOptions eval = o.evaluation;
+  if (eval.image_grid == 0) eval.image_grid = static_cast<int>(5000 + longest);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t c = 0; c < o.envelope.size(); ++c)
+    r.curves.push_back(screening_curves(o.envelope[c], eval, {beams, eval.image_grid, 2 * longest, o.cache_directory}, control));
+  std::vector<LayoutEvaluation> screened;
+  for (const auto& l : candidates.layouts) screened.push_back(screen_layout(l, r.curves, eval, false));
+  r.screening_seconds = seconds_since(t0);
+
+  std::vector<int> order(screened.size());
+  std::iota(order.begin(), order.end(), 0);
+  auto by_value = [&](const std::vector<double>& worst) {
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+      return better(worst[a], candidates.layouts[a], worst[b], candidates.layouts[b]);
+    });
+  };
+  std::vector<double> worst(screened.size());
+  for (std::size_t i = 0; i < screened.size(); ++i) worst[i] = screened[i].worst.delta_v2;
+  by_value(worst);
+
+  // Verification: independent realisations (seed + 1), the same grids.
+  const auto t1 = std::chrono::steady_clock::now();
+  std::vector<std::optional<LayoutEvaluation>> verified(screened.size());
+  EvaluateOptions verify_options = eval;
+  verify_options.seed = eval.seed + 1;
+  const int to_verify = std::min<int>(o.verify, static_cast<int>(order.size()));
+  for (int v = 0; v < to_verify; ++v) {
+    const int i = order[v];
+    EvaluateControl c = control;
+    if (control.progress)
+      c.progress = [&, v](const std::string& stage, long done, long total) {
+        control.progress("verifying " + std::to_string(v + 1) + "/" + std::to_string(to_verify) + " " + stage, done, total);
+      };
+    verified[i] = evaluate_layout(candidates.layouts[i], o.envelope, verify_options, c);
+    worst[i] = verified[i]->worst.delta_v2;
+  }
+  r.verification_seconds = seconds_since(t1);
+  std::vector<double> screened_worst(screened.size());
+  for (std::size_t i = 0; i < screened.size(); ++i) screened_worst[i] = screened[i].worst.delta_v2;
+  by_value(worst);
+
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const int i = order[k];
+    const LayoutEvaluation& e = verified[i] ? *verified[i] : screened[i];
+    r.all.push_back({candidates.layouts[i], worst[i], e.worst.beam_i, e.worst.beam_j, static_cast<int>(k) + 1,
+                     verified[i].has_value()});
+    if (static_cast<int>(k) < o.top) {
+      RankedLayout ranked{verified[i] ? *verified[i] : screen_layout(candidates.layouts[i], r.curves, eval, true),
+                          screened_worst[i], static_cast<int>(k) + 1, verified[i].has_value()};
+      if (i < static_cast<int>(o.candidate_names.size())) ranked.evaluation.name = o.candidate_names[i];
+      r.ranking.push_back(std::move(ranked));
+    }
+  }
+  r.pareto = pareto_front(r.all);
+  return r;
+}
+
+}  // namespace pupilxt

@@ -1,0 +1,261 @@
+// Screening curves: every beam of the condition stacked at one position (a term depends only on
+// its beams' fields, and moving a beam only shifts its terms), all terms resolved at every lag,
+// estimated per bin like the evaluation; cached on disk as JSON keyed by everything they depend on.
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdlib>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "combination/combiner.hpp"
+#include "evaluation/setup.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/rank.hpp"
+#include "pupilxt/version.hpp"
+#include "simulation/runner.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+using cdouble = std::complex<double>;
+
+// The lag as the curve is stored: |offset|, folded into [0, N/2] when the terms are N-periodic.
+long folded(const ScreeningCurves& c, long offset) {
+  long a = std::labs(offset);
+  if (c.periodic) {
+    a %= c.image_grid;
+    if (a > c.image_grid / 2) a = c.image_grid - a;
+  }
+  return a;
+}
+
+double at(const std::vector<double>& curve, const ScreeningCurves& c, long offset) {
+  const long a = folded(c, offset);
+  return a < static_cast<long>(curve.size()) ? curve[a] : 0.0;
+}
+
+int curve_lags(const Condition& condition, const EvaluateOptions& o, const ScreeningRequest& r) {
+  long lags = r.max_offset_px + 1;
+  if (condition.pinhole) return static_cast<int>(std::min<long>(lags, r.image_grid / 2 + 1));
+  const bool stop = !(std::isinf(condition.beta) && condition.beta > 0);
+  // With a stop every term lies within the stop's autocorrelation support.
+  if (stop) lags = std::min<long>(lags, 2L * simulation::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
+  return static_cast<int>(lags);
+}
+
+nlohmann::json cache_key(const Condition& condition, const EvaluateOptions& o, const ScreeningRequest& r, int lags) {
+  return {{"condition", condition.to_json(r.beams)},
+          {"beams", r.beams},
+          {"realisations", o.realisations},
+          {"bins", o.bins},
+          {"pupil_px", o.pupil_px},
+          {"seed", o.seed},
+          {"propagation_grid", o.propagation_grid},
+          {"image_grid", r.image_grid},
+          {"lags", lags},
+          {"version", kVersion}};
+}
+
+std::string cache_path(const std::string& directory, const nlohmann::json& key) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the key's canonical text
+  for (unsigned char ch : key.dump()) h = (h ^ ch) * 1099511628211ULL;
+  std::ostringstream name;
+  name << "curves-" << std::hex << h << ".json";
+  return (std::filesystem::path(directory) / name.str()).string();
+}
+
+bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCurves& c) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return false;
+  try {
+    const nlohmann::json doc = read_json_file(path);
+    if (doc.value("format", "") != "pupilxt-screening-curves" || doc.at("key") != key) return false;
+    c.pair_v2 = doc.at("pair_v2").get<std::vector<std::vector<double>>>();
+    c.pair_v2_stderr = doc.at("pair_v2_stderr").get<std::vector<std::vector<double>>>();
+    c.dc_v2 = doc.at("dc_v2").get<std::vector<double>>();
+    c.dc_v2_stderr = doc.at("dc_v2_stderr").get<std::vector<double>>();
+    c.realisations = doc.at("realisations").get<long>();
+  } catch (const std::exception&) {
+    return false;  // a damaged entry is simulated again and overwritten
+  }
+  c.from_cache = true;
+  c.cache_file = path;
+  return true;
+}
+
+void write_cache(const std::string& path, const nlohmann::json& key, const ScreeningCurves& c) {
+  std::filesystem::create_directories(std::filesystem::path(path).parent_path());
+  nlohmann::json doc{{"format", "pupilxt-screening-curves"}, {"key", key},
+                     {"realisations", c.realisations}, {"pair_v2", c.pair_v2},
+                     {"pair_v2_stderr", c.pair_v2_stderr}, {"dc_v2", c.dc_v2},
+                     {"dc_v2_stderr", c.dc_v2_stderr}};
+  write_text_atomically(path, doc.dump() + "\n");
+}
+
+void simulate_curves(ScreeningCurves& c, const EvaluateOptions& o, const ScreeningRequest& r, int lags,
+                     const EvaluateControl& control) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = r.beams;
+  const int pairs = n * (n - 1) / 2;
+  evaluation::EngineRequest request{std::vector<int>(n, 0), r.image_grid, lags, {}};
+  for (int k = 0; k < lags; ++k) request.term_lags.push_back(k);
+  const simulation::EngineConfig config = evaluation::engine_config(c.condition, o, request);
+  const int threads = evaluation::thread_count(o);
+  const std::size_t width = 1 + static_cast<std::size_t>(lags) * (1 + pairs);
+  simulation::check_memory(config, threads, 8.0 * width * (o.bins + 2.0 * threads) + 16.0 * n * n * lags * threads,
+                           o.memory_limit_gib, "memory");
+  const simulation::Engine engine(config);
+  const bool random = evaluation::is_random(c.condition);
+  simulation::RunPlan plan{random ? o.realisations : 1, random ? o.bins : 1, threads, width};
+  simulation::RunControl rc;
+  if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
+  rc.cancel = control.cancel;
+  auto make_worker = [&]() -> simulation::Accumulate {
+    auto ws = std::shared_ptr<simulation::Engine::Workspace>(engine.make_workspace().release(),
+                                                             simulation::Engine::WorkspaceDeleter{});
+    auto terms = std::make_shared<std::vector<cdouble>>(static_cast<std::size_t>(n) * n * lags);
+    return [&, ws, terms, n, pairs, lags](long realisation, double* s) {
+      engine.realise(o.seed, realisation, *ws, {nullptr, terms->data()});
+      const cdouble* t = terms->data();
+      auto term = [&](int index, int k) { return t[static_cast<std::size_t>(index) * lags + k]; };
+      for (int k = 0; k < lags; ++k) {
+        cdouble dc(0, 0);
+        for (int b = 0; b < n; ++b) dc += term(b, k);
+        if (k == 0) s[0] += dc.real();
+        s[1 + k] += std::norm(dc);
+        // The mirror at +lag is the baseline term at -lag: averaging both makes the curve symmetric.
+        for (int p = 0; p < pairs; ++p)
+          s[1 + static_cast<std::size_t>(1 + p) * lags + k] += 0.5 * (std::norm(term(n + 2 * p, k)) + std::norm(term(n + 2 * p + 1, k)));
+      }
+    };
+  };
+  const auto bins = simulation::run_realisations(plan, make_worker, rc);
+  auto curve = [&](std::size_t offset, std::vector<double>& mean, std::vector<double>& error) {
+    mean.assign(lags, 0.0);
+    error.assign(lags, 0.0);
+    for (int k = 0; k < lags; ++k) {
+      std::vector<double> per_bin;
+      for (const auto& b : bins) {
+        const double f = b.sums[0] / b.realisations;
+        per_bin.push_back(static_cast<double>(n) * n * (b.sums[offset + k] / b.realisations) / (f * f));
+      }
+      const auto m = simulation::mean_and_error(per_bin);
+      mean[k] = m.mean;
+      error[k] = m.standard_error;
+    }
+  };
+  curve(1, c.dc_v2, c.dc_v2_stderr);
+  c.pair_v2.resize(pairs);
+  c.pair_v2_stderr.resize(pairs);
+  for (int p = 0; p < pairs; ++p) curve(1 + static_cast<std::size_t>(1 + p) * lags, c.pair_v2[p], c.pair_v2_stderr[p]);
+  c.realisations = plan.realisations;
+  c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+double ScreeningCurves::pair_at(int pair, long offset) const { return at(pair_v2[pair], *this, offset); }
+double ScreeningCurves::pair_stderr_at(int pair, long offset) const { return at(pair_v2_stderr[pair], *this, offset); }
+double ScreeningCurves::dc_at(long offset) const { return at(dc_v2, *this, offset); }
+double ScreeningCurves::dc_stderr_at(long offset) const { return at(dc_v2_stderr, *this, offset); }
+
+std::string default_cache_directory() {
+  if (const char* p = std::getenv("PUPILXT_CACHE"); p && *p) return p;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return (std::filesystem::path(x) / "pupilxt").string();
+  if (const char* h = std::getenv("HOME"); h && *h) return (std::filesystem::path(h) / ".cache" / "pupilxt").string();
+  return "";
+}
+
+ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptions& o, const ScreeningRequest& r,
+                                 const EvaluateControl& control) {
+  o.validate();
+  condition.validate(r.beams);
+  ScreeningCurves c;
+  c.condition = condition;
+  c.beams = r.beams;
+  c.pupil_px = o.pupil_px;
+  c.image_grid = r.image_grid;
+  c.periodic = condition.pinhole;
+  const int lags = curve_lags(condition, o, r);
+  const nlohmann::json key = cache_key(condition, o, r, lags);
+  const std::string path = r.cache_directory.empty() ? "" : cache_path(r.cache_directory, key);
+  if (!path.empty() && read_cache(path, key, c)) return c;
+  simulate_curves(c, o, r, lags, control);
+  if (!path.empty()) {
+    try {
+      write_cache(path, key, c);
+      c.cache_file = path;
+    } catch (const std::exception&) {
+      // An unwritable cache costs time on the next run, never a result.
+    }
+  }
+  return c;
+}
+
+LayoutEvaluation screen_layout(const Layout& layout, const std::vector<ScreeningCurves>& curves,
+                               const EvaluateOptions& o, bool detail) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  LayoutEvaluation e;
+  e.layout = layout;
+  e.options = o;
+  e.method = "screened";
+  e.positions_px = positions_in_pixels(layout, o.pupil_px);
+  const auto& px = e.positions_px;
+  const int n = layout.beam_count();
+  const auto baselines = layout.baselines();
+  for (const auto& c : curves) {
+    ConditionEvaluation ce;
+    ce.condition = c.condition;
+    ce.realisations = c.realisations;
+    ce.image_grid = c.image_grid;
+    for (const auto& q : baselines) {
+      const int own = combination::Combiner::pair_index(q.beam_i, q.beam_j, n);
+      const long f = px[q.beam_j] - px[q.beam_i];
+      BaselineCrosstalk x;
+      x.beam_i = q.beam_i;
+      x.beam_j = q.beam_j;
+      x.spatial_frequency = layout.to_beam_diameters(q.separation_in_steps);
+      x.v2_own = c.pair_at(own, 0);
+      x.v2_own_stderr = c.pair_stderr_at(own, 0);
+      x.dc = c.dc_at(f);
+      x.dc_stderr = c.dc_stderr_at(f);
+      double leak = x.dc, var = x.dc_stderr * x.dc_stderr;
+      for (const auto& t : baselines) {
+        const int p = combination::Combiner::pair_index(t.beam_i, t.beam_j, n);
+        const long g = px[t.beam_j] - px[t.beam_i];
+        const double centre = layout.to_beam_diameters(t.separation_in_steps);
+        for (int mirror = 0; mirror < 2; ++mirror) {
+          if (p == own && !mirror) continue;
+          const long offset = mirror ? f + g : f - g;
+          const double v = c.pair_at(p, offset), se = c.pair_stderr_at(p, offset);
+          leak += v;
+          var += se * se;
+          if (detail)
+            (mirror ? x.mirrored : x.baselines)
+                .push_back({t.beam_i, t.beam_j, mirror ? -centre : centre,
+                            (mirror ? -centre : centre) - x.spatial_frequency, v, se});
+        }
+      }
+      x.delta_v2 = leak;
+      x.delta_v2_stderr = std::sqrt(var);
+      x.v2_measured = x.v2_own + leak;
+      x.v2_measured_stderr = std::sqrt(var + x.v2_own_stderr * x.v2_own_stderr);
+      x.relative_delta_v2 = x.v2_own != 0 ? leak / x.v2_own : 0;
+      x.v2_measured_direct = x.v2_measured_direct_stderr = x.delta_v2_direct = x.delta_v2_direct_stderr = nan;
+      x.interference = x.interference_stderr = nan;
+      auto larger = [](const TermLeak& a, const TermLeak& b) { return a.delta_v2 > b.delta_v2; };
+      std::stable_sort(x.baselines.begin(), x.baselines.end(), larger);
+      std::stable_sort(x.mirrored.begin(), x.mirrored.end(), larger);
+      ce.baselines.push_back(std::move(x));
+    }
+    e.per_condition.push_back(std::move(ce));
+  }
+  summarise_worst(e);
+  return e;
+}
+
+}  // namespace pupilxt
