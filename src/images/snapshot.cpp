@@ -1,0 +1,268 @@
+#include "images/snapshot.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <system_error>
+
+#include <Eigen/Core>
+
+#include "pupilxt/io.hpp"
+#include "pupilxt/version.hpp"
+
+namespace pupilxt::images {
+
+namespace fs = std::filesystem;
+using cdouble = std::complex<double>;
+using simulation::Engine;
+using simulation::EngineConfig;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kMaxPsfHalf = 511;   // PSF side <= 1023 pixels
+
+// ---- Pupil plane ----------------------------------------------------------------------------
+
+// Every beam's field (after propagation and the stop) added at its offset along x on one canvas,
+// as the combiner sees the pupil plane: overlapping wings interfere. [y][x].
+struct Canvas {
+  int width = 0, height = 0;
+  int beam0_x = 0;                  // column of beam 0's centre
+  std::vector<std::complex<float>> e;
+};
+
+Canvas combined_pupil(const Engine& engine, const Engine::Workspace& work) {
+  const auto& beams = engine.config().beams;
+  const int h = engine.field_half(), n = 2 * h + 1;
+  int lo = beams[0].position_px, hi = lo;
+  for (const auto& b : beams) lo = std::min(lo, b.position_px), hi = std::max(hi, b.position_px);
+  Canvas c;
+  c.width = hi - lo + n;
+  c.height = n;
+  c.beam0_x = beams[0].position_px - lo + h;
+  c.e.assign(static_cast<std::size_t>(c.width) * n, {0, 0});
+  for (std::size_t j = 0; j < beams.size(); ++j) {
+    const fft::cfloat* f = engine.field(work, static_cast<int>(j));
+    const int x0 = beams[j].position_px - lo;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) c.e[static_cast<std::size_t>(y) * c.width + x0 + x] += f[static_cast<std::size_t>(y) * n + x];
+  }
+  return c;
+}
+
+// ---- Image plane ----------------------------------------------------------------------------
+
+// The PSF samples image pixels u = (k - half) * step, k = 0 .. 2 half, in the engine's image pixels.
+struct PsfGrid {
+  int half = 0;
+  int step = 1;
+  int side() const { return 2 * half + 1; }
+  long offset(int k) const { return static_cast<long>(k - half) * step; }
+};
+
+PsfGrid psf_grid(const EngineConfig& c, int requested_half) {
+  const int wanted = requested_half > 0
+                         ? requested_half
+                         : std::max(1, static_cast<int>(std::lround(3.0 * c.image_grid / c.pupil_px)));
+  PsfGrid g;
+  g.step = (wanted + kMaxPsfHalf - 1) / kMaxPsfHalf;
+  g.half = wanted / g.step;
+  return g;
+}
+
+// exp(-2 pi i m / N) with m reduced modulo N first, so the phase is exact for any integer m.
+cdouble unit_root(long long m, long big_n) {
+  const long long r = ((m % big_n) + big_n) % big_n;
+  return std::polar(1.0, -2 * kPi * static_cast<double>(r) / static_cast<double>(big_n));
+}
+
+// Matrix Fourier transform rows: W(k, i) = exp(-2 pi i u_k x_i / N), x_i = i - h (Soummer et al. 2007).
+Eigen::MatrixXcd mft_matrix(const PsfGrid& g, int h, long big_n) {
+  Eigen::MatrixXcd w(g.side(), 2 * h + 1);
+  for (int k = 0; k < g.side(); ++k)
+    for (int i = 0; i <= 2 * h; ++i) w(k, i) = unit_root(static_cast<long long>(g.offset(k)) * (i - h), big_n);
+  return w;
+}
+
+// Without a stop the fields are the unpropagated pupils and the combiner applies beam j's
+// propagation in the image plane: exp(-i pi lambda_z (u / N)^2) per axis. With a stop: 1.
+Eigen::VectorXcd image_propagation(const EngineConfig& c, const PsfGrid& g, int beam) {
+  Eigen::VectorXcd h = Eigen::VectorXcd::Ones(g.side());
+  if (c.stop) return h;
+  for (int k = 0; k < g.side(); ++k) {
+    const double f = static_cast<double>(g.offset(k)) / static_cast<double>(c.image_grid);
+    h[k] = std::polar(1.0, -kPi * c.beams[beam].lambda_z * f * f);
+  }
+  return h;
+}
+
+// |sum_j A_j(u, v)|^2, [v][u]: A_j = diag(h_j) W F_j W^T diag(ramp_j h_j), ramp_j = exp(-2 pi i u x_j / N).
+std::vector<float> psf_image(const Engine& engine, const Engine::Workspace& work, const PsfGrid& g) {
+  const EngineConfig& c = engine.config();
+  const int h = engine.field_half(), n = 2 * h + 1, side = g.side();
+  const Eigen::MatrixXcd w = mft_matrix(g, h, c.image_grid);
+  Eigen::MatrixXcd total = Eigen::MatrixXcd::Zero(side, side);
+  using FieldMap = Eigen::Map<const Eigen::Matrix<std::complex<float>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  for (int j = 0; j < static_cast<int>(c.beams.size()); ++j) {
+    const Eigen::MatrixXcd field = FieldMap(engine.field(work, j), n, n).cast<cdouble>();   // rows y, columns x
+    const Eigen::VectorXcd hv = image_propagation(c, g, j);
+    Eigen::VectorXcd column_factor(side);
+    for (int k = 0; k < side; ++k)
+      column_factor[k] = hv[k] * unit_root(static_cast<long long>(g.offset(k)) * c.beams[j].position_px, c.image_grid);
+    total += hv.asDiagonal() * (w * field * w.transpose()) * column_factor.asDiagonal();
+  }
+  std::vector<float> psf(static_cast<std::size_t>(side) * side);
+  for (int v = 0; v < side; ++v)
+    for (int u = 0; u < side; ++u) psf[static_cast<std::size_t>(v) * side + u] = static_cast<float>(std::norm(total(v, u)));
+  return psf;
+}
+
+// The combiner's pixelated pinhole u^2 + v^2 < r^2 (engine image pixels) on the PSF grid: 1 / 0.
+std::vector<float> pinhole_mask(const EngineConfig& c, const PsfGrid& g) {
+  const int side = g.side();
+  const double r2 = c.pinhole_radius_px * c.pinhole_radius_px;
+  std::vector<float> mask(static_cast<std::size_t>(side) * side);
+  for (int v = 0; v < side; ++v)
+    for (int u = 0; u < side; ++u) {
+      const double du = static_cast<double>(g.offset(u)), dv = static_cast<double>(g.offset(v));
+      mask[static_cast<std::size_t>(v) * side + u] = du * du + dv * dv < r2 ? 1.0f : 0.0f;
+    }
+  return mask;
+}
+
+// ---- Header cards -----------------------------------------------------------------------------
+
+// Linear axis `axis` (1 = x, 2 = y): pixel crpix (1-based, FITS) has coordinate 0; cdelt per pixel.
+void add_axis(std::vector<FitsCard>& cards, int axis, const std::string& ctype, double crpix, double cdelt,
+              const std::string& unit) {
+  const std::string a = std::to_string(axis);
+  cards.push_back({"CTYPE" + a, ctype, "coordinate in " + unit});
+  cards.push_back({"CRPIX" + a, crpix, "reference pixel (1-based): coordinate 0"});
+  cards.push_back({"CRVAL" + a, 0.0, unit});
+  cards.push_back({"CDELT" + a, cdelt, unit + " per pixel"});
+}
+
+FitsCard seed_card(std::uint64_t seed) {
+  if (seed <= static_cast<std::uint64_t>(LLONG_MAX)) return {"SEED", static_cast<long long>(seed), "random stream"};
+  return {"SEED", std::to_string(seed), "random stream (above 2^63: as text)"};
+}
+
+// What every snapshot file records about the engine and the realisation.
+std::vector<FitsCard> geometry_cards(const EngineConfig& c, int field_half, std::uint64_t seed, long realisation) {
+  std::vector<FitsCard> cards;
+  cards.push_back({"CREATOR", std::string("pupilxt ") + kVersion, "program"});
+  cards.push_back({"PUPILPX", static_cast<long long>(c.pupil_px), "pupil pixels per beam diameter d"});
+  cards.push_back({"NBEAMS", static_cast<long long>(c.beams.size()), "beams"});
+  for (std::size_t j = 0; j < c.beams.size(); ++j) {
+    const std::string i = std::to_string(j);
+    cards.push_back({"POS" + i, static_cast<long long>(c.beams[j].position_px), "beam " + i + " offset along x, pupil px"});
+    cards.push_back({"LAMZ" + i, c.beams[j].lambda_z, "beam " + i + " propagation lambda z, pupil px^2"});
+  }
+  cards.push_back({"STOP", c.stop, "field stop at the combiner"});
+  cards.push_back({"FIELDPX", static_cast<long long>(2 * field_half + 1), "side of each beam's field, pupil px"});
+  cards.push_back({"IMGGRID", static_cast<long long>(c.image_grid), "N: image pixel = lambda / (N pupil px)"});
+  cards.push_back({"PINHOLE", c.pinhole, "pinhole in the image plane"});
+  if (c.pinhole) {
+    cards.push_back({"PINRAD", c.pinhole_radius_px, "pinhole radius, image px (disc u^2+v^2 < r^2)"});
+    cards.push_back({"PINRADLD", c.pinhole_radius_px * c.pupil_px / c.image_grid, "pinhole radius, lambda/d"});
+  }
+  cards.push_back(seed_card(seed));
+  cards.push_back({"REALISN", static_cast<long long>(realisation), "realisation index in the stream"});
+  return cards;
+}
+
+std::vector<FitsCard> joined(std::vector<FitsCard> a, const std::vector<FitsCard>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+void write_pupil_images(const Engine& engine, const Engine::Workspace& work, const fs::path& dir,
+                        const std::vector<FitsCard>& common) {
+  const EngineConfig& c = engine.config();
+  const Canvas canvas = combined_pupil(engine, work);
+  std::vector<float> intensity(canvas.e.size()), phase(canvas.e.size());
+  for (std::size_t i = 0; i < canvas.e.size(); ++i) {
+    intensity[i] = std::norm(canvas.e[i]);
+    // No light, no phase: NaN, which ds9 and astropy show as blank.
+    phase[i] = intensity[i] > 0 ? std::arg(canvas.e[i]) : std::numeric_limits<float>::quiet_NaN();
+  }
+  std::vector<FitsCard> cards;
+  const double scale = 1.0 / c.pupil_px;
+  add_axis(cards, 1, "PUPIL-X", canvas.beam0_x + 1.0, scale, "beam diameters d (x = 0: beam 0 centre)");
+  add_axis(cards, 2, "PUPIL-Y", engine.field_half() + 1.0, scale, "beam diameters d");
+  cards.push_back({"PROPAGD", c.stop, c.stop ? "after propagation and the stop" : "no stop: unpropagated pupils"});
+  cards = joined(std::move(cards), common);
+  auto with = [&cards](const std::string& bunit, const std::string& what) {
+    return joined({{"BUNIT", bunit, what}}, cards);
+  };
+  write_fits_image((dir / "pupil_intensity.fits").string(), canvas.width, canvas.height, intensity,
+                   with("", "|E|^2, unit input amplitude"));
+  write_fits_image((dir / "pupil_phase.fits").string(), canvas.width, canvas.height, phase,
+                   with("rad", "arg E in (-pi, pi]; NaN where E = 0"));
+}
+
+void write_image_plane(const Engine& engine, const Engine::Workspace& work, const fs::path& dir,
+                       const std::vector<FitsCard>& common, int psf_half_width_px) {
+  const EngineConfig& c = engine.config();
+  const PsfGrid g = psf_grid(c, psf_half_width_px);
+  // One engine image pixel is d / N lambda/d (lambda / (N pupil px), d pupil px per diameter).
+  const double scale = static_cast<double>(g.step) * c.pupil_px / c.image_grid;
+  std::vector<FitsCard> cards;
+  add_axis(cards, 1, "IMAGE-X", g.half + 1.0, scale, "lambda/d");
+  add_axis(cards, 2, "IMAGE-Y", g.half + 1.0, scale, "lambda/d");
+  cards.push_back({"PSFSTEP", static_cast<long long>(g.step), "engine image px per PSF pixel"});
+  cards = joined(std::move(cards), common);
+  write_fits_image((dir / "psf.fits").string(), g.side(), g.side(), psf_image(engine, work, g),
+                   joined({{"BUNIT", std::string(), "|sum_j A_j|^2, unit pupil amplitude, unnormalised DFT"}}, cards));
+  if (c.pinhole)
+    write_fits_image((dir / "pinhole_mask.fits").string(), g.side(), g.side(), pinhole_mask(c, g),
+                     joined({{"BUNIT", std::string(), "1 inside the pinhole, 0 outside"}}, cards));
+}
+
+}  // namespace
+
+void write_realisation_images(const Engine& engine, std::uint64_t seed, long realisation, const std::string& directory,
+                              const std::vector<FitsCard>& parameters, int psf_half_width_px) {
+  if (psf_half_width_px < 0) throw InputError("psf_half_width", "negative", "0 (automatic) or a positive pixel count");
+  const fs::path dir(directory);
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error || !fs::is_directory(dir))
+    throw InputError("save_images", "cannot create folder " + directory + (error ? ": " + error.message() : ""),
+                     "a writable folder");
+  auto work = engine.make_workspace();
+  engine.pupil_fields(seed, realisation, *work);
+  engine.propagate(*work);
+  const auto common = joined(geometry_cards(engine.config(), engine.field_half(), seed, realisation), parameters);
+  write_pupil_images(engine, *work, dir, common);
+  write_image_plane(engine, *work, dir, common, psf_half_width_px);
+}
+
+void write_mtf_image(const std::string& path, const std::vector<double>& spatial_frequency,
+                     const std::vector<double>& values, const std::vector<FitsCard>& parameters, const std::string& bunit) {
+  const std::size_t count = values.size();
+  if (count == 0 || spatial_frequency.size() != count)
+    throw std::invalid_argument(path + ": MTF image needs as many frequencies as values (and at least one)");
+  const double step = count > 1 ? spatial_frequency[1] - spatial_frequency[0] : 1.0;
+  for (std::size_t i = 1; i < count; ++i)
+    if (std::abs(spatial_frequency[i] - spatial_frequency[0] - step * static_cast<double>(i)) > 1e-6 * std::abs(step))
+      throw std::invalid_argument(path + ": MTF image needs uniformly spaced frequencies (a linear FITS axis)");
+  std::vector<FitsCard> cards = {
+      {"BUNIT", bunit, "values"},
+      {"CTYPE1", std::string("SPATFREQ"), "spatial frequency: baseline / beam diameter d"},
+      {"CRPIX1", 1.0, "reference pixel (1-based)"},
+      {"CRVAL1", spatial_frequency[0], "frequency of the first pixel, beam diameters"},
+      {"CDELT1", step, "frequency step, beam diameters per pixel"},
+      {"CREATOR", std::string("pupilxt ") + kVersion, "program"},
+  };
+  const std::vector<float> data(values.begin(), values.end());
+  write_fits_image(path, static_cast<int>(count), 1, data, joined(std::move(cards), parameters));
+}
+
+}  // namespace pupilxt::images
