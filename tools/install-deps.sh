@@ -12,6 +12,7 @@ packages=(
   libcli11-dev                       # command line
   libcfitsio-dev                     # FITS images
   python3 python3-numpy python3-matplotlib   # plotting tools
+  chromium                           # headless browser for the report test
 )
 
 missing=()

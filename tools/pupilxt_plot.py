@@ -1,0 +1,635 @@
+#!/usr/bin/python3
+"""Plots of pupilxt's JSON outputs (layout, curve, evaluate, rank) as PNG or SVG.
+
+    pupilxt_plot.py KIND INPUT.json [INPUT2.json ...] -o OUT.png|OUT.svg
+                    [--reference PAPER.csv] [--title T] [--index K] [--beta B]
+
+Every reader turns one input file into plain numbers first (extract_* functions), so a bad file is
+reported by name before anything is drawn; the figure_* functions only draw. pupilxt_report.py
+imports both halves.
+"""
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import sys
+import tempfile
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: no display on build machines
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib import patches  # noqa: E402
+
+KINDS = ("layout", "curve", "evaluate", "rank")
+LOG_FLOOR = 1e-12          # V² values at or below this are drawn at the floor of log axes
+FIGSIZE = (10, 6)          # inches; 1500 x 900 px at PNG_DPI
+PNG_DPI = 150
+HIGHLIGHT = "#d62728"      # contrasting red against viridis/cividis for overlaps and the worst
+INDIVIDUAL_NEIGHBOURS = 4  # neighbour baselines stacked individually; the rest are "other"
+
+plt.rcParams.update({"font.size": 13, "axes.titlesize": 14, "axes.labelsize": 13,
+                     "legend.fontsize": 12, "xtick.labelsize": 12, "ytick.labelsize": 12,
+                     "svg.hashsalt": "pupilxt"})  # reproducible SVG ids
+
+
+class InputError(Exception):
+    """A problem with one input or output file, reported as one line naming it."""
+
+    def __init__(self, path, message):
+        super().__init__(message)
+        self.path = path
+        self.message = message
+
+    def line(self, program="pupilxt plot"):
+        return f"{program}: error: {self.path}: {self.message}"
+
+
+class Missing(Exception):
+    """A missing or malformed field; wrapped into InputError with the file's name."""
+
+
+# ---------------------------------------------------------------- reading JSON
+def load_json(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            doc = json.load(f)
+    except FileNotFoundError:
+        raise InputError(path, "no such file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(path, f"cannot read ({exc.__class__.__name__})") from None
+    except json.JSONDecodeError as exc:
+        raise InputError(path, f"not JSON (line {exc.lineno}: {exc.msg})") from None
+    if not isinstance(doc, dict):
+        raise InputError(path, "not a JSON object")
+    return doc
+
+
+def need(obj, key, where=""):
+    """obj[key], or Missing("no key 'key'") naming where it was looked for."""
+    if not isinstance(obj, dict) or key not in obj:
+        raise Missing(f"no key '{key}'" + (f" in {where}" if where else ""))
+    return obj[key]
+
+
+def numbers(value, what):
+    """A list of finite-or-not floats; Missing when it is not a list of numbers."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise Missing(f"'{what}' is not a list of numbers") from None
+    if arr.ndim != 1:
+        raise Missing(f"'{what}' is not a list of numbers")
+    return arr
+
+
+def number(value, what):
+    """A float; "inf" (pupilxt's spelling of no stop) is accepted."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise Missing(f"'{what}' is not a number") from None
+
+
+def pick(items, index, what):
+    if not isinstance(items, list):
+        raise Missing(f"'{what}' is not a list")
+    if not items:
+        raise Missing(f"'{what}' is empty")
+    if not -len(items) <= index < len(items):
+        raise Missing(f"'{what}' has {len(items)} entries, no index {index}")
+    return items[index]
+
+
+def entry_of(doc, index):
+    """The layout-bearing object of any pupilxt JSON: rank → ranking[K], search → layouts[K],
+    evaluate and bare layouts → the document itself."""
+    if "ranking" in doc:
+        return pick(doc["ranking"], index, "ranking")
+    if "layouts" in doc:
+        return pick(doc["layouts"], index, "layouts")
+    return doc
+
+
+def positions_of(entry):
+    holder = entry["layout"] if isinstance(entry.get("layout"), dict) else entry
+    pos = numbers(need(holder, "positions", "layout" if holder is not entry else ""), "positions")
+    if pos.size < 2:
+        raise Missing("'positions' needs at least 2 beams")
+    return np.sort(pos)
+
+
+def layout_name(entry, default=""):
+    holder = entry.get("layout") if isinstance(entry.get("layout"), dict) else entry
+    return str(holder.get("name") or default)
+
+
+def beta_of(conditions, default):
+    """Stop diameter drawn for a layout: the widest finite stop of the conditions' envelope
+    (the worst case for overlaps); inf when every condition runs without a stop."""
+    if not conditions:
+        return default
+    betas = [number(need(c, "beta", "conditions"), "beta") for c in conditions]
+    finite = [b for b in betas if math.isfinite(b)]
+    return max(finite) if finite else math.inf
+
+
+def with_file(path, extract, *args):
+    """Runs one extractor, turning Missing/shape errors into an InputError naming path."""
+    try:
+        return extract(*args)
+    except Missing as exc:
+        raise InputError(path, str(exc)) from None
+    except (TypeError, ValueError, AttributeError, KeyError, IndexError) as exc:
+        raise InputError(path, f"malformed input ({exc.__class__.__name__}: {exc})") from None
+
+
+# ---------------------------------------------------------------- extracting plain data
+def extract_layout(doc, index=0, beta=2.0):
+    entry = entry_of(doc, index)
+    return {"positions": positions_of(entry), "beta": beta_of(doc.get("conditions"), beta),
+            "name": layout_name(entry, layout_name(doc))}
+
+
+def fmt(x):
+    return f"{x:g}" if isinstance(x, (int, float, np.floating)) else str(x)
+
+
+def fmt_list(values):
+    return "[" + ", ".join(fmt(float(v)) for v in values) + "]"
+
+
+def simulate_label(params):
+    """Legend text of a simulate run from its parameters (alpha is moot without atmosphere)."""
+    greek = [("alpha", "α"), ("beta", "β"), ("delta", "δ"), ("gamma", "γ"), ("tiptilt", "T")]
+    atmosphere = params.get("atmosphere", True)
+    parts = [f"{sym}={fmt(params[k])}" for k, sym in greek
+             if k in params and (atmosphere or k != "alpha")]
+    if not atmosphere:
+        parts.append("no atm.")
+    if params.get("pinhole"):
+        parts.append(f"pinhole R={fmt(params.get('pinhole_radius', 1.22))}")
+    return ", ".join(parts)
+
+
+def series(label, f, v2, err):
+    f, v2 = numbers(f, "spatial_frequency"), numbers(v2, "v2")
+    err = numbers(err, "v2_stderr") if err is not None else np.zeros_like(v2)
+    if not (f.size == v2.size == err.size) or f.size == 0:
+        raise Missing("'spatial_frequency', 'v2' and 'v2_stderr' differ in length or are empty")
+    return {"label": label, "f": f, "v2": v2, "err": err}
+
+
+def condition_name(conditions, k):
+    if isinstance(conditions, list) and isinstance(k, int) and 0 <= k < len(conditions):
+        return str(conditions[k].get("name") or f"condition {k}")
+    return f"condition {k}"
+
+
+def extract_curves(doc, index=0):
+    """V² curves of a simulate JSON (one) or of an evaluate/rank entry's `curves` (one per
+    condition)."""
+    if "parameters" in doc or "v2" in doc:
+        return [series(simulate_label(doc.get("parameters", {})), need(doc, "spatial_frequency"),
+                       need(doc, "v2"), doc.get("v2_stderr"))]
+    entry = entry_of(doc, index)
+    curves = need(entry, "curves")
+    if not isinstance(curves, list) or not curves:
+        raise Missing("'curves' is empty")
+    name = layout_name(entry)
+    out = []
+    for c in curves:
+        label = condition_name(doc.get("conditions"), c.get("condition", 0))
+        out.append(series(f"{name}: {label}" if name else label, need(c, "spatial_frequency",
+                          "curves"), need(c, "v2", "curves"), c.get("v2_stderr")))
+    return out
+
+
+def read_reference(path):
+    """The paper's published curve: spatial frequency then V per bin (empty cells for runs
+    without atmosphere); returns the bin mean of V²."""
+    try:
+        with open(path, newline="", encoding="utf-8") as f:
+            rows = [r for r in csv.reader(f) if r]
+    except OSError as exc:
+        raise InputError(path, f"cannot read ({exc.__class__.__name__})") from None
+    if len(rows) < 2:
+        raise InputError(path, "no data rows")
+    try:
+        table = np.array([[float(x) if x.strip() else np.nan for x in r] for r in rows[1:]])
+    except ValueError:
+        raise InputError(path, "non-numeric cell") from None
+    if table.ndim != 2 or table.shape[1] < 2:
+        raise InputError(path, "needs a frequency column and at least one V column")
+    v2 = np.nanmean(table[:, 1:] ** 2, axis=1)
+    return series(f"paper: {os.path.splitext(os.path.basename(path))[0]}", table[:, 0], v2, None)
+
+
+def beams_label(beams):
+    return "-".join(str(int(b)) for b in beams)
+
+
+def extract_breakdown(doc, index=0):
+    """Per-baseline ΔV² split by source: DC, the largest neighbour baselines individually,
+    the other neighbours together, and the mirrored terms summed."""
+    entry = entry_of(doc, index)
+    baselines = need(entry, "baselines")
+    if not isinstance(baselines, list) or not baselines:
+        raise Missing("'baselines' is empty")
+    rows = [breakdown_row(b) for b in baselines]
+    # The neighbours worth naming are the largest contributors anywhere in the layout.
+    peak = {}
+    for r in rows:
+        for pair, v in r["neighbours"].items():
+            peak[pair] = max(peak.get(pair, 0.0), v)
+    named = sorted(peak, key=peak.get, reverse=True)[:INDIVIDUAL_NEIGHBOURS]
+    named = [p for p in named if peak[p] > 0]
+    sources = {"DC term": [r["dc"] for r in rows]}
+    for pair in named:
+        sources[f"baseline {pair}"] = [r["neighbours"].get(pair, 0.0) for r in rows]
+    sources["other baselines"] = [sum(v for p, v in r["neighbours"].items() if p not in named)
+                                  for r in rows]
+    sources["mirrored terms"] = [r["mirrored"] for r in rows]
+    worst = entry.get("worst") or {}
+    worst_beams = [int(b) for b in worst.get("beams", [])]
+    return {"labels": [r["label"] for r in rows],
+            "sources": {k: np.clip(np.asarray(v, float), 0, None) for k, v in sources.items()},
+            "measured": np.array([r["delta"] for r in rows]),
+            "measured_err": np.array([r["delta_err"] for r in rows]),
+            "worst_index": next((i for i, r in enumerate(rows) if r["beams"] == worst_beams), None),
+            "worst": worst, "name": layout_name(entry, layout_name(doc))}
+
+
+def breakdown_row(b):
+    leak = need(b, "leak", "baselines")
+    beams = [int(x) for x in need(b, "beams", "baselines")]
+    f = number(need(b, "spatial_frequency", "baselines"), "spatial_frequency")
+    neighbours = {}
+    for t in need(leak, "baselines", "leak"):
+        pair = beams_label(need(t, "beams", "leak.baselines"))
+        neighbours[pair] = neighbours.get(pair, 0.0) + number(need(t, "delta_v2"), "delta_v2")
+    mirrored = sum(number(need(t, "delta_v2", "leak.mirrored"), "delta_v2")
+                   for t in need(leak, "mirrored", "leak"))
+    return {"label": f"{beams_label(beams)} ({fmt(f)})", "beams": beams,
+            "dc": number(need(leak, "dc", "leak"), "dc"), "neighbours": neighbours,
+            "mirrored": mirrored, "delta": number(need(b, "delta_v2", "baselines"), "delta_v2"),
+            "delta_err": number(b.get("delta_v2_stderr", 0.0), "delta_v2_stderr")}
+
+
+def extract_rank(doc):
+    cands = need(doc, "all_candidates")
+    if not isinstance(cands, list) or not cands:
+        raise Missing("'all_candidates' is empty")
+    length = numbers([need(c, "length", "all_candidates") for c in cands], "length")
+    worst = numbers([need(c, "worst_delta_v2", "all_candidates") for c in cands], "worst_delta_v2")
+    verified = np.array([bool(c.get("verified", False)) for c in cands])
+    pareto = doc.get("pareto") or []
+    p_len = numbers([need(p, "length", "pareto") for p in pareto], "length")
+    p_worst = numbers([need(p, "worst_delta_v2", "pareto") for p in pareto], "worst_delta_v2")
+    order = np.argsort(p_len, kind="stable")
+    top = next((c for c in cands if c.get("rank") == 1), None)
+    top_positions = top.get("positions") if top else None
+    return {"length": length, "worst": worst, "verified": verified,
+            "pareto_length": p_len[order], "pareto_worst": p_worst[order],
+            "top": (number(top["length"], "length"), number(top["worst_delta_v2"], "worst"),
+                    top_positions) if top else None,
+            "candidates": int(doc.get("candidates", len(cands)))}
+
+
+# ---------------------------------------------------------------- drawing
+def colours(n, cmap="viridis"):
+    """n distinct colours of a perceptually uniform map, avoiding its pale yellow end."""
+    return plt.get_cmap(cmap)(np.linspace(0.0, 0.85, max(n, 1)))
+
+
+def new_figure(**kwargs):
+    return plt.figure(figsize=FIGSIZE, **kwargs)
+
+
+def term_reaches(positions):
+    """MTF terms on the positive side: the DC term and each baseline at +separation."""
+    terms = [("DC", 0.0)]
+    n = len(positions)
+    for i in range(n):
+        for j in range(i + 1, n):
+            terms.append((f"{i}-{j}", positions[j] - positions[i]))
+    return sorted(terms, key=lambda t: t[1])
+
+
+def overlaps(interval, others):
+    """The parts of interval that also lie in any of the other intervals, merged (so that
+    translucent highlights are not painted twice)."""
+    lo, hi = interval
+    parts = sorted((max(lo, a), min(hi, b)) for a, b in others if max(lo, a) < min(hi, b))
+    merged = []
+    for a, b in parts:
+        if merged and a <= merged[-1][1]:
+            merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+        else:
+            merged.append((a, b))
+    return merged
+
+
+def draw_reach(ax, y, centre, radius, others, height, colour, alpha):
+    """One term's reach ±radius as a bar; the parts overlapping other terms in HIGHLIGHT."""
+    span = (centre - radius, centre + radius)
+    ax.barh(y, 2 * radius, left=span[0], height=height, color=colour, alpha=alpha, lw=0)
+    for a, b in overlaps(span, others):
+        ax.barh(y, b - a, left=a, height=height, color=HIGHLIGHT, alpha=alpha, lw=0)
+
+
+def draw_beams(ax, positions, beta):
+    """Beams as unit circles with their dashed stops, baselines as labelled arcs above."""
+    seps = sorted({round(positions[j] - positions[i], 9) for i in range(len(positions))
+                   for j in range(i + 1, len(positions))})
+    cmap = dict(zip(seps, colours(len(seps))))
+    label_arcs = len(positions) <= 8  # 28 labels at most; beyond that they are unreadable
+    top = 0.0
+    for i, xi in enumerate(positions):
+        for xj in positions[i + 1:]:
+            sep = xj - xi
+            h = 1.2 + 0.45 * sep  # arc height grows with separation so arcs stay apart
+            ax.add_patch(patches.Arc(((xi + xj) / 2, 0.5), sep, 2 * h, theta1=0, theta2=180,
+                                     color=cmap[round(sep, 9)], lw=1.6))
+            if label_arcs:
+                ax.text((xi + xj) / 2, 0.5 + h, fmt(sep), ha="center", va="bottom", fontsize=12,
+                        bbox={"fc": "white", "ec": "none", "pad": 0.5})
+            top = max(top, 0.5 + h)
+    for k, x in enumerate(positions):
+        ax.add_patch(patches.Circle((x, 0), 0.5, color=colours(1)[0], alpha=0.8))
+        if math.isfinite(beta):
+            ax.add_patch(patches.Circle((x, 0), beta / 2, fill=False, ls="--", color="0.35"))
+        ax.text(x, 0, str(k), ha="center", va="center", color="white", fontsize=12)
+    r = beta / 2 if math.isfinite(beta) else 0.5
+    ax.set_xlim(positions[0] - r - 0.5, positions[-1] + r + 0.5)
+    ax.set_ylim(-r - 0.3, top + 1.2)
+    ax.set_aspect("equal")
+    ax.set_yticks([])
+    ax.set_xlabel("beam position (beam diameters)")
+
+
+def draw_terms(ax, positions, beta):
+    terms = term_reaches(positions)
+    stop = math.isfinite(beta)
+    for y, (name, c) in enumerate(terms):
+        others = [t[1] for k, t in enumerate(terms) if k != y]
+        colour = colours(len(terms))[y]
+        if stop:  # the stop widens each term's reach from ±1 to ±β
+            draw_reach(ax, y, c, beta, [(o - beta, o + beta) for o in others], 0.8, colour, 0.25)
+        draw_reach(ax, y, c, 1.0, [(o - 1, o + 1) for o in others], 0.4, colour, 0.9)
+        ax.plot([c], [y], "k|", ms=max(3, min(14, 300 / len(terms))))
+    if len(terms) <= 30:  # beyond that the labels overprint; the frequency axis still tells
+        ax.set_yticks(range(len(terms)))
+        ax.set_yticklabels([t[0] for t in terms], fontsize=12)
+    else:
+        ax.set_yticks([])
+    ax.set_xlabel("spatial frequency (beam diameters)")
+    ax.set_ylabel("MTF term")
+    reach = f"thin: ±β={fmt(beta)} with the stop, " if stop else "no stop, "
+    ax.set_title(f"term reaches ({reach}thick: ±1 classical; red: overlap)", fontsize=12)
+    ax.grid(axis="x", alpha=0.3)
+
+
+def figure_layout(data, title=None):
+    pos = data["positions"] - data["positions"][0]
+    fig = plt.figure(figsize=(FIGSIZE[0], FIGSIZE[1] * 1.6))
+    grid = fig.add_gridspec(2, 1, height_ratios=[1, 1.3])
+    draw_beams(fig.add_subplot(grid[0]), pos, data["beta"])
+    draw_terms(fig.add_subplot(grid[1]), pos, data["beta"])
+    stop = f"β = {fmt(data['beta'])}" if math.isfinite(data["beta"]) else "no stop"
+    where = fmt_list(pos) if len(pos) <= 8 else f"({len(pos)} beams, length {fmt(pos[-1])})"
+    fig.suptitle(title or f"{data['name'] or 'layout'} {where}, {stop}")
+    fig.tight_layout()
+    return fig
+
+
+def figure_curve(curves, reference=None, title=None):
+    fig = new_figure()
+    ax = fig.add_subplot()
+    for s, colour in zip(curves, colours(len(curves))):
+        lo = np.clip(s["v2"] - s["err"], LOG_FLOOR, None)
+        hi = np.clip(s["v2"] + s["err"], LOG_FLOOR, None)
+        ax.fill_between(s["f"], lo, hi, color=colour, alpha=0.3, lw=0)
+        ax.plot(s["f"], np.clip(s["v2"], LOG_FLOOR, None), color=colour, lw=1.6, label=s["label"])
+    if reference is not None:
+        ax.plot(reference["f"], np.clip(reference["v2"], LOG_FLOOR, None), "k--", lw=1.2,
+                label=reference["label"])
+    ax.set_yscale("log")
+    set_curve_limits(ax, curves + ([reference] if reference is not None else []))
+    ax.set_xlabel("spatial frequency (beam diameters)")
+    ax.set_ylabel("V² (band: ± standard error)")
+    ax.grid(which="major", alpha=0.3)
+    ax.legend(loc="upper right")
+    ax.set_title(title or "V² against spatial frequency")
+    fig.tight_layout()
+    return fig
+
+
+def set_curve_limits(ax, curves):
+    """Frames the positive part of the curves: V² = 0 (beyond every term's reach) is drawn at
+    LOG_FLOOR but would otherwise squash the axis to 1e-12 and the long empty tail."""
+    positive = [s["v2"][s["v2"] > LOG_FLOOR] for s in curves]
+    low = min((p.min() for p in positive if p.size), default=LOG_FLOOR)
+    ax.set_ylim(bottom=max(LOG_FLOOR, low / 10))
+    last = [s["f"][s["v2"] > LOG_FLOOR].max() for s in curves if (s["v2"] > LOG_FLOOR).any()]
+    if last:
+        ax.set_xlim(min(s["f"].min() for s in curves), max(last) + 1)
+
+
+def use_log(values):
+    """Log axis when the positive values span more than two decades."""
+    pos = values[values > 0]
+    return pos.size > 1 and pos.max() / pos.min() > 100
+
+
+def stack_bounds(parts, log, floor):
+    """Segment boundaries of stacked bars (rows: sources). On a log axis each bar's visual height
+    from floor to its total is split in proportion to the sources' shares, since linear stacking
+    would hide every source but the largest."""
+    cum = np.vstack([np.zeros(parts.shape[1]), np.cumsum(parts, axis=0)])
+    if not log:
+        return cum
+    total = np.where(cum[-1] > 0, cum[-1], floor)
+    share = cum / total
+    return floor * (total / floor) ** share
+
+
+def figure_evaluate(data, title=None):
+    fig = new_figure()
+    ax = fig.add_subplot()
+    names = list(data["sources"])
+    parts = np.vstack([data["sources"][k] for k in names])
+    total = parts.sum(axis=0)
+    log = use_log(total)
+    floor = total[total > 0].min() / 3 if log else 0.0
+    bounds = stack_bounds(parts, log, floor)
+    x = np.arange(len(data["labels"]))
+    for k, (name, colour) in enumerate(zip(names, colours(len(names)))):
+        if parts[k].any():
+            ax.bar(x, bounds[k + 1] - bounds[k], bottom=bounds[k], color=colour, label=name,
+                   width=0.7)
+    ax.errorbar(x, np.maximum(data["measured"], floor) if log else data["measured"],
+                yerr=data["measured_err"], fmt="k_", ms=18, mew=2, lw=1,
+                label="measured ΔV² (± s.e.)")
+    ax.set_xticks(x)
+    ax.set_xticklabels(data["labels"], rotation=45 if len(x) > 8 else 0, ha="right"
+                       if len(x) > 8 else "center")
+    top = np.maximum(bounds[-1], data["measured"] + data["measured_err"])
+    mark_worst(ax, data, x, bounds[0], top)
+    ax.set_xlabel("baseline i-j (spatial frequency, beam diameters)")
+    if log:
+        ax.set_yscale("log")
+        ax.set_ylabel("ΔV² (log; segments: share of the bar's total)")
+        ax.set_ylim(floor, top.max() * 4)  # headroom for the worst label
+    else:
+        ax.set_ylabel("ΔV² (leak into the baseline's V²)")
+        low = min(0.0, (data["measured"] - data["measured_err"]).min())
+        ax.set_ylim(low * 1.15, top.max() * 1.15)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=12)
+    ax.set_title(title or f"ΔV² by source{': ' + data['name'] if data['name'] else ''}")
+    fig.tight_layout()
+    return fig
+
+
+def mark_worst(ax, data, x, bottom, top):
+    """Outlines the worst baseline's bar and labels it, so it stands out in any colour scheme."""
+    k = data["worst_index"]
+    if k is None:
+        return
+    ax.bar(x[k], top[k] - bottom[k], bottom=bottom[k], width=0.84, fill=False, ec=HIGHLIGHT,
+           lw=2.5)
+    worst = data["worst"].get("delta_v2", data["measured"][k])
+    left_half = k < len(x) / 2  # label grows away from the nearer edge of the axes
+    ax.annotate(f"worst: ΔV² = {worst:.3g}", (x[k], top[k]),
+                xytext=(-12 if left_half else 12, 14),
+                textcoords="offset points", ha="left" if left_half else "right",
+                color=HIGHLIGHT, fontsize=12,
+                arrowprops={"arrowstyle": "->", "color": HIGHLIGHT})
+    ax.get_xticklabels()[k].set(color=HIGHLIGHT, fontweight="bold")
+
+
+def figure_rank(data, title=None):
+    fig = new_figure()
+    ax = fig.add_subplot()
+    worst = np.clip(data["worst"], LOG_FLOOR, None)
+    v = data["verified"]
+    c_screen, c_ver = colours(2)
+    ax.scatter(data["length"][~v], worst[~v], s=22, color=c_screen, alpha=0.45, lw=0,
+               label=f"screened ({int((~v).sum())})")
+    ax.scatter(data["length"][v], worst[v], s=90, marker="D", color=c_ver, ec="k",
+               label=f"verified ({int(v.sum())})")
+    if data["pareto_length"].size:
+        ax.step(data["pareto_length"], np.clip(data["pareto_worst"], LOG_FLOOR, None),
+                where="post", color=HIGHLIGHT, lw=2, label="Pareto front")
+    if data["top"]:
+        length, w, pos = data["top"]
+        text = "rank 1" + (f": {fmt_list(pos)}" if pos else "")
+        right = length > np.mean(ax.get_xlim())  # keep the label inside the axes
+        ax.annotate(text, (length, max(w, LOG_FLOOR)), xytext=(-20 if right else 20, 25),
+                    textcoords="offset points", fontsize=12, ha="right" if right else "left",
+                    arrowprops={"arrowstyle": "->", "color": "k"})
+    ax.set_yscale("log")
+    ax.set_xlabel("layout length (beam diameters)")
+    ax.set_ylabel("worst ΔV² over baselines and conditions")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    ax.set_title(title or f"candidates ({data['candidates']} screened)")
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------- output
+def figure_bytes(fig, fmt_):
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt_, dpi=PNG_DPI)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def check_output_folder(path):
+    """Fails before any drawing when the output could not be written anyway."""
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise InputError(path, "cannot write (no such folder)")
+
+
+def output_format(path):
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext not in ("png", "svg"):
+        raise InputError(path, f"unsupported output extension '.{ext}' (use .png or .svg)")
+    check_output_folder(path)
+    return ext
+
+
+def write_atomic(path, data):
+    """Writes bytes via a temporary file in the same folder, so a reader never sees a partial
+    file and an error leaves any previous file untouched."""
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
+    except OSError as exc:
+        raise InputError(path, f"cannot write ({exc.strerror})") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except OSError as exc:
+        os.unlink(tmp)
+        raise InputError(path, f"cannot write ({exc.strerror})") from None
+
+
+# ---------------------------------------------------------------- command line
+def build_figure(args):
+    docs = [(p, load_json(p)) for p in args.inputs]
+    if args.kind == "curve":
+        curves = [s for p, d in docs for s in with_file(p, extract_curves, d, args.index)]
+        ref = read_reference(args.reference) if args.reference else None
+        return figure_curve(curves, ref, args.title)
+    if len(docs) > 1:
+        raise InputError(args.inputs[1], f"'{args.kind}' takes one input")
+    path, doc = docs[0]
+    if args.kind == "layout":
+        data = with_file(path, extract_layout, doc, args.index, args.beta)
+        return figure_layout(data, args.title)
+    if args.kind == "evaluate":
+        return figure_evaluate(with_file(path, extract_breakdown, doc, args.index), args.title)
+    return figure_rank(with_file(path, extract_rank, doc), args.title)
+
+
+def parse_beta(text):
+    value = float(text)  # accepts "inf"
+    if not value >= 1:
+        raise argparse.ArgumentTypeError("must be >= 1 or inf")
+    return value
+
+
+def parse_args(argv):
+    p = argparse.ArgumentParser(prog="pupilxt plot", description=__doc__.splitlines()[0])
+    p.add_argument("kind", choices=KINDS)
+    p.add_argument("inputs", nargs="+", metavar="INPUT.json")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png|OUT.svg")
+    p.add_argument("--reference", metavar="PAPER.csv", help="paper curve (curve kind)")
+    p.add_argument("--title")
+    p.add_argument("--index", type=int, default=0, help="entry of a rank or search JSON")
+    p.add_argument("--beta", type=parse_beta, default=2.0,
+                   help="stop diameter when the input has no conditions (layout kind)")
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        fmt_ = output_format(args.output)
+        write_atomic(args.output, figure_bytes(build_figure(args), fmt_))
+    except InputError as exc:
+        print(exc.line(), file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
