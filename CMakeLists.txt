@@ -75,6 +75,13 @@ include(${doctest_DIR}/doctest.cmake)
 # Tests tagged "long" in their doctest name stay out of the default run.
 add_test(NAME unit COMMAND pupilxt_tests --test-case-exclude=*[long]*)
 set_tests_properties(unit PROPERTIES LABELS unit)
+# The plotting and report tools run on Debian's python3 (python3-matplotlib); the browser test
+# skips itself when chromium is absent.
+if(EXISTS /usr/bin/python3)
+  add_test(NAME plots COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_plots.py)
+  add_test(NAME report_browser COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_report_browser.py)
+  set_tests_properties(plots report_browser PROPERTIES LABELS unit)
+endif()
 if(PUPILXT_LONG_TESTS)
   add_test(NAME long COMMAND pupilxt_tests --test-case=*[long]*)
   set_tests_properties(long PROPERTIES LABELS long)

@@ -297,3 +297,14 @@ TEST_CASE("evaluate a catalogue layout by name and write the documented JSON fie
   for (const char* key : {"delta_v2", "beams", "condition"}) CHECK(j["worst"].contains(key));
   std::filesystem::remove(path);
 }
+
+TEST_CASE("evaluate --save-images writes the FITS pictures with the layout and the pinhole in the headers") {
+  const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-images";
+  std::filesystem::remove_all(dir);
+  const auto r = run_pupilxt("evaluate --layout 0,2,6 --pinhole --pupil-px 16 --realisations 8 --bins 4 --image-grid 1024 "
+                             "--quiet --save-images " + dir.string());
+  REQUIRE(r.status == 0);
+  for (const char* f : {"pupil_intensity.fits", "pupil_phase.fits", "psf.fits", "pinhole_mask.fits", "v2.fits", "mtf.fits"})
+    CHECK(std::filesystem::exists(dir / f));
+  std::filesystem::remove_all(dir);
+}

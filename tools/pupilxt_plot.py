@@ -487,7 +487,8 @@ def figure_evaluate(data, title=None):
     else:
         ax.set_ylabel("ΔV² (leak into the baseline's V²)")
         low = min(0.0, (data["measured"] - data["measured_err"]).min())
-        ax.set_ylim(low * 1.15, top.max() * 1.15)
+        high = top.max() if top.max() > low else low + 1e-6  # no leak at all: still a drawable axis
+        ax.set_ylim(low * 1.15, high * 1.15)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1), fontsize=12)
     ax.set_title(title or f"ΔV² by source{': ' + data['name'] if data['name'] else ''}")
     fig.tight_layout()

@@ -153,6 +153,10 @@ void check_layout_for(const Layout& layout, const std::vector<Condition>& envelo
 // The worst-over-conditions baselines and the overall worst, from per_condition.
 void summarise_worst(LayoutEvaluation& evaluation);
 
+// Per condition (a sub-folder condition-<i> when there are several): the first realisation's pupil
+// plane, PSF (and pinhole), and the V^2 and MTF curves, as FITS (docs/images.md).
+void write_evaluation_images(const LayoutEvaluation& evaluation, const std::string& directory);
+
 // JSON documented in docs/evaluate.md (schema_version 1).
 nlohmann::json to_json(const LayoutEvaluation& evaluation);
 nlohmann::json to_json(const BaselineCrosstalk& baseline);

@@ -2,6 +2,7 @@
 // Input errors and safe output for every pupilxt module.
 // Bad input is reported as an InputError naming the field and the accepted range; outputs are
 // written to a temporary file in the same folder and renamed, so a reader never sees half a file.
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -20,6 +21,13 @@ class InputError : public std::invalid_argument {
  private:
   std::string field_;
 };
+
+// "[lo, hi]" as the accepted range of an InputError.
+std::string range_text(double lo, double hi);
+// InputError(field, "out of range", "[lo, hi]") unless lo <= value <= hi (NaN fails).
+void check_range(const std::string& field, double value, double lo, double hi);
+// +infinity, the spelling of "no stop" (beta = inf).
+inline bool is_infinite(double value) { return std::isinf(value) && value > 0; }
 
 // Writes `text` to `path` atomically (temporary file in the same folder, then rename).
 // Throws InputError("path", ...) when the folder cannot be written.

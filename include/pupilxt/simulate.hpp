@@ -99,6 +99,10 @@ nlohmann::json result_to_json(const SimulationResult& result);
 std::string result_to_csv(const SimulationResult& result);
 // V (not V^2) per bin, in the layout of the paper's published curves.
 std::string result_to_paper_csv(const SimulationResult& result);
+// The first realisation's pupil plane, PSF (and pinhole), and the V^2 and MTF curves, as FITS in
+// `directory` (docs/images.md).
+void write_simulation_images(const SimulationResult& result, const std::string& directory);
+
 // Offsets from the peak at which delta V^2 is reported, beam diameters.
 inline const std::vector<double>& delta_v2_offsets() {
   static const std::vector<double> offsets{0.5, 1.0, 1.3, 1.5, 2.0, 3.0};

@@ -20,7 +20,7 @@ struct EvaluateCommand {
   std::string layout;
   ConditionArguments conditions;
   EvaluateArguments size;
-  std::string json_path, checkpoint_path;
+  std::string json_path, checkpoint_path, images_path;
   bool no_curves = false;
   bool quiet = false;
 };
@@ -32,23 +32,17 @@ int run_evaluate(EvaluateCommand& a) {
   EvaluateOptions options = a.size.values;
   options.curves = !a.no_curves;
   Progress progress(!a.quiet && isatty(STDERR_FILENO));
-  const InterruptGuard interrupt;
   EvaluateControl control;
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
-  control.cancel = interrupt.flag();
   control.checkpoint_path = a.checkpoint_path;
   LayoutEvaluation result;
-  try {
+  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+    control.cancel = cancel;
     result = evaluate_layout(layout, envelope, options, control, name);
-  } catch (const SimulationInterrupted&) {
-    progress.finish();
-    std::cerr << "pupilxt: interrupted"
-              << (a.checkpoint_path.empty() ? "; nothing written" : "; finished bins are in " + a.checkpoint_path + ".c*")
-              << "\n";
-    return 130;
-  }
-  progress.finish();
+  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*");
+  if (!finished) return 130;
   if (!a.json_path.empty()) write_json_atomically(a.json_path, to_json(result));
+  if (!a.images_path.empty()) write_evaluation_images(result, a.images_path);
   if (!a.quiet) std::cout << result.brief_report();
   return 0;
 }
@@ -63,6 +57,7 @@ void add_evaluate_command(CLI::App& app, ExitStatus& status) {
   a->size.add_to(*cmd, 10000);
   cmd->add_option("--json", a->json_path, "write the result as JSON (docs/evaluate.md)");
   cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins to FILE.c<condition>; rerun to resume");
+  cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");
   cmd->add_flag("--no-curves", a->no_curves, "skip the V^2 curve over all spatial frequencies");
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
   cmd->callback([a, &status] { status.value = run_evaluate(*a); });

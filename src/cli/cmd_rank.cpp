@@ -70,19 +70,14 @@ int run_rank(RankCommand& a) {
   o.verify = a.verify;
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
   Progress progress(!a.quiet && isatty(STDERR_FILENO));
-  const InterruptGuard interrupt;
   EvaluateControl control;
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
-  control.cancel = interrupt.flag();
   RankResult result;
-  try {
+  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+    control.cancel = cancel;
     result = rank_layouts(o, control);
-  } catch (const SimulationInterrupted&) {
-    progress.finish();
-    std::cerr << "pupilxt: interrupted; nothing written (screening curves already finished are cached)\n";
-    return 130;
-  }
-  progress.finish();
+  }, "nothing written (screening curves already finished are cached)");
+  if (!finished) return 130;
   if (!a.json_path.empty()) write_json_atomically(a.json_path, to_json(result));
   if (!a.quiet) std::cout << result.brief_report();
   return 0;

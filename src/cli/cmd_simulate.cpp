@@ -24,7 +24,7 @@ namespace {
 struct SimulateArguments {
   std::string beta;
   std::string remove_modes;
-  std::string json_path, csv_path, paper_csv_path, config_path, checkpoint_path;
+  std::string json_path, csv_path, paper_csv_path, config_path, checkpoint_path, images_path;
   bool no_atmosphere = false;
   bool quiet = false;
   SimulationOptions values;
@@ -67,26 +67,20 @@ int run_simulate(SimulateArguments& a) {
   o.validate();
 
   Progress progress(!a.quiet && isatty(STDERR_FILENO));
-  const InterruptGuard interrupt;
   SimulationControl control;
   control.progress = [&progress](long done, long total) { progress.update("", done, total); };
-  control.cancel = interrupt.flag();
   control.checkpoint_path = a.checkpoint_path;
   SimulationResult result;
-  try {
+  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+    control.cancel = cancel;
     result = simulate(o, control);
-  } catch (const SimulationInterrupted&) {
-    progress.finish();
-    std::cerr << "pupilxt: interrupted"
-              << (a.checkpoint_path.empty() ? "; nothing written" : "; finished bins are in " + a.checkpoint_path)
-              << "\n";
-    return 130;
-  }
-  progress.finish();
+  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path);
+  if (!finished) return 130;
 
   if (!a.json_path.empty()) write_json_atomically(a.json_path, result_to_json(result));
   if (!a.csv_path.empty()) write_text_atomically(a.csv_path, result_to_csv(result));
   if (!a.paper_csv_path.empty()) write_text_atomically(a.paper_csv_path, result_to_paper_csv(result));
+  if (!a.images_path.empty()) write_simulation_images(result, a.images_path);
 
   if (!a.quiet) {
     const int peak = result.separation_px;
@@ -140,6 +134,7 @@ void add_simulate_command(CLI::App& app, ExitStatus& status) {
   cmd->add_option("--paper-csv", args->paper_csv_path, "write V per bin in the layout of the paper's curves");
   cmd->add_option("--config", args->config_path, "JSON file with the same keys as the JSON parameters");
   cmd->add_option("--checkpoint", args->checkpoint_path, "save finished bins here; rerun to resume");
+  cmd->add_option("--save-images", args->images_path, "write FITS pictures of the first realisation and the curves here");
   cmd->add_flag("--quiet", args->quiet, "no progress bar or summary");
   cmd->callback([args, &status] { status.value = run_simulate(*args); });
 }

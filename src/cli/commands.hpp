@@ -16,5 +16,7 @@ void add_simulate_command(CLI::App& app, ExitStatus& status);
 void add_conditions_command(CLI::App& app, ExitStatus& status);
 void add_evaluate_command(CLI::App& app, ExitStatus& status);
 void add_rank_command(CLI::App& app, ExitStatus& status);
+void add_plot_command(CLI::App& app, ExitStatus& status);
+void add_report_command(CLI::App& app, ExitStatus& status);
 
 }  // namespace pupilxt::cli

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   pupilxt::cli::add_conditions_command(app, status);
   pupilxt::cli::add_evaluate_command(app, status);
   pupilxt::cli::add_rank_command(app, status);
+  pupilxt::cli::add_plot_command(app, status);
+  pupilxt::cli::add_report_command(app, status);
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <iostream>
 
+#include "pupilxt/simulate.hpp"
+
 namespace pupilxt::cli {
 
 namespace {
@@ -59,5 +61,22 @@ InterruptGuard::InterruptGuard() {
 InterruptGuard::~InterruptGuard() { std::signal(SIGINT, previous_); }
 
 const std::atomic<bool>* InterruptGuard::flag() const { return &g_interrupted; }
+
+bool run_interruptible(Progress& progress, const std::function<void(const std::atomic<bool>*)>& work,
+                       const std::string& what_survives) {
+  const InterruptGuard interrupt;
+  try {
+    work(interrupt.flag());
+  } catch (const SimulationInterrupted&) {
+    progress.finish();
+    std::cerr << "pupilxt: interrupted; " << what_survives << "\n";
+    return false;
+  } catch (...) {
+    progress.finish();
+    throw;
+  }
+  progress.finish();
+  return true;
+}
 
 }  // namespace pupilxt::cli

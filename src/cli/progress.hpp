@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <string>
 
 namespace pupilxt::cli {
@@ -35,5 +36,10 @@ class InterruptGuard {
  private:
   void (*previous_)(int);
 };
+
+// Runs `work` with Ctrl-C as its cancel flag and `progress` finished afterwards. Returns false
+// (after printing "pupilxt: interrupted; <what_survives>") when the run was interrupted.
+bool run_interruptible(Progress& progress, const std::function<void(const std::atomic<bool>* cancel)>& work,
+                       const std::string& what_survives);
 
 }  // namespace pupilxt::cli

@@ -13,17 +13,6 @@ namespace pupilxt {
 
 namespace {
 
-bool is_infinite(double v) { return std::isinf(v) && v > 0; }
-
-std::string range(double lo, double hi) {
-  std::ostringstream s;
-  s << "[" << lo << ", " << hi << "]";
-  return s.str();
-}
-
-void check(const std::string& field, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi)) throw InputError(field, "out of range", range(lo, hi));
-}
 
 const char* model_name(BeamModel m) {
   switch (m) {
@@ -74,16 +63,16 @@ std::vector<double> Condition::beam_deltas(int beams) const {
 
 void Condition::validate(int beams, const std::string& field) const {
   const std::string f = field + ".";
-  check(f + "alpha", alpha, 0, 20);
+  check_range(f + "alpha", alpha, 0, 20);
   if (!is_infinite(beta) && !(beta >= 1 && beta <= 10)) throw InputError(f + "beta", "out of range", "[1, 10] or inf");
-  check(f + "delta", delta, 0, 1);
-  if (deltas.empty()) check(f + "gamma", gamma, 1, 3);
+  check_range(f + "delta", delta, 0, 1);
+  if (deltas.empty()) check_range(f + "gamma", gamma, 1, 3);
   if (!deltas.empty() && static_cast<int>(deltas.size()) != beams)
     throw InputError(f + "deltas", "has " + std::to_string(deltas.size()) + " values for " + std::to_string(beams) + " beams",
                      "one delta per beam, in position order");
-  for (double d : deltas) check(f + "deltas", d, 0, 1);
-  check(f + "tiptilt", tiptilt, 0, 1);
-  check(f + "pinhole_radius", pinhole_radius, 0.1, 10);
+  for (double d : deltas) check_range(f + "deltas", d, 0, 1);
+  check_range(f + "tiptilt", tiptilt, 0, 1);
+  check_range(f + "pinhole_radius", pinhole_radius, 0.1, 10);
   if (!(gaussian_diameter > 0.1 && gaussian_diameter <= 4))
     throw InputError(f + "gaussian_diameter", "out of range", "(0.1, 4] beam diameters");
   if (!(outer_scale > 0 && outer_scale <= 1e6)) throw InputError(f + "outer_scale", "out of range", "(0, 1e6]");

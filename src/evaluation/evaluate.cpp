@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "evaluation/setup.hpp"
+#include "images/curves.hpp"
+#include "images/snapshot.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
 #include "simulation/runner.hpp"
@@ -306,6 +308,32 @@ LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Conditi
   summarise_worst(e);
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
+}
+
+void write_evaluation_images(const LayoutEvaluation& e, const std::string& directory) {
+  std::ostringstream layout;
+  for (double x : e.layout.positions_in_beam_diameters()) layout << (layout.tellp() > 0 ? " " : "") << x;
+  for (std::size_t c = 0; c < e.per_condition.size(); ++c) {
+    const ConditionEvaluation& ce = e.per_condition[c];
+    const Condition& k = ce.condition;
+    EvaluateOptions o = e.options;
+    o.propagation_grid = ce.propagation_grid;
+    const simulation::Engine engine(evaluation::engine_config(k, o, {e.positions_px, ce.image_grid, 0, {}}));
+    std::vector<images::FitsCard> cards = {
+        {"CONDITN", k.label(), "condition"},
+        {"MODEL", std::string(k.model == BeamModel::gaussian ? "gaussian" : k.model == BeamModel::classical ? "classical" : "atmosphere"), "beam model"},
+        {"ALPHA", k.alpha, "D / r0"},
+        {"BETA", k.beta, "stop diameter / d (inf: no stop)"},
+        {"TIPTILT", k.tiptilt, "fraction of tip/tilt removed"},
+        {"LAYOUT", layout.str(), "beam positions, beam diameters"},
+        {"REALTOT", static_cast<long long>(ce.realisations), "realisations in the curves"}};
+    const auto deltas = k.beam_deltas(e.layout.beam_count());
+    for (std::size_t j = 0; j < deltas.size() && j < 100; ++j)
+      cards.push_back({"DELTA" + std::to_string(j), deltas[j], "4 lambda z / (pi d^2) of beam " + std::to_string(j)});
+    const std::string dir = e.per_condition.size() == 1 ? directory : directory + "/condition-" + std::to_string(c);
+    images::write_realisation_images(engine, o.seed, 0, dir, cards);
+    images::write_curve_images(dir, e.layout.beam_count(), ce.curve.spatial_frequency, ce.curve.v2, cards);
+  }
 }
 
 }  // namespace pupilxt

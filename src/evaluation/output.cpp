@@ -69,6 +69,7 @@ nlohmann::json to_json(const LayoutEvaluation& e) {
   nlohmann::json sim = e.options.to_json();
   sim["mode"] = mode_of(e);
   sim["method"] = e.method;
+  sim["curves"] = e.options.curves;
   if (!e.per_condition.empty()) {
     sim["image_grid"] = e.per_condition[0].image_grid;
     sim["realisations"] = e.per_condition[0].realisations;

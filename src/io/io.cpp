@@ -60,4 +60,14 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
   }
 }
 
+std::string range_text(double lo, double hi) {
+  std::ostringstream s;
+  s << "[" << lo << ", " << hi << "]";
+  return s.str();
+}
+
+void check_range(const std::string& field, double v, double lo, double hi) {
+  if (!(v >= lo && v <= hi)) throw InputError(field, "out of range", range_text(lo, hi));
+}
+
 }  // namespace pupilxt

@@ -17,24 +17,14 @@
 #include "pupilxt/io.hpp"
 #include "pupilxt/simulate.hpp"
 #include "pupilxt/version.hpp"
+#include "images/curves.hpp"
+#include "images/snapshot.hpp"
 #include "simulation/engine.hpp"
 #include "simulation/runner.hpp"
 
 namespace pupilxt {
 
 namespace {
-
-bool is_infinite(double v) { return std::isinf(v) && v > 0; }
-
-std::string range_text(double lo, double hi) {
-  std::ostringstream s;
-  s << "[" << lo << ", " << hi << "]";
-  return s.str();
-}
-
-void check_range(const char* field, double v, double lo, double hi) {
-  if (!(v >= lo && v <= hi)) throw InputError(field, "out of range", range_text(lo, hi));
-}
 
 struct Setup {
   simulation::EngineConfig engine;
@@ -281,6 +271,25 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
   }
   result.timing.total_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;
+}
+
+void write_simulation_images(const SimulationResult& result, const std::string& directory) {
+  const SimulationOptions& o = result.options;
+  const Setup setup = make_setup(o);
+  simulation::EngineConfig config = setup.engine;
+  config.grid = result.propagation_grid;
+  const simulation::Engine engine(config);
+  const std::vector<images::FitsCard> cards = {
+      {"ALPHA", o.alpha, "D / r0"},
+      {"BETA", o.beta, "stop diameter / d (inf: no stop)"},
+      {"DELTA", o.delta, "4 lambda z1 / (pi d^2), beam 0"},
+      {"GAMMA", o.gamma, "beam 1 propagates delta / gamma"},
+      {"TIPTILT", o.tiptilt, "fraction of tip/tilt removed"},
+      {"L0_D", o.outer_scale, "outer scale / D"},
+      {"SEPARATN", o.effective_separation(), "beam separation, beam diameters"},
+      {"REALTOT", static_cast<long long>(result.realisations), "realisations in the curves"}};
+  images::write_realisation_images(engine, o.seed, 0, directory, cards);
+  images::write_curve_images(directory, 2, result.spatial_frequency, result.v2, cards);
 }
 
 }  // namespace pupilxt

@@ -1,0 +1,103 @@
+// bench_evaluate: the figures issue 4 asks for. (1) Screening: seconds per candidate for 10,000
+// six-beam candidates once the term curves exist (their one-off simulation time is printed too).
+// (2) The full n-beam evaluation of the 5-beam 0,3,9,11,16 at the paper's size (120-px pupil,
+// 10,000 realisations) with and without the pinhole. (3) How the full evaluation's cost per
+// realisation grows with the number of beams (3, 5, 7).
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "pupilxt/evaluate.hpp"
+#include "pupilxt/rank.hpp"
+#include "pupilxt/search.hpp"
+
+using namespace pupilxt;
+
+namespace {
+
+double seconds_of(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Condition mroi(bool pinhole) {
+  Condition c = Condition::mroi_worst_case();
+  c.pinhole = pinhole;
+  return c;
+}
+
+std::vector<Layout> six_beam_candidates(std::size_t count) {
+  SearchOptions s;
+  s.beams = 6;
+  s.min_spacing = Rational{2, 1};
+  s.max_length = Rational{37, 1};
+  auto layouts = search_layouts(s).layouts;
+  if (layouts.size() > count) layouts.erase(layouts.begin() + static_cast<long>(count), layouts.end());
+  return layouts;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"bench_evaluate: screening throughput and full n-beam evaluation cost"};
+  EvaluateOptions o;
+  long curve_realisations = 2000, growth_realisations = 1000;
+  std::size_t candidates = 10000;
+  bool skip_full = false;
+  app.add_option("--threads", o.threads, "threads (0 = all cores)");
+  app.add_option("--pupil-px", o.pupil_px, "pupil px")->capture_default_str();
+  app.add_option("--realisations", o.realisations, "realisations of the full evaluation")->capture_default_str();
+  app.add_option("--curve-realisations", curve_realisations, "realisations of the screening curves")->capture_default_str();
+  app.add_option("--growth-realisations", growth_realisations, "realisations per beam count")->capture_default_str();
+  app.add_option("--candidates", candidates, "six-beam candidates screened")->capture_default_str();
+  app.add_flag("--skip-full", skip_full, "skip the 10,000-realisation full evaluations");
+  CLI11_PARSE(app, argc, argv);
+
+  const auto layouts = six_beam_candidates(candidates);
+  std::int64_t longest = 0;
+  for (const auto& l : layouts) longest = std::max(longest, l.length_in_steps());
+  std::printf("screening %zu six-beam candidates (spacing >= 2, lengths up to %lld), pupil %d px\n", layouts.size(),
+              static_cast<long long>(longest), o.pupil_px);
+  for (bool pinhole : {false, true}) {
+    EvaluateOptions c = o;
+    c.realisations = curve_realisations;
+    c.image_grid = static_cast<int>(5000 + longest * o.pupil_px);
+    ScreeningCurves curves;
+    const double curve_s = seconds_of([&] {
+      curves = screening_curves(mroi(pinhole), c, {6, c.image_grid, 2 * longest * o.pupil_px, ""});
+    });
+    double worst = 0;
+    const double screen_s = seconds_of([&] {
+      for (const auto& l : layouts) worst = std::max(worst, screen_layout(l, {curves}, c, false).worst.delta_v2);
+    });
+    std::printf("  pinhole %-3s: curves %6.1f s (%ld realisations, %d lags), screening %.3f s = %.1f us/candidate\n",
+                pinhole ? "on" : "off", curve_s, curve_realisations, curves.lags(), screen_s,
+                1e6 * screen_s / layouts.size());
+  }
+  if (!skip_full) {
+    std::printf("full evaluation of 0,3,9,11,16, MROI worst case, %ld realisations, pupil %d px, threads %d\n",
+                o.realisations, o.pupil_px, o.threads);
+    for (bool pinhole : {false, true}) {
+      const Layout l = Layout::parse("0,3,9,11,16", Rational{1, 1}, "layout");
+      const double s = seconds_of([&] { evaluate_layout(l, {mroi(pinhole)}, o); });
+      std::printf("  pinhole %-3s: %.1f s\n", pinhole ? "on" : "off", s);
+    }
+  }
+  std::printf("cost per realisation against beams (%ld realisations each, MROI worst case)\n", growth_realisations);
+  const std::vector<std::string> growth = {"0,2,6", "0,3,9,11,16", "0,2,8,20,36,46,50"};
+  for (const auto& text : growth) {
+    const Layout l = Layout::parse(text, Rational{1, 1}, "layout");
+    EvaluateOptions g = o;
+    g.realisations = growth_realisations;
+    for (bool pinhole : {false, true}) {
+      const double s = seconds_of([&] { evaluate_layout(l, {mroi(pinhole)}, g); });
+      std::printf("  n = %d (%s), pinhole %-3s: %.2f ms per realisation (%.1f s for 10,000)\n", l.beam_count(),
+                  text.c_str(), pinhole ? "on" : "off", 1e3 * s / g.realisations, s / g.realisations * 10000);
+    }
+  }
+  return 0;
+}
