@@ -5,6 +5,8 @@
 #include <cmath>
 #include <complex>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <vector>
 
@@ -306,5 +308,25 @@ TEST_CASE("evaluate --save-images writes the FITS pictures with the layout and t
   REQUIRE(r.status == 0);
   for (const char* f : {"pupil_intensity.fits", "pupil_phase.fits", "psf.fits", "pinhole_mask.fits", "v2.fits", "mtf.fits"})
     CHECK(std::filesystem::exists(dir / f));
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("a real rank JSON feeds the report (every picture kind drawn from pupilxt's own output)") {
+  if (!std::filesystem::exists("/usr/bin/python3")) return;  // the plotting tools need Debian's python3
+  const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-report";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string rank = (dir / "rank.json").string(), html = (dir / "report.html").string();
+  REQUIRE(run_pupilxt("rank --beams 4 --pupil-px 16 --realisations 8 --bins 4 --image-grid 1024 --verify 1 --top 4 "
+                      "--no-cache --quiet --json " + rank).status == 0);
+  const auto r = run_pupilxt("report " + rank + " -o " + html + " --top 2");
+  CAPTURE(r.output);
+  REQUIRE(r.status == 0);
+  std::ifstream in(html);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t rows = 0;
+  for (auto at = text.find("class=\"candidate"); at != std::string::npos; at = text.find("class=\"candidate", at + 1)) ++rows;
+  CHECK(rows == 4);
+  CHECK(text.find("id=\"ranking\"") != std::string::npos);
   std::filesystem::remove_all(dir);
 }

@@ -334,7 +334,8 @@ def overlaps(interval, others):
 
 
 def draw_reach(ax, y, centre, radius, others, height, colour, alpha):
-    """One term's reach ±radius as a bar; the parts overlapping other terms in HIGHLIGHT."""
+    """One term's reach ±radius as a bar; where it meets the reach of a term that covers its
+    peak, in HIGHLIGHT."""
     span = (centre - radius, centre + radius)
     ax.barh(y, 2 * radius, left=span[0], height=height, color=colour, alpha=alpha, lw=0)
     for a, b in overlaps(span, others):
@@ -377,9 +378,12 @@ def draw_terms(ax, positions, beta):
     for y, (name, c) in enumerate(terms):
         others = [t[1] for k, t in enumerate(terms) if k != y]
         colour = colours(len(terms))[y]
+        # A term leaks into this baseline only where its reach covers this term's peak.
+        def covering(r):
+            return [(o - r, o + r) for o in others if abs(o - c) < r]
         if stop:  # the stop widens each term's reach from ±1 to ±β
-            draw_reach(ax, y, c, beta, [(o - beta, o + beta) for o in others], 0.8, colour, 0.25)
-        draw_reach(ax, y, c, 1.0, [(o - 1, o + 1) for o in others], 0.4, colour, 0.9)
+            draw_reach(ax, y, c, beta, covering(beta), 0.8, colour, 0.25)
+        draw_reach(ax, y, c, 1.0, covering(1.0), 0.4, colour, 0.9)
         ax.plot([c], [y], "k|", ms=max(3, min(14, 300 / len(terms))))
     if len(terms) <= 30:  # beyond that the labels overprint; the frequency axis still tells
         ax.set_yticks(range(len(terms)))
@@ -389,7 +393,7 @@ def draw_terms(ax, positions, beta):
     ax.set_xlabel("spatial frequency (beam diameters)")
     ax.set_ylabel("MTF term")
     reach = f"thin: ±β={fmt(beta)} with the stop, " if stop else "no stop, "
-    ax.set_title(f"term reaches ({reach}thick: ±1 classical; red: overlap)", fontsize=12)
+    ax.set_title(f"term reaches ({reach}thick: ±1 classical; red: another term reaches this peak)", fontsize=12)
     ax.grid(axis="x", alpha=0.3)
 
 

@@ -166,7 +166,7 @@ def layout_section(doc, index, entry):
                          f"layout {positions}: beams, stops and baselines; MTF term reaches"),
              figure_html(plot.figure_evaluate(plot.extract_breakdown(doc, index)),
                          "ΔV² of each baseline by source")]
-    if "curves" in entry:
+    if entry.get("curves"):  # screened entries carry an empty list
         parts.append(figure_html(plot.figure_curve(plot.extract_curves(doc, index)),
                                  "measured V² against spatial frequency, per condition"))
     else:
