@@ -14,8 +14,8 @@ namespace pupilxt::cli {
 
 namespace {
 
-// From this many beams on, the optimum is only searched when asked for (it takes minutes).
-constexpr int kAutomaticOptimumBeamLimit = 13;
+// "auto" searches the optimum only when the search's own estimate says it is quick.
+constexpr double kAutomaticOptimumSeconds = 10.0;
 
 struct CheckArguments {
   std::string layout;
@@ -25,9 +25,11 @@ struct CheckArguments {
 };
 
 std::optional<std::int64_t> optimum_if_wanted(const CheckArguments& arguments, int beams) {
-  const bool wanted = arguments.optimum == "always" ||
-                      (arguments.optimum == "auto" && beams <= kAutomaticOptimumBeamLimit);
-  if (!wanted) return std::nullopt;
+  if (arguments.optimum == "never") return std::nullopt;
+  SearchOptions options;
+  options.beams = beams;
+  arguments.limits.apply_to(options);
+  if (arguments.optimum == "auto" && estimated_search_seconds(options) > kAutomaticOptimumSeconds) return std::nullopt;
   return optimal_length_in_steps(beams, arguments.limits.limits());
 }
 
@@ -87,7 +89,7 @@ void add_check_command(CLI::App& app, ExitStatus& status) {
       ->required();
   arguments->limits.add_to(*command);
   command->add_option("--optimum", arguments->optimum,
-                      "Search the optimal length: auto (up to 13 beams), always, never")
+                      "Search the optimal length: auto (when estimated under 10 s), always, never")
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();
   command->add_option("--json", arguments->json_path, "Write the check as JSON to this file");

@@ -55,7 +55,8 @@ nlohmann::json cache_key(const Condition& condition, const EvaluateOptions& o, c
           {"pupil_px", o.pupil_px},
           {"seed", o.seed},
           {"propagation_grid", o.propagation_grid},
-          {"image_grid", r.image_grid},
+          // Without a pinhole the terms do not depend on the image grid: one entry serves any length range.
+          {"image_grid", condition.pinhole ? r.image_grid : 0},
           {"lags", lags},
           {"version", kVersion}};
 }
