@@ -1,7 +1,6 @@
-// The n-beam evaluation and the screening model: the terms add up to the MTF exactly, the ideal
-// V^2 is 1 at every peak, classical terms of well-spaced beams do not overlap, screening equals the
-// full evaluation where both are exact and agrees within 15 % or 3 standard errors where both are
-// statistical, the paper's section-4 neighbour leaks, determinism, bad input. Small pupils.
+// The n-beam evaluation: the terms add up to the MTF exactly, the ideal V^2 is 1 at every peak,
+// classical terms of well-spaced beams do not overlap, pinhole leaks, the paper's section-4
+// neighbour leaks, determinism, envelopes, Gaussian beams, images, bad input. Small pupils.
 #include <cmath>
 #include <complex>
 #include <filesystem>
@@ -13,6 +12,8 @@
 #include <doctest/doctest.h>
 
 #include "cli_runner.hpp"
+#include "evaluate_fixtures.hpp"
+#include "images/fits.hpp"
 #include "propagation/fresnel.hpp"
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
@@ -20,27 +21,9 @@
 #include "simulation/engine.hpp"
 
 using namespace pupilxt;
+using namespace pupilxt::testing;
 
 namespace {
-
-Layout layout_of(const std::string& text) { return Layout::parse(text, Rational{1, 1}, "layout"); }
-
-EvaluateOptions small_options(long realisations = 200, int pupil_px = 24) {
-  EvaluateOptions o;
-  o.pupil_px = pupil_px;
-  o.realisations = realisations;
-  o.bins = 4;
-  o.threads = 2;
-  return o;
-}
-
-Condition classical(bool pinhole) {
-  Condition c;
-  c.model = BeamModel::classical;
-  c.beta = 2;
-  c.pinhole = pinhole;
-  return c;
-}
 
 const BaselineCrosstalk& baseline_at(const LayoutEvaluation& e, double f) {
   for (const auto& b : e.baselines)
@@ -113,45 +96,6 @@ TEST_CASE("a pinhole makes classical terms leak; the leaks are the whole delta V
   CHECK(baseline_at(e, 4).delta_v2 - baseline_at(e, 4).dc > baseline_at(e, 6).delta_v2 - baseline_at(e, 6).dc);
 }
 
-TEST_CASE("screening equals the full evaluation exactly where both are deterministic (classical + pinhole)") {
-  const Layout layout = layout_of("0,3,9,11,16");
-  const EvaluateOptions o = small_options();
-  const auto full = evaluate_layout(layout, {classical(true)}, o);
-  const ScreeningCurves curves = screening_curves(classical(true), o, {5, full.per_condition[0].image_grid, 2 * 16 * 24, ""});
-  const auto screened = screen_layout(layout, {curves}, o);
-  REQUIRE(screened.baselines.size() == full.baselines.size());
-  for (std::size_t b = 0; b < full.baselines.size(); ++b) {
-    CHECK(screened.baselines[b].v2_own == doctest::Approx(full.baselines[b].v2_own).epsilon(1e-7));
-    CHECK(screened.baselines[b].delta_v2 == doctest::Approx(full.baselines[b].delta_v2).epsilon(1e-6));
-    CHECK(screened.baselines[b].dc == doctest::Approx(full.baselines[b].dc).epsilon(1e-6));
-  }
-}
-
-TEST_CASE("screening agrees with an independent full n-beam simulation within 15 % or 3 standard errors") {
-  const Layout layout = layout_of("0,3,9,11,16");
-  for (bool pinhole : {false, true}) {
-    CAPTURE(pinhole);
-    Condition c = Condition::mroi_worst_case();
-    c.pinhole = pinhole;
-    EvaluateOptions o = small_options(400, 24);
-    o.image_grid = 1536;  // lambda/d = 64 image px: a small pinhole grid, no aliasing below 32 d
-    const ScreeningCurves curves = screening_curves(c, o, {5, o.image_grid, 2 * 16 * 24, ""});
-    const auto screened = screen_layout(layout, {curves}, o);
-    o.seed = 99;  // independent realisations
-    const auto full = evaluate_layout(layout, {c}, o);
-    for (std::size_t b = 0; b < full.baselines.size(); ++b) {
-      const auto& f = full.baselines[b];
-      const auto& s = screened.baselines[b];
-      CAPTURE(f.spatial_frequency);
-      const double se = std::hypot(f.delta_v2_stderr, s.delta_v2_stderr);
-      const bool within = std::abs(s.delta_v2 - f.delta_v2) <= std::max(0.15 * std::abs(f.delta_v2), 3 * se);
-      CHECK(within);
-      // The single-image estimator agrees with the piston-averaged one (random pistons).
-      CHECK(std::abs(f.interference) <= 4 * f.interference_stderr + 1e-12);
-    }
-  }
-}
-
 TEST_CASE("paper section 4: 0,3,9,11,16 in the MROI worst case leaks ~9e-4 per neighbour one unit away") {
   EvaluateOptions o = small_options(400, 60);
   const auto e = evaluate_layout(layout_of("0,3,9,11,16"), {Condition::mroi_worst_case()}, o);
@@ -211,40 +155,6 @@ TEST_CASE("Gaussian fibre beams: V^2 = 1 at the peak; smooth beams diffract into
   // Without propagation the Gaussian, cut at the lens aperture d, has no leak between terms >= 1 apart.
   g.delta = 0;
   CHECK(std::abs(evaluate_layout(layout_of("0,2,5"), {g}, o).worst.delta_v2) < 1e-12);
-}
-
-TEST_CASE("rank: candidates from the search, beams never closer than beta, Pareto front shorter-is-worse") {
-  RankOptions o;
-  o.search.beams = 4;
-  o.evaluation = small_options(40, 16);
-  o.verify = 1;
-  o.top = 3;
-  o.cache_directory = "";
-  const RankResult r = rank_layouts(o);
-  REQUIRE(!r.all.empty());
-  for (const auto& c : r.all) CHECK(c.layout.min_spacing_in_steps() >= 2);
-  CHECK(r.ranking[0].verified);
-  CHECK(r.ranking.size() == 3);
-  for (std::size_t i = 1; i < r.pareto.size(); ++i) {
-    CHECK(r.all[r.pareto[i]].layout.length_in_steps() > r.all[r.pareto[i - 1]].layout.length_in_steps());
-    CHECK(r.all[r.pareto[i]].worst_delta_v2 < r.all[r.pareto[i - 1]].worst_delta_v2);
-  }
-  // The longest candidate is crosstalk-resilient: every MTF term at least beta = 2 from the next.
-  CHECK(r.all.back().layout.length_in_steps() <= r.query["max_length"].get<double>());
-}
-
-TEST_CASE("screening curves are cached and read back identically") {
-  const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-cache";
-  std::filesystem::remove_all(dir);
-  const EvaluateOptions o = small_options(40, 16);
-  const ScreeningRequest request{3, 5200, 200, dir.string()};
-  const auto first = screening_curves(Condition::mroi_worst_case(), o, request);
-  const auto second = screening_curves(Condition::mroi_worst_case(), o, request);
-  CHECK(!first.from_cache);
-  CHECK(second.from_cache);
-  CHECK(first.pair_v2 == second.pair_v2);
-  CHECK(first.dc_v2 == second.dc_v2);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_CASE("evaluate and rank: bad input is one line naming the problem, exit 2, no JSON left") {
@@ -311,22 +221,16 @@ TEST_CASE("evaluate --save-images writes the FITS pictures with the layout and t
   std::filesystem::remove_all(dir);
 }
 
-TEST_CASE("a real rank JSON feeds the report (every picture kind drawn from pupilxt's own output)") {
-  if (!std::filesystem::exists("/usr/bin/python3")) return;  // the plotting tools need Debian's python3
-  const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-report";
+TEST_CASE("simulate --save-images: the pictures read back with the run's parameters and pixel scale") {
+  const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-simulate-images";
   std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::string rank = (dir / "rank.json").string(), html = (dir / "report.html").string();
-  REQUIRE(run_pupilxt("rank --beams 4 --pupil-px 16 --realisations 8 --bins 4 --image-grid 1024 --verify 1 --top 4 "
-                      "--no-cache --quiet --json " + rank).status == 0);
-  const auto r = run_pupilxt("report " + rank + " -o " + html + " --top 2");
-  CAPTURE(r.output);
+  const auto r = run_pupilxt("simulate --alpha 2.5 --pupil-px 16 --realisations 8 --bins 4 --quiet --save-images " + dir.string());
   REQUIRE(r.status == 0);
-  std::ifstream in(html);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::size_t rows = 0;
-  for (auto at = text.find("class=\"candidate"); at != std::string::npos; at = text.find("class=\"candidate", at + 1)) ++rows;
-  CHECK(rows == 4);
-  CHECK(text.find("id=\"ranking\"") != std::string::npos);
+  const auto pupil = images::read_fits_image((dir / "pupil_intensity.fits").string());
+  CHECK(pupil.number("ALPHA") == doctest::Approx(2.5));
+  CHECK(pupil.number("CDELT1") == doctest::Approx(1.0 / 16));
+  CHECK(pupil.width > pupil.height);  // two beams side by side along x
+  const auto v2 = images::read_fits_image((dir / "v2.fits").string());
+  CHECK(v2.data[0] == doctest::Approx(4.0).epsilon(1e-3));  // V^2(0) = n^2 for two beams
   std::filesystem::remove_all(dir);
 }
