@@ -516,10 +516,18 @@ def mark_worst(ax, data, x, bottom, top):
     ax.get_xticklabels()[k].set(color=HIGHLIGHT, fontweight="bold")
 
 
+def zero_floor(values):
+    """Where an exact 0 (a crosstalk-free layout) sits on the log axis: a decade below the
+    smallest positive value, so it reads as "below everything" rather than as 1e-12."""
+    positive = values[values > 0]
+    return positive.min() / 10 if positive.size else 1e-6
+
+
 def figure_rank(data, title=None):
     fig = new_figure()
     ax = fig.add_subplot()
-    worst = np.clip(data["worst"], LOG_FLOOR, None)
+    floor = zero_floor(np.concatenate([data["worst"], data["pareto_worst"]]))
+    worst = np.where(data["worst"] > 0, data["worst"], floor)
     v = data["verified"]
     c_screen, c_ver = colours(2)
     ax.scatter(data["length"][~v], worst[~v], s=22, color=c_screen, alpha=0.45, lw=0,
@@ -527,13 +535,17 @@ def figure_rank(data, title=None):
     ax.scatter(data["length"][v], worst[v], s=90, marker="D", color=c_ver, ec="k",
                label=f"verified ({int(v.sum())})")
     if data["pareto_length"].size:
-        ax.step(data["pareto_length"], np.clip(data["pareto_worst"], LOG_FLOOR, None),
+        ax.step(data["pareto_length"], np.where(data["pareto_worst"] > 0, data["pareto_worst"], floor),
                 where="post", color=HIGHLIGHT, lw=2, label="Pareto front")
+    if (data["worst"] <= 0).any():
+        ax.axhline(floor, color="0.5", lw=0.8, ls=":")
+        ax.annotate("ΔV² = 0", (ax.get_xlim()[0], floor), xytext=(4, 4), textcoords="offset points",
+                    fontsize=12, color="0.3")
     if data["top"]:
         length, w, pos = data["top"]
         text = "rank 1" + (f": {fmt_list(pos)}" if pos else "")
         right = length > np.mean(ax.get_xlim())  # keep the label inside the axes
-        ax.annotate(text, (length, max(w, LOG_FLOOR)), xytext=(-20 if right else 20, 25),
+        ax.annotate(text, (length, w if w > 0 else floor), xytext=(-20 if right else 20, 25),
                     textcoords="offset points", fontsize=12, ha="right" if right else "left",
                     arrowprops={"arrowstyle": "->", "color": "k"})
     ax.set_yscale("log")
