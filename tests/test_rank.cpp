@@ -137,3 +137,25 @@ TEST_CASE("conditions files: a physical entry gives every beam its own delta; ra
   std::filesystem::remove_all(dir);
 }
 
+
+TEST_CASE("rank keeps its verifications' finished bins in the cache: a rerun resumes them to the same result") {
+  const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-rank-resume";
+  std::filesystem::remove_all(dir);
+  const std::string args = "rank --beams 4 --pupil-px 16 --realisations 16 --bins 4 --image-grid 1024 --verify 2 --top 3 "
+                           "--quiet --cache " + dir.string() + " --json ";
+  REQUIRE(run_pupilxt(args + (dir / "a.json").string()).status == 0);
+  int checkpoints = 0;
+  for (const auto& f : std::filesystem::directory_iterator(dir))
+    checkpoints += f.path().filename().string().rfind("verify-", 0) == 0;
+  CHECK(checkpoints == 2);
+  REQUIRE(run_pupilxt(args + (dir / "b.json").string()).status == 0);
+  auto a = read_json_file(dir / "a.json"), b = read_json_file(dir / "b.json");
+  REQUIRE(a["ranking"].size() == b["ranking"].size());
+  for (std::size_t i = 0; i < a["ranking"].size(); ++i) {  // everything but the timings
+    CHECK(a["ranking"][i]["layout"] == b["ranking"][i]["layout"]);
+    CHECK(a["ranking"][i]["baselines"].dump() == b["ranking"][i]["baselines"].dump());
+    CHECK(a["ranking"][i]["worst"].dump() == b["ranking"][i]["worst"].dump());
+  }
+  CHECK(b["screening"]["cached"] == true);
+  std::filesystem::remove_all(dir);
+}

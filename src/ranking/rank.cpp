@@ -4,9 +4,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <numeric>
 
 #include "pupilxt/io.hpp"
+#include "ranking/cache.hpp"
 #include "pupilxt/rank.hpp"
 
 namespace pupilxt {
@@ -176,6 +178,14 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   for (int v = 0; v < to_verify; ++v) {
     const int i = order[v];
     EvaluateControl c = control;
+    // Finished bins of each verification stay in the cache folder: an interrupted rank resumes them.
+    if (!o.cache_directory.empty()) {
+      std::filesystem::create_directories(o.cache_directory);
+      nlohmann::json key{{"positions", candidates.layouts[i].positions_in_beam_diameters()},
+                         {"options", verify_options.to_json()}};
+      for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(beams));
+      c.checkpoint_path = ranking::cache_file_name(o.cache_directory, "verify", key);
+    }
     if (control.progress)
       c.progress = [&, v](const std::string& stage, long done, long total) {
         control.progress("verifying " + std::to_string(v + 1) + "/" + std::to_string(to_verify) + " " + stage, done, total);

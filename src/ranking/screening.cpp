@@ -12,6 +12,7 @@
 
 #include "combination/combiner.hpp"
 #include "evaluation/setup.hpp"
+#include "ranking/cache.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
 #include "pupilxt/version.hpp"
@@ -59,14 +60,6 @@ nlohmann::json cache_key(const Condition& condition, const EvaluateOptions& o, c
           {"image_grid", condition.pinhole ? r.image_grid : 0},
           {"lags", lags},
           {"version", kVersion}};
-}
-
-std::string cache_path(const std::string& directory, const nlohmann::json& key) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the key's canonical text
-  for (unsigned char ch : key.dump()) h = (h ^ ch) * 1099511628211ULL;
-  std::ostringstream name;
-  name << "curves-" << std::hex << h << ".json";
-  return (std::filesystem::path(directory) / name.str()).string();
 }
 
 bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCurves& c) {
@@ -183,7 +176,7 @@ ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptio
   c.periodic = condition.pinhole;
   const int lags = curve_lags(condition, o, r);
   const nlohmann::json key = cache_key(condition, o, r, lags);
-  const std::string path = r.cache_directory.empty() ? "" : cache_path(r.cache_directory, key);
+  const std::string path = r.cache_directory.empty() ? "" : ranking::cache_file_name(r.cache_directory, "curves", key);
   if (!path.empty() && read_cache(path, key, c)) return c;
   simulate_curves(c, o, r, lags, control);
   if (!path.empty()) {
