@@ -65,10 +65,11 @@ double worst_term_sum_error(bool pinhole, bool stop) {
 
 }  // namespace
 
-TEST_CASE("the MTF terms add up to the MTF at every lag (float accuracy): stop, no stop, pinhole") {
+TEST_CASE("the MTF terms add up to the MTF at every lag (float accuracy): stop or none, pinhole or none") {
   CHECK(worst_term_sum_error(false, true) < 1e-4);
   CHECK(worst_term_sum_error(false, false) < 1e-4);
   CHECK(worst_term_sum_error(true, true) < 1e-4);
+  CHECK(worst_term_sum_error(true, false) < 1e-4);
 }
 
 TEST_CASE("classical beams: V^2 = 1 at every peak, V^2(0) = n^2, no leak between terms 1 apart or more") {
