@@ -126,6 +126,37 @@ void RankOptions::validate() const {
   if (candidates.empty()) search.validate();
 }
 
+namespace {
+
+// Indices of the candidates, best first by `worst` (ties: shorter, then by marks).
+std::vector<int> ranked_order(const std::vector<double>& worst, const std::vector<Layout>& layouts) {
+  std::vector<int> order(worst.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return better(worst[a], layouts[a], worst[b], layouts[b]); });
+  return order;
+}
+
+// The full evaluation of one candidate with independent realisations (seed + 1) on the same grids;
+// its finished bins stay in the cache folder, so an interrupted rank resumes them.
+LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, const EvaluateOptions& eval,
+                                  const EvaluateControl& control, const std::string& stage) {
+  EvaluateOptions options = eval;
+  options.seed = eval.seed + 1;
+  EvaluateControl c = control;
+  if (!o.cache_directory.empty()) {
+    std::filesystem::create_directories(o.cache_directory);
+    nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"options", options.to_json()}};
+    for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
+    c.checkpoint_path = ranking::cache_file_name(o.cache_directory, "verify", key);
+  }
+  if (control.progress)
+    c.progress = [&](const std::string& what, long done, long total) { control.progress(stage + " " + what, done, total); };
+  return evaluate_layout(layout, o.envelope, options, c);
+}
+
+}  // namespace
+
 RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   o.validate();
   RankResult r;
@@ -134,14 +165,15 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   for (std::size_t c = 0; c < o.envelope.size(); ++c)
     o.envelope[c].validate(beams, o.envelope.size() == 1 ? "condition" : "conditions[" + std::to_string(c) + "]");
   const Candidates candidates = o.candidates.empty() ? searched_candidates(o) : given_candidates(o);
-  if (candidates.layouts.empty()) throw InputError("candidates", "none satisfy the constraints", "a wider search");
+  const std::vector<Layout>& layouts = candidates.layouts;
+  if (layouts.empty()) throw InputError("candidates", "none satisfy the constraints", "a wider search");
   r.query = candidates.query;
   r.query["top"] = o.top;
   r.query["verify"] = o.verify;
   r.search_seconds = candidates.seconds;
   const int d = o.evaluation.pupil_px;
-  std::int64_t longest = 0, shortest = length_px(candidates.layouts[0], d);
-  for (const auto& l : candidates.layouts) {
+  std::int64_t longest = 0, shortest = length_px(layouts[0], d);
+  for (const auto& l : layouts) {
     longest = std::max(longest, length_px(l, d));
     shortest = std::min(shortest, length_px(l, d));
   }
@@ -152,63 +184,34 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   if (eval.image_grid == 0) eval.image_grid = static_cast<int>(5000 + longest);
 
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::size_t c = 0; c < o.envelope.size(); ++c)
-    r.curves.push_back(screening_curves(o.envelope[c], eval, {beams, eval.image_grid, 2 * longest, o.cache_directory}, control));
-  std::vector<LayoutEvaluation> screened;
-  for (const auto& l : candidates.layouts) screened.push_back(screen_layout(l, r.curves, eval, false));
+  for (const auto& condition : o.envelope)
+    r.curves.push_back(screening_curves(condition, eval, {beams, eval.image_grid, 2 * longest, o.cache_directory}, control));
+  std::vector<double> screened_worst, worst;
+  for (const auto& l : layouts) screened_worst.push_back(screen_layout(l, r.curves, eval, false).worst.delta_v2);
   r.screening_seconds = seconds_since(t0);
 
-  std::vector<int> order(screened.size());
-  std::iota(order.begin(), order.end(), 0);
-  auto by_value = [&](const std::vector<double>& worst) {
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-      return better(worst[a], candidates.layouts[a], worst[b], candidates.layouts[b]);
-    });
-  };
-  std::vector<double> worst(screened.size());
-  for (std::size_t i = 0; i < screened.size(); ++i) worst[i] = screened[i].worst.delta_v2;
-  by_value(worst);
-
-  // Verification: independent realisations (seed + 1), the same grids.
   const auto t1 = std::chrono::steady_clock::now();
-  std::vector<std::optional<LayoutEvaluation>> verified(screened.size());
-  EvaluateOptions verify_options = eval;
-  verify_options.seed = eval.seed + 1;
+  worst = screened_worst;
+  std::vector<int> order = ranked_order(worst, layouts);
+  std::vector<std::optional<LayoutEvaluation>> verified(layouts.size());
   const int to_verify = std::min<int>(o.verify, static_cast<int>(order.size()));
   for (int v = 0; v < to_verify; ++v) {
     const int i = order[v];
-    EvaluateControl c = control;
-    // Finished bins of each verification stay in the cache folder: an interrupted rank resumes them.
-    if (!o.cache_directory.empty()) {
-      std::filesystem::create_directories(o.cache_directory);
-      nlohmann::json key{{"positions", candidates.layouts[i].positions_in_beam_diameters()},
-                         {"options", verify_options.to_json()}};
-      for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(beams));
-      c.checkpoint_path = ranking::cache_file_name(o.cache_directory, "verify", key);
-    }
-    if (control.progress)
-      c.progress = [&, v](const std::string& stage, long done, long total) {
-        control.progress("verifying " + std::to_string(v + 1) + "/" + std::to_string(to_verify) + " " + stage, done, total);
-      };
-    verified[i] = evaluate_layout(candidates.layouts[i], o.envelope, verify_options, c);
+    verified[i] = verify_candidate(layouts[i], o, eval, control,
+                                   "verifying " + std::to_string(v + 1) + "/" + std::to_string(to_verify));
     worst[i] = verified[i]->worst.delta_v2;
   }
   r.verification_seconds = seconds_since(t1);
-  std::vector<double> screened_worst(screened.size());
-  for (std::size_t i = 0; i < screened.size(); ++i) screened_worst[i] = screened[i].worst.delta_v2;
-  by_value(worst);
+  order = ranked_order(worst, layouts);  // the best available value of each: verified, else screened
 
   for (std::size_t k = 0; k < order.size(); ++k) {
     const int i = order[k];
-    const LayoutEvaluation& e = verified[i] ? *verified[i] : screened[i];
-    r.all.push_back({candidates.layouts[i], worst[i], e.worst.beam_i, e.worst.beam_j, static_cast<int>(k) + 1,
-                     verified[i].has_value()});
-    if (static_cast<int>(k) < o.top) {
-      RankedLayout ranked{verified[i] ? *verified[i] : screen_layout(candidates.layouts[i], r.curves, eval, true),
-                          screened_worst[i], static_cast<int>(k) + 1, verified[i].has_value()};
-      if (i < static_cast<int>(o.candidate_names.size())) ranked.evaluation.name = o.candidate_names[i];
-      r.ranking.push_back(std::move(ranked));
-    }
+    const int rank = static_cast<int>(k) + 1;
+    const bool listed = static_cast<int>(k) < o.top;
+    LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, listed);
+    if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];
+    r.all.push_back({layouts[i], worst[i], e.worst.beam_i, e.worst.beam_j, rank, verified[i].has_value()});
+    if (listed) r.ranking.push_back({std::move(e), screened_worst[i], rank, verified[i].has_value()});
   }
   r.pareto = pareto_front(r.all);
   return r;
