@@ -98,17 +98,8 @@ void accumulate_terms(const cdouble* terms, std::size_t q_count, double flux, bo
     curve[k] += random ? mtf2[k] : std::norm(dc_at(static_cast<std::size_t>(k))) + fringe_power(static_cast<std::size_t>(k));
 }
 
-simulation::MeanError over_bins(const std::vector<simulation::BinSums>& bins, const std::function<double(const simulation::BinSums&)>& estimate) {
-  std::vector<double> v;
-  for (const auto& b : bins) v.push_back(estimate(b));
-  return simulation::mean_and_error(v);
-}
-
-// n^2 / <F>^2 / R for a bin, F from sums[which].
-double bin_norm(const simulation::BinSums& b, int which, int beams) {
-  const double f = b.sums[which] / b.realisations;
-  return static_cast<double>(beams) * beams / (f * f) / b.realisations;
-}
+using simulation::bin_norm;
+using simulation::over_bins;
 
 std::vector<BaselineCrosstalk> baseline_figures(const std::vector<simulation::BinSums>& bins, const ProbePlan& plan,
                                                 const SumLayout& layout, const Layout& geometry) {

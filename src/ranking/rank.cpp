@@ -186,8 +186,12 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& condition : o.envelope)
     r.curves.push_back(screening_curves(condition, eval, {beams, eval.image_grid, 2 * longest, o.cache_directory}, control));
+  std::vector<LayoutEvaluation::Worst> screened;  // kept: the per-term detail is redone for the top only
   std::vector<double> screened_worst, worst;
-  for (const auto& l : layouts) screened_worst.push_back(screen_layout(l, r.curves, eval, false).worst.delta_v2);
+  for (const auto& l : layouts) {
+    screened.push_back(screen_layout(l, r.curves, eval, false).worst);
+    screened_worst.push_back(screened.back().delta_v2);
+  }
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -207,11 +211,12 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   for (std::size_t k = 0; k < order.size(); ++k) {
     const int i = order[k];
     const int rank = static_cast<int>(k) + 1;
-    const bool listed = static_cast<int>(k) < o.top;
-    LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, listed);
+    const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i];
+    r.all.push_back({layouts[i], worst[i], w.beam_i, w.beam_j, rank, verified[i].has_value()});
+    if (static_cast<int>(k) >= o.top) continue;
+    LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true);
     if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];
-    r.all.push_back({layouts[i], worst[i], e.worst.beam_i, e.worst.beam_j, rank, verified[i].has_value()});
-    if (listed) r.ranking.push_back({std::move(e), screened_worst[i], rank, verified[i].has_value()});
+    r.ranking.push_back({std::move(e), screened_worst[i], rank, verified[i].has_value()});
   }
   r.pareto = pareto_front(r.all);
   return r;

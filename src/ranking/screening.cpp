@@ -132,12 +132,8 @@ void simulate_curves(ScreeningCurves& c, const EvaluateOptions& o, const Screeni
     mean.assign(lags, 0.0);
     error.assign(lags, 0.0);
     for (int k = 0; k < lags; ++k) {
-      std::vector<double> per_bin;
-      for (const auto& b : bins) {
-        const double f = b.sums[0] / b.realisations;
-        per_bin.push_back(static_cast<double>(n) * n * (b.sums[offset + k] / b.realisations) / (f * f));
-      }
-      const auto m = simulation::mean_and_error(per_bin);
+      const auto m = simulation::over_bins(
+          bins, [&](const simulation::BinSums& b) { return b.sums[offset + k] * simulation::bin_norm(b, 0, n); });
       mean[k] = m.mean;
       error[k] = m.standard_error;
     }

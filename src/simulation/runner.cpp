@@ -172,4 +172,16 @@ MeanError mean_and_error(const std::vector<double>& v) {
   return m;
 }
 
+MeanError over_bins(const std::vector<BinSums>& bins, const std::function<double(const BinSums&)>& estimate) {
+  std::vector<double> v;
+  v.reserve(bins.size());
+  for (const auto& b : bins) v.push_back(estimate(b));
+  return mean_and_error(v);
+}
+
+double bin_norm(const BinSums& b, std::size_t flux_index, int beams) {
+  const double f = b.sums[flux_index] / b.realisations;
+  return static_cast<double>(beams) * beams / (f * f) / b.realisations;
+}
+
 }  // namespace pupilxt::simulation

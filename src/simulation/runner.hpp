@@ -53,5 +53,10 @@ struct MeanError {
   double standard_error = 0;
 };
 MeanError mean_and_error(const std::vector<double>& per_bin);
+// The mean and standard error over bins of estimate(bin).
+MeanError over_bins(const std::vector<BinSums>& bins, const std::function<double(const BinSums&)>& estimate);
+// The estimator's factor n^2 / <F>^2 / R for one bin, <F> = sums[flux_index] / R: times a sum of
+// |X|^2 over the bin it gives V^2.
+double bin_norm(const BinSums& bin, std::size_t flux_index, int beams);
 
 }  // namespace pupilxt::simulation

@@ -255,14 +255,12 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
   }
   result.v2.assign(k_count, 0.0);
   result.v2_stderr.assign(k_count, 0.0);
+  std::vector<double> column(bin_count);
   for (int k = 0; k < k_count; ++k) {
-    double mean = 0;
-    for (const auto& v : result.v2_bins) mean += v[k];
-    mean /= bin_count;
-    double var = 0;
-    for (const auto& v : result.v2_bins) var += (v[k] - mean) * (v[k] - mean);
-    result.v2[k] = mean;
-    result.v2_stderr[k] = bin_count > 1 ? std::sqrt(var / (bin_count - 1) / bin_count) : 0.0;
+    for (int b = 0; b < bin_count; ++b) column[b] = result.v2_bins[b][k];
+    const simulation::MeanError m = simulation::mean_and_error(column);
+    result.v2[k] = m.mean;
+    result.v2_stderr[k] = m.standard_error;
   }
   for (const auto& t : times) {
     result.timing.screens += t.screens;
