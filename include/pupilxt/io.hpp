@@ -22,6 +22,29 @@ class InputError : public std::invalid_argument {
   std::string field_;
 };
 
+// Thrown when an output cannot be written (unwritable folder, full disk, failed rename): not the
+// user's input at fault. The command line turns it into exit status 4. what() is one line.
+class OutputError : public std::runtime_error {
+ public:
+  OutputError(const std::string& path, const std::string& problem);
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+// Thrown when a run needs more memory than the limit (or the machine) allows. Exit status 5.
+class ResourceError : public std::runtime_error {
+ public:
+  ResourceError(const std::string& field, const std::string& problem, const std::string& remedy = "");
+};
+
+// The version of every JSON document pupilxt writes (one envelope for every command).
+inline constexpr int kSchemaVersion = 2;
+// The head every document starts with: schema_version, program {name, version}, command, and the
+// query echoed (what was asked, in beam diameters, so a document can be rerun from itself).
+nlohmann::json document_head(const std::string& command, const nlohmann::json& query);
+
 // "[lo, hi]" as the accepted range of an InputError.
 std::string range_text(double lo, double hi);
 // InputError(field, "out of range", "[lo, hi]") unless lo <= value <= hi (NaN fails).

@@ -7,6 +7,8 @@
 
 #include <unistd.h>
 
+#include "pupilxt/version.hpp"
+
 namespace pupilxt {
 
 namespace {
@@ -19,6 +21,19 @@ std::string compose(const std::string& field, const std::string& problem, const 
 
 InputError::InputError(const std::string& field, const std::string& problem, const std::string& accepted)
     : std::invalid_argument(compose(field, problem, accepted)), field_(field) {}
+
+OutputError::OutputError(const std::string& path, const std::string& problem)
+    : std::runtime_error(path + ": " + problem), path_(path) {}
+
+ResourceError::ResourceError(const std::string& field, const std::string& problem, const std::string& remedy)
+    : std::runtime_error(field + ": " + problem + (remedy.empty() ? "" : " (" + remedy + ")")) {}
+
+nlohmann::json document_head(const std::string& command, const nlohmann::json& query) {
+  return {{"schema_version", kSchemaVersion},
+          {"program", {{"name", "pupilxt"}, {"version", kVersion}}},
+          {"command", command},
+          {"query", query}};
+}
 
 void write_text_atomically(const std::filesystem::path& path, const std::string& text) {
   static std::atomic<unsigned> counter{0};
