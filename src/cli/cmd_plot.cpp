@@ -16,13 +16,13 @@ namespace pupilxt::cli {
 
 namespace {
 
-// $PUPILXT_TOOLS, else the source tree's tools/ folder.
+// $PUPILXT_TOOLS, else the source tree's scripts/ folder.
 std::filesystem::path tool_path(const std::string& script) {
   const char* env = std::getenv("PUPILXT_TOOLS");
-  const std::filesystem::path dir = env && *env ? std::filesystem::path(env) : std::filesystem::path(PUPILXT_SOURCE_DIR) / "tools";
+  const std::filesystem::path dir = env && *env ? std::filesystem::path(env) : std::filesystem::path(PUPILXT_SOURCE_DIR) / "scripts";
   const auto path = dir / script;
   if (!std::filesystem::exists(path))
-    throw InputError("PUPILXT_TOOLS", path.string() + " does not exist", "the folder holding pupilxt's tools/ scripts");
+    throw InputError("PUPILXT_TOOLS", path.string() + " does not exist", "the folder holding pupilxt's scripts");
   return path;
 }
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Tests of tools/pupilxt_plot.py and tools/pupilxt_report.py on the hand-made fixtures.
+"""Tests of scripts/pupilxt_plot.py and scripts/pupilxt_report.py on the hand-made fixtures.
 
 Run: /usr/bin/python3 tests/python/test_plots.py
 Most cases call the scripts' main() in-process (matplotlib's import is the slow part); a few run
@@ -20,14 +20,14 @@ import unittest
 import xml.etree.ElementTree as ET
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TOOLS = os.path.join(ROOT, "tools")
+SCRIPTS = os.path.join(ROOT, "scripts")
 FIXTURES = os.path.join(ROOT, "tests", "fixtures")
-PLOT = os.path.join(TOOLS, "pupilxt_plot.py")
-REPORT = os.path.join(TOOLS, "pupilxt_report.py")
+PLOT = os.path.join(SCRIPTS, "pupilxt_plot.py")
+REPORT = os.path.join(SCRIPTS, "pupilxt_report.py")
 PYTHON = "/usr/bin/python3"
 RANK_FIXTURE = os.path.join(FIXTURES, "rank-small.json")
 
-sys.path.insert(0, TOOLS)
+sys.path.insert(0, SCRIPTS)
 import pupilxt_plot as plot  # noqa: E402
 import pupilxt_report as report  # noqa: E402
 

@@ -16,7 +16,7 @@ import tempfile
 import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-REPORT = os.path.join(ROOT, "tools", "pupilxt_report.py")
+REPORT = os.path.join(ROOT, "scripts", "pupilxt_report.py")
 RANK = os.path.join(ROOT, "tests", "fixtures", "rank-small.json")
 CHROMIUM = "/usr/bin/chromium"
 WINDOW = (1280, 2000)
