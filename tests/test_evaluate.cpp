@@ -18,7 +18,7 @@
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
-#include "simulation/engine.hpp"
+#include "engine/engine.hpp"
 
 using namespace pupilxt;
 using namespace pupilxt::testing;
@@ -33,7 +33,7 @@ const BaselineCrosstalk& baseline_at(const LayoutEvaluation& e, double f) {
 
 // |sum of the terms|^2 against the combiner's own |MTF|^2 at every resolved lag.
 double worst_term_sum_error(bool pinhole, bool stop) {
-  simulation::EngineConfig c;
+  engine::EngineConfig c;
   c.pupil_px = 16;
   c.alpha = 4;
   c.stop = stop;
@@ -44,9 +44,9 @@ double worst_term_sum_error(bool pinhole, bool stop) {
   c.frequencies = 400;
   c.pinhole = pinhole;
   c.pinhole_radius_px = 1.22 * 5080 / 16.0;
-  c.grid = simulation::automatic_propagation_grid(c);
+  c.grid = engine::automatic_propagation_grid(c);
   for (int k = 0; k < 400; k += 3) c.term_lags.push_back(k);
-  const simulation::Engine engine(c);
+  const engine::Engine engine(c);
   auto ws = engine.make_workspace();
   std::vector<double> mtf2(400);
   std::vector<std::complex<double>> terms(9 * c.term_lags.size());

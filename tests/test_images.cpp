@@ -14,7 +14,7 @@
 #include "images/fits.hpp"
 #include "images/snapshot.hpp"
 #include "pupilxt/io.hpp"
-#include "simulation/engine.hpp"
+#include "engine/engine.hpp"
 
 using namespace pupilxt;
 using images::FitsCard;
@@ -33,8 +33,8 @@ fs::path fresh_dir(const std::string& name) {
 
 // d = 24 px, beams at 0 and 48 px, no atmosphere, no propagation (lambda z = 0). N = 129 image
 // pixels per period, so a 129-pixel PSF is one whole period of the discrete transform.
-simulation::EngineConfig small_config(bool stop, bool pinhole) {
-  simulation::EngineConfig c;
+engine::EngineConfig small_config(bool stop, bool pinhole) {
+  engine::EngineConfig c;
   c.pupil_px = 24;
   c.atmosphere = false;
   c.stop = stop;
@@ -133,15 +133,15 @@ TEST_CASE("fits: an unwritable target throws and leaves no temporary file") {
   CHECK_THROWS_AS(images::write_fits_image((dir / "missing" / "a.fits").string(), 1, 1, {1}, {}), std::runtime_error);
   // The snapshot folder cannot be created under a regular file.
   std::ofstream(dir / "plain") << "x";
-  const simulation::Engine engine(small_config(false, false));
+  const engine::Engine engine(small_config(false, false));
   CHECK_THROWS_AS(images::write_realisation_images(engine, 1, 0, (dir / "plain" / "images").string(), {}), InputError);
   fs::remove_all(dir);
 }
 
 TEST_CASE("image snapshot: files, shapes, header values and the unpropagated pupil") {
   const fs::path dir = fresh_dir("snapshot");
-  const simulation::EngineConfig c = small_config(true, true);
-  const simulation::Engine engine(c);
+  const engine::EngineConfig c = small_config(true, true);
+  const engine::Engine engine(c);
   const std::vector<FitsCard> parameters = {{"ALPHA", 0.0, "D / r0"}, {"LAYOUT", std::string("0 2"), "positions, d"}};
   images::write_realisation_images(engine, 7, 3, (dir / "new" / "images").string(), parameters);
   const fs::path out = dir / "new" / "images";
@@ -203,8 +203,8 @@ TEST_CASE("image snapshot: files, shapes, header values and the unpropagated pup
 
 TEST_CASE("image snapshot: PSF peak, Parseval over one period, symmetry, coarse sampling") {
   const fs::path dir = fresh_dir("psf");
-  const simulation::EngineConfig c = small_config(false, false);
-  const simulation::Engine engine(c);
+  const engine::EngineConfig c = small_config(false, false);
+  const engine::Engine engine(c);
   // Half width 64 at N = 129: the PSF covers every image pixel of one period exactly once.
   images::write_realisation_images(engine, 1, 0, dir.string(), {}, 64);
   CHECK_FALSE(fs::exists(dir / "pinhole_mask.fits"));

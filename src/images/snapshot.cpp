@@ -19,8 +19,8 @@ namespace pupilxt::images {
 
 namespace fs = std::filesystem;
 using cdouble = std::complex<double>;
-using simulation::Engine;
-using simulation::EngineConfig;
+using engine::Engine;
+using engine::EngineConfig;
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "images/fits.hpp"
-#include "simulation/engine.hpp"
+#include "engine/engine.hpp"
 
 namespace pupilxt::images {
 
@@ -22,7 +22,7 @@ namespace pupilxt::images {
 // at most 1023 x 1023; CDELT records the actual step.
 // Throws InputError("save_images", ...) when the folder cannot be created, std::runtime_error when a
 // file cannot be written.
-void write_realisation_images(const simulation::Engine& engine, std::uint64_t seed, long realisation,
+void write_realisation_images(const engine::Engine& engine, std::uint64_t seed, long realisation,
                               const std::string& directory, const std::vector<FitsCard>& parameters,
                               int psf_half_width_px = 0);
 

@@ -40,7 +40,7 @@ COMMANDS = {
 # Keys that describe the run, not its results (at any depth unless given as a path).
 IGNORED_KEYS = {"schema_version", "program", "pupilxt_version", "query", "options", "seconds", "timing",
                 "threads", "cache_file", "from_cache", "search_seconds", "screening_seconds",
-                "verification_seconds", "total_wall", "timing_s", "version"}
+                "verification_seconds", "total_wall", "timing_s", "version", "command"}
 
 
 def flatten(value, path, out):

@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-namespace pupilxt::ranking {
+namespace pupilxt::rank {
 
 std::string cache_file_name(const std::string& directory, const std::string& prefix, const nlohmann::json& key);
 
-}  // namespace pupilxt::ranking
+}  // namespace pupilxt::rank

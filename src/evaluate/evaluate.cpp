@@ -8,12 +8,12 @@
 #include <memory>
 #include <sstream>
 
-#include "evaluation/setup.hpp"
+#include "engine/lowering.hpp"
 #include "images/curves.hpp"
 #include "images/snapshot.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
-#include "simulation/runner.hpp"
+#include "engine/runner.hpp"
 
 namespace pupilxt {
 
@@ -98,14 +98,14 @@ void accumulate_terms(const cdouble* terms, std::size_t q_count, double flux, bo
     curve[k] += random ? mtf2[k] : std::norm(dc_at(static_cast<std::size_t>(k))) + fringe_power(static_cast<std::size_t>(k));
 }
 
-using simulation::bin_norm;
-using simulation::over_bins;
+using engine::bin_norm;
+using engine::over_bins;
 
-std::vector<BaselineCrosstalk> baseline_figures(const std::vector<simulation::BinSums>& bins, const ProbePlan& plan,
+std::vector<BaselineCrosstalk> baseline_figures(const std::vector<engine::BinSums>& bins, const ProbePlan& plan,
                                                 const SumLayout& layout, const Layout& geometry) {
   const int n = layout.beams;
   auto v2 = [&](std::size_t index) {
-    return over_bins(bins, [&, index](const simulation::BinSums& b) { return b.sums[index] * bin_norm(b, 0, n); });
+    return over_bins(bins, [&, index](const engine::BinSums& b) { return b.sums[index] * bin_norm(b, 0, n); });
   };
   std::vector<Baseline> by_pair(geometry.baselines().size());
   for (const auto& p : geometry.baselines()) by_pair[combination::Combiner::pair_index(p.beam_i, p.beam_j, n)] = p;
@@ -114,7 +114,7 @@ std::vector<BaselineCrosstalk> baseline_figures(const std::vector<simulation::Bi
     const std::size_t base = layout.base(b);
     const std::size_t own = base + 2 + 2 * static_cast<std::size_t>(plan.pair[b]);
     const std::size_t end = base + layout.block();
-    auto leaks_in_bin = [&](const simulation::BinSums& s) {
+    auto leaks_in_bin = [&](const engine::BinSums& s) {
       double sum = s.sums[base + 1];
       for (std::size_t t = base + 2; t < end; ++t)
         if (t != own) sum += s.sums[t];
@@ -126,10 +126,10 @@ std::vector<BaselineCrosstalk> baseline_figures(const std::vector<simulation::Bi
     x.spatial_frequency = geometry.to_beam_diameters(plan.baselines[b].separation_in_steps);
     const auto own_v2 = v2(own), dc = v2(base + 1);
     const auto delta = over_bins(bins, leaks_in_bin);
-    const auto measured = over_bins(bins, [&](const simulation::BinSums& s) { return leaks_in_bin(s) + s.sums[own] * bin_norm(s, 0, n); });
-    const auto direct = over_bins(bins, [&](const simulation::BinSums& s) { return s.sums[base] * bin_norm(s, 1, n); });
-    const auto delta_direct = over_bins(bins, [&](const simulation::BinSums& s) { return (s.sums[base] - s.sums[own]) * bin_norm(s, 1, n); });
-    const auto interference = over_bins(bins, [&](const simulation::BinSums& s) {
+    const auto measured = over_bins(bins, [&](const engine::BinSums& s) { return leaks_in_bin(s) + s.sums[own] * bin_norm(s, 0, n); });
+    const auto direct = over_bins(bins, [&](const engine::BinSums& s) { return s.sums[base] * bin_norm(s, 1, n); });
+    const auto delta_direct = over_bins(bins, [&](const engine::BinSums& s) { return (s.sums[base] - s.sums[own]) * bin_norm(s, 1, n); });
+    const auto interference = over_bins(bins, [&](const engine::BinSums& s) {
       return (s.sums[base] - s.sums[own]) * bin_norm(s, 1, n) - leaks_in_bin(s);
     });
     x.v2_own = own_v2.mean, x.v2_own_stderr = own_v2.standard_error;
@@ -158,11 +158,11 @@ std::vector<BaselineCrosstalk> baseline_figures(const std::vector<simulation::Bi
   return out;
 }
 
-Curve curve_figures(const std::vector<simulation::BinSums>& bins, const SumLayout& layout, int pupil_px) {
+Curve curve_figures(const std::vector<engine::BinSums>& bins, const SumLayout& layout, int pupil_px) {
   Curve c;
   for (int k = 0; k < layout.curve; ++k) {
     const std::size_t index = layout.curve_base() + k;
-    const auto m = over_bins(bins, [&](const simulation::BinSums& b) { return b.sums[index] * bin_norm(b, 1, layout.beams); });
+    const auto m = over_bins(bins, [&](const engine::BinSums& b) { return b.sums[index] * bin_norm(b, 1, layout.beams); });
     c.spatial_frequency.push_back(static_cast<double>(k) / pupil_px);
     c.v2.push_back(m.mean);
     c.v2_stderr.push_back(m.standard_error);
@@ -180,32 +180,32 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
                                        const EvaluateOptions& o, int image_grid, const EvaluateControl& control,
                                        const std::string& stage, const std::string& checkpoint) {
   const auto t0 = std::chrono::steady_clock::now();
-  const bool random = evaluation::is_random(condition);
-  evaluation::EngineRequest request{px, image_grid, 0, {}};
-  simulation::EngineConfig config = evaluation::engine_config(condition, o, request);
+  const bool random = engine::is_random(condition);
+  engine::EngineRequest request{px, image_grid, 0, {}};
+  engine::EngineConfig config = engine::engine_config(condition, o, request);
   const ProbePlan plan = probe_plan(layout, px, !random, config.frequencies);
   config.term_lags = plan.term_lags;
-  const int threads = evaluation::thread_count(o);
+  const int threads = engine::thread_count(o);
   const std::size_t q_count = plan.term_lags.size();
   const int n = layout.beam_count();
   SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), o.curves ? config.frequencies : 0};
   const std::size_t terms_bytes = 16 * q_count * static_cast<std::size_t>(n) * n;
-  simulation::check_memory(config, threads, static_cast<double>(sums.width()) * 8.0 * (o.bins + 2.0 * threads) +
+  engine::check_memory(config, threads, static_cast<double>(sums.width()) * 8.0 * (o.bins + 2.0 * threads) +
                                                 static_cast<double>(terms_bytes) * threads,
                            o.memory_limit_gib, o.propagation_grid > 0 ? "propagation_grid" : "memory");
-  const simulation::Engine engine(config);
+  const engine::Engine engine(config);
   const long total = random ? o.realisations : 1;
-  simulation::RunPlan run{total, random ? o.bins : 1, threads, sums.width()};
-  simulation::RunControl rc;
+  engine::RunPlan run{total, random ? o.bins : 1, threads, sums.width()};
+  engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long all) { control.progress(stage, done, all); };
   rc.cancel = control.cancel;
   rc.checkpoint_path = checkpoint;
   rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
   rc.fingerprint = fingerprint(layout, px, condition, o, image_grid);
   const bool need_mtf = random && o.curves;
-  auto make_worker = [&]() -> simulation::Accumulate {
-    auto ws = std::shared_ptr<simulation::Engine::Workspace>(engine.make_workspace().release(),
-                                                             simulation::Engine::WorkspaceDeleter{});
+  auto make_worker = [&]() -> engine::Accumulate {
+    auto ws = std::shared_ptr<engine::Engine::Workspace>(engine.make_workspace().release(),
+                                                             engine::Engine::WorkspaceDeleter{});
     auto terms = std::make_shared<std::vector<cdouble>>(q_count * n * n);
     auto mtf2 = std::make_shared<std::vector<double>>(need_mtf ? config.frequencies : 0);
     return [&, ws, terms, mtf2](long r, double* s) {
@@ -213,7 +213,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
       accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), s);
     };
   };
-  const auto bins = simulation::run_realisations(run, make_worker, rc);
+  const auto bins = engine::run_realisations(run, make_worker, rc);
   ConditionEvaluation e;
   e.condition = condition;
   e.baselines = baseline_figures(bins, plan, sums, layout);
@@ -309,7 +309,7 @@ void write_evaluation_images(const LayoutEvaluation& e, const std::string& direc
     const Condition& k = ce.condition;
     EvaluateOptions o = e.options;
     o.propagation_grid = ce.propagation_grid;
-    const simulation::Engine engine(evaluation::engine_config(k, o, {e.positions_px, ce.image_grid, 0, {}}));
+    const engine::Engine engine(engine::engine_config(k, o, {e.positions_px, ce.image_grid, 0, {}}));
     std::vector<images::FitsCard> cards = {
         {"CONDITN", k.label(), "condition"},
         {"MODEL", std::string(k.model == BeamModel::gaussian ? "gaussian" : k.model == BeamModel::classical ? "classical" : "atmosphere"), "beam model"},

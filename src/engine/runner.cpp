@@ -1,4 +1,4 @@
-#include "simulation/runner.hpp"
+#include "engine/runner.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include "pupilxt/io.hpp"
 #include "pupilxt/simulate.hpp"
 
-namespace pupilxt::simulation {
+namespace pupilxt::engine {
 
 namespace {
 
@@ -184,4 +184,4 @@ double bin_norm(const BinSums& b, std::size_t flux_index, int beams) {
   return static_cast<double>(beams) * beams / (f * f) / b.realisations;
 }
 
-}  // namespace pupilxt::simulation
+}  // namespace pupilxt::engine

@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "simulation/engine.hpp"
+#include "engine/engine.hpp"
 
-namespace pupilxt::simulation {
+namespace pupilxt::engine {
 
 struct RunPlan {
   long realisations = 1;
@@ -59,4 +59,4 @@ MeanError over_bins(const std::vector<BinSums>& bins, const std::function<double
 // |X|^2 over the bin it gives V^2.
 double bin_norm(const BinSums& bin, std::size_t flux_index, int beams);
 
-}  // namespace pupilxt::simulation
+}  // namespace pupilxt::engine

@@ -4,9 +4,9 @@
 #include <vector>
 
 #include "pupilxt/evaluate.hpp"
-#include "simulation/engine.hpp"
+#include "engine/engine.hpp"
 
-namespace pupilxt::evaluation {
+namespace pupilxt::engine {
 
 struct EngineRequest {
   std::vector<int> positions_px;  // beam offsets along the baseline axis
@@ -15,7 +15,7 @@ struct EngineRequest {
   std::vector<int> term_lags;
 };
 
-simulation::EngineConfig engine_config(const Condition& condition, const EvaluateOptions& options,
+engine::EngineConfig engine_config(const Condition& condition, const EvaluateOptions& options,
                                        const EngineRequest& request);
 
 // Whether a condition is simulated with random realisations (else one deterministic realisation
@@ -24,4 +24,4 @@ bool is_random(const Condition& condition);
 
 int thread_count(const EvaluateOptions& options);
 
-}  // namespace pupilxt::evaluation
+}  // namespace pupilxt::engine

@@ -1,4 +1,4 @@
-#include "simulation/engine.hpp"
+#include "engine/engine.hpp"
 
 #include <chrono>
 #include <ctime>
@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-namespace pupilxt::simulation {
+namespace pupilxt::engine {
 
 using fft::cfloat;
 
@@ -255,4 +255,4 @@ double Engine::realise(std::uint64_t seed, long r, Workspace& w, const combinati
   return flux;
 }
 
-}  // namespace pupilxt::simulation
+}  // namespace pupilxt::engine

@@ -1,4 +1,4 @@
-#include "evaluation/setup.hpp"
+#include "engine/lowering.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,14 +7,14 @@
 
 #include "propagation/fresnel.hpp"
 
-namespace pupilxt::evaluation {
+namespace pupilxt::engine {
 
 bool is_random(const Condition& c) { return c.model == BeamModel::atmosphere && c.alpha > 0; }
 
 int thread_count(const EvaluateOptions& o) { return o.threads > 0 ? o.threads : std::max(1, omp_get_num_procs()); }
 
-simulation::EngineConfig engine_config(const Condition& c, const EvaluateOptions& o, const EngineRequest& r) {
-  simulation::EngineConfig e;
+engine::EngineConfig engine_config(const Condition& c, const EvaluateOptions& o, const EngineRequest& r) {
+  engine::EngineConfig e;
   const int d = o.pupil_px;
   const int beams = static_cast<int>(r.positions_px.size());
   e.pupil_px = d;
@@ -38,8 +38,8 @@ simulation::EngineConfig engine_config(const Condition& c, const EvaluateOptions
   e.pinhole = c.pinhole;
   e.pinhole_radius_px = c.pinhole_radius * e.image_grid / static_cast<double>(d);
   e.gaussian_diameter_px = c.model == BeamModel::gaussian ? c.gaussian_diameter * d : 0.0;
-  e.grid = o.propagation_grid > 0 ? o.propagation_grid : simulation::automatic_propagation_grid(e);
+  e.grid = o.propagation_grid > 0 ? o.propagation_grid : engine::automatic_propagation_grid(e);
   return e;
 }
 
-}  // namespace pupilxt::evaluation
+}  // namespace pupilxt::engine

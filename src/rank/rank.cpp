@@ -8,7 +8,7 @@
 #include <numeric>
 
 #include "pupilxt/io.hpp"
-#include "ranking/cache.hpp"
+#include "rank/cache.hpp"
 #include "pupilxt/rank.hpp"
 
 namespace pupilxt {
@@ -148,7 +148,7 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
     std::filesystem::create_directories(o.cache_directory);
     nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"options", options.to_json()}};
     for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
-    c.checkpoint_path = ranking::cache_file_name(o.cache_directory, "verify", key);
+    c.checkpoint_path = rank::cache_file_name(o.cache_directory, "verify", key);
   }
   if (control.progress)
     c.progress = [&](const std::string& what, long done, long total) { control.progress(stage + " " + what, done, total); };

@@ -11,12 +11,12 @@
 #include <sstream>
 
 #include "combination/combiner.hpp"
-#include "evaluation/setup.hpp"
-#include "ranking/cache.hpp"
+#include "engine/lowering.hpp"
+#include "rank/cache.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
 #include "pupilxt/version.hpp"
-#include "simulation/runner.hpp"
+#include "engine/runner.hpp"
 
 namespace pupilxt {
 
@@ -44,7 +44,7 @@ int curve_lags(const Condition& condition, const EvaluateOptions& o, const Scree
   if (condition.pinhole) return static_cast<int>(std::min<long>(lags, r.image_grid / 2 + 1));
   const bool stop = !(std::isinf(condition.beta) && condition.beta > 0);
   // With a stop every term lies within the stop's autocorrelation support.
-  if (stop) lags = std::min<long>(lags, 2L * simulation::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
+  if (stop) lags = std::min<long>(lags, 2L * engine::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
   return static_cast<int>(lags);
 }
 
@@ -95,22 +95,22 @@ void simulate_curves(ScreeningCurves& c, const EvaluateOptions& o, const Screeni
   const auto t0 = std::chrono::steady_clock::now();
   const int n = r.beams;
   const int pairs = n * (n - 1) / 2;
-  evaluation::EngineRequest request{std::vector<int>(n, 0), r.image_grid, lags, {}};
+  engine::EngineRequest request{std::vector<int>(n, 0), r.image_grid, lags, {}};
   for (int k = 0; k < lags; ++k) request.term_lags.push_back(k);
-  const simulation::EngineConfig config = evaluation::engine_config(c.condition, o, request);
-  const int threads = evaluation::thread_count(o);
+  const engine::EngineConfig config = engine::engine_config(c.condition, o, request);
+  const int threads = engine::thread_count(o);
   const std::size_t width = 1 + static_cast<std::size_t>(lags) * (1 + pairs);
-  simulation::check_memory(config, threads, 8.0 * width * (o.bins + 2.0 * threads) + 16.0 * n * n * lags * threads,
+  engine::check_memory(config, threads, 8.0 * width * (o.bins + 2.0 * threads) + 16.0 * n * n * lags * threads,
                            o.memory_limit_gib, "memory");
-  const simulation::Engine engine(config);
-  const bool random = evaluation::is_random(c.condition);
-  simulation::RunPlan plan{random ? o.realisations : 1, random ? o.bins : 1, threads, width};
-  simulation::RunControl rc;
+  const engine::Engine engine(config);
+  const bool random = engine::is_random(c.condition);
+  engine::RunPlan plan{random ? o.realisations : 1, random ? o.bins : 1, threads, width};
+  engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
   rc.cancel = control.cancel;
-  auto make_worker = [&]() -> simulation::Accumulate {
-    auto ws = std::shared_ptr<simulation::Engine::Workspace>(engine.make_workspace().release(),
-                                                             simulation::Engine::WorkspaceDeleter{});
+  auto make_worker = [&]() -> engine::Accumulate {
+    auto ws = std::shared_ptr<engine::Engine::Workspace>(engine.make_workspace().release(),
+                                                             engine::Engine::WorkspaceDeleter{});
     auto terms = std::make_shared<std::vector<cdouble>>(static_cast<std::size_t>(n) * n * lags);
     return [&, ws, terms, n, pairs, lags](long realisation, double* s) {
       engine.realise(o.seed, realisation, *ws, {nullptr, terms->data()});
@@ -127,13 +127,13 @@ void simulate_curves(ScreeningCurves& c, const EvaluateOptions& o, const Screeni
       }
     };
   };
-  const auto bins = simulation::run_realisations(plan, make_worker, rc);
+  const auto bins = engine::run_realisations(plan, make_worker, rc);
   auto curve = [&](std::size_t offset, std::vector<double>& mean, std::vector<double>& error) {
     mean.assign(lags, 0.0);
     error.assign(lags, 0.0);
     for (int k = 0; k < lags; ++k) {
-      const auto m = simulation::over_bins(
-          bins, [&](const simulation::BinSums& b) { return b.sums[offset + k] * simulation::bin_norm(b, 0, n); });
+      const auto m = engine::over_bins(
+          bins, [&](const engine::BinSums& b) { return b.sums[offset + k] * engine::bin_norm(b, 0, n); });
       mean[k] = m.mean;
       error[k] = m.standard_error;
     }
@@ -172,7 +172,7 @@ ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptio
   c.periodic = condition.pinhole;
   const int lags = curve_lags(condition, o, r);
   const nlohmann::json key = cache_key(condition, o, r, lags);
-  const std::string path = r.cache_directory.empty() ? "" : ranking::cache_file_name(r.cache_directory, "curves", key);
+  const std::string path = r.cache_directory.empty() ? "" : rank::cache_file_name(r.cache_directory, "curves", key);
   if (!path.empty() && read_cache(path, key, c)) return c;
   simulate_curves(c, o, r, lags, control);
   if (!path.empty()) {

@@ -19,15 +19,15 @@
 #include "pupilxt/version.hpp"
 #include "images/curves.hpp"
 #include "images/snapshot.hpp"
-#include "simulation/engine.hpp"
-#include "simulation/runner.hpp"
+#include "engine/engine.hpp"
+#include "engine/runner.hpp"
 
 namespace pupilxt {
 
 namespace {
 
 struct Setup {
-  simulation::EngineConfig engine;
+  engine::EngineConfig engine;
   long grid_minimum = 0;
   bool forced = false;
   int separation_px = 0;
@@ -62,15 +62,15 @@ Setup make_setup(const SimulationOptions& o) {
   e.frequencies = std::max(e.image_grid / 2, static_cast<int>(std::ceil(reach * d)) + 1);
   e.pinhole = o.pinhole;
   e.pinhole_radius_px = o.pinhole_radius * e.image_grid / static_cast<double>(d);
-  s.grid_minimum = simulation::propagation_grid_bound(e);
+  s.grid_minimum = engine::propagation_grid_bound(e);
   s.forced = o.propagation_grid > 0;
-  e.grid = s.forced ? o.propagation_grid : simulation::automatic_propagation_grid(e);
+  e.grid = s.forced ? o.propagation_grid : engine::automatic_propagation_grid(e);
   s.threads = o.threads > 0 ? o.threads : std::max(1, omp_get_num_procs());
   return s;
 }
 
 void check_memory(const SimulationOptions& o, const Setup& s) {
-  simulation::check_memory(s.engine, s.threads, 8.0 * s.engine.frequencies * (o.bins + 64.0), o.memory_limit_gib,
+  engine::check_memory(s.engine, s.threads, 8.0 * s.engine.frequencies * (o.bins + 64.0), o.memory_limit_gib,
                            o.propagation_grid > 0 ? "propagation_grid" : "memory");
 }
 
@@ -206,29 +206,29 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
   const auto wall0 = std::chrono::steady_clock::now();
   const Setup setup = make_setup(options);
   check_memory(options, setup);
-  const simulation::Engine engine(setup.engine);
+  const engine::Engine engine(setup.engine);
   const int k_count = setup.engine.frequencies;
   const bool random = setup.engine.atmosphere;
   const long total = random ? options.realisations : 1;
   const int bin_count = random ? options.bins : 1;
 
   // Sums per realisation: |MTF(k)|^2 for every lag, then F.
-  simulation::RunPlan plan{total, bin_count, setup.threads, static_cast<std::size_t>(k_count) + 1};
-  simulation::RunControl run_control{control.progress, control.cancel, control.checkpoint_path,
+  engine::RunPlan plan{total, bin_count, setup.threads, static_cast<std::size_t>(k_count) + 1};
+  engine::RunControl run_control{control.progress, control.cancel, control.checkpoint_path,
                                      "pupilxt-simulate-checkpoint", fingerprint(options)};
-  std::vector<simulation::StageTimes> times(setup.threads);
-  auto make_worker = [&]() -> simulation::Accumulate {
-    auto ws = std::shared_ptr<simulation::Engine::Workspace>(engine.make_workspace().release(),
-                                                             simulation::Engine::WorkspaceDeleter{});
+  std::vector<engine::StageTimes> times(setup.threads);
+  auto make_worker = [&]() -> engine::Accumulate {
+    auto ws = std::shared_ptr<engine::Engine::Workspace>(engine.make_workspace().release(),
+                                                             engine::Engine::WorkspaceDeleter{});
     auto mtf2 = std::make_shared<std::vector<double>>(k_count);
-    simulation::StageTimes* t = &times[omp_get_thread_num()];
+    engine::StageTimes* t = &times[omp_get_thread_num()];
     return [&engine, &options, ws, mtf2, t, k_count](long r, double* sums) {
       const double flux = engine.realise(options.seed, r, *ws, mtf2->data(), t);
       for (int k = 0; k < k_count; ++k) sums[k] += (*mtf2)[k];
       sums[k_count] += flux;
     };
   };
-  const std::vector<simulation::BinSums> bins = simulation::run_realisations(plan, make_worker, run_control);
+  const std::vector<engine::BinSums> bins = engine::run_realisations(plan, make_worker, run_control);
 
   SimulationResult result;
   result.options = options;
@@ -258,7 +258,7 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
   std::vector<double> column(bin_count);
   for (int k = 0; k < k_count; ++k) {
     for (int b = 0; b < bin_count; ++b) column[b] = result.v2_bins[b][k];
-    const simulation::MeanError m = simulation::mean_and_error(column);
+    const engine::MeanError m = engine::mean_and_error(column);
     result.v2[k] = m.mean;
     result.v2_stderr[k] = m.standard_error;
   }
@@ -274,9 +274,9 @@ SimulationResult simulate(const SimulationOptions& options, const SimulationCont
 void write_simulation_images(const SimulationResult& result, const std::string& directory) {
   const SimulationOptions& o = result.options;
   const Setup setup = make_setup(o);
-  simulation::EngineConfig config = setup.engine;
+  engine::EngineConfig config = setup.engine;
   config.grid = result.propagation_grid;
-  const simulation::Engine engine(config);
+  const engine::Engine engine(config);
   const std::vector<images::FitsCard> cards = {
       {"ALPHA", o.alpha, "D / r0"},
       {"BETA", o.beta, "stop diameter / d (inf: no stop)"},

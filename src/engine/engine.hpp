@@ -11,7 +11,7 @@
 #include "combination/combiner.hpp"
 #include "propagation/fresnel.hpp"
 
-namespace pupilxt::simulation {
+namespace pupilxt::engine {
 
 struct BeamSpec {
   int position_px = 0;   // offset along the baseline axis, px
@@ -103,4 +103,4 @@ class Engine {
   std::unique_ptr<combination::Combiner> combiner_;
 };
 
-}  // namespace pupilxt::simulation
+}  // namespace pupilxt::engine

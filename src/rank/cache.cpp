@@ -1,10 +1,10 @@
-#include "ranking/cache.hpp"
+#include "rank/cache.hpp"
 
 #include <cstdint>
 #include <filesystem>
 #include <sstream>
 
-namespace pupilxt::ranking {
+namespace pupilxt::rank {
 
 std::string cache_file_name(const std::string& directory, const std::string& prefix, const nlohmann::json& key) {
   std::uint64_t h = 1469598103934665603ULL;
@@ -14,4 +14,4 @@ std::string cache_file_name(const std::string& directory, const std::string& pre
   return (std::filesystem::path(directory) / name.str()).string();
 }
 
-}  // namespace pupilxt::ranking
+}  // namespace pupilxt::rank
