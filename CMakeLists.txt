@@ -31,14 +31,21 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 pkg_check_modules(CFITSIO IMPORTED_TARGET cfitsio)
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 configure_file(src/version.hpp.in ${CMAKE_BINARY_DIR}/generated/pupilxt/version.hpp @ONLY)
 
-# The library: every module folder under src/ except the command line.
+# The library: every module folder under src/ except the command line. Installed and exported as
+# pupilxt::pupilxt (libpupilxt.a); pupilxt_core is its name inside this project.
 file(GLOB_RECURSE PUPILXT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER PUPILXT_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
 add_library(pupilxt_core STATIC ${PUPILXT_CORE_SOURCES})
+add_library(pupilxt::pupilxt ALIAS pupilxt_core)
+set_target_properties(pupilxt_core PROPERTIES OUTPUT_NAME pupilxt EXPORT_NAME pupilxt)
 target_include_directories(pupilxt_core
-  PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_BINARY_DIR}/generated
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+         $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pupilxt_core PUBLIC
   OpenMP::OpenMP_CXX Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -47,28 +54,82 @@ if(CFITSIO_FOUND)
   target_link_libraries(pupilxt_core PUBLIC PkgConfig::CFITSIO)
   target_compile_definitions(pupilxt_core PUBLIC PUPILXT_HAVE_CFITSIO=1)
 endif()
-target_compile_definitions(pupilxt_core PUBLIC
-  PUPILXT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# Run-time data (the catalogue, the plot and report scripts), found by the executables relative to
+# themselves (src/resources): staged at build time in <build>/share/pupilxt, as an install puts
+# them in <prefix>/share/pupilxt beside <prefix>/bin.
+set(PUPILXT_STAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/share/pupilxt)
+file(GLOB PUPILXT_LAYOUT_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/layouts/*.json)
+file(GLOB PUPILXT_SCRIPT_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scripts/*.py)
+set(PUPILXT_STAGED_FILES)
+foreach(data_source ${PUPILXT_LAYOUT_FILES} ${PUPILXT_SCRIPT_FILES})
+  file(RELATIVE_PATH data_relative ${CMAKE_SOURCE_DIR} ${data_source})
+  get_filename_component(data_folder ${PUPILXT_STAGE_DIR}/${data_relative} DIRECTORY)
+  add_custom_command(OUTPUT ${PUPILXT_STAGE_DIR}/${data_relative}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${data_folder}
+    COMMAND ${CMAKE_COMMAND} -E copy ${data_source} ${PUPILXT_STAGE_DIR}/${data_relative}
+    DEPENDS ${data_source}
+    COMMENT "Staging ${data_relative} in share/pupilxt")
+  list(APPEND PUPILXT_STAGED_FILES ${PUPILXT_STAGE_DIR}/${data_relative})
+endforeach()
+# A file deleted from the source tree leaves the stage too (the globs re-run cmake when one goes).
+file(GLOB PUPILXT_STAGE_LEFTOVERS ${PUPILXT_STAGE_DIR}/layouts/* ${PUPILXT_STAGE_DIR}/scripts/*)
+foreach(staged ${PUPILXT_STAGE_LEFTOVERS})
+  if(NOT staged IN_LIST PUPILXT_STAGED_FILES)
+    file(REMOVE ${staged})
+  endif()
+endforeach()
+add_custom_target(pupilxt_data ALL DEPENDS ${PUPILXT_STAGED_FILES})
 
 file(GLOB PUPILXT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(pupilxt ${PUPILXT_CLI_SOURCES})
 target_include_directories(pupilxt PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pupilxt PRIVATE pupilxt_core CLI11::CLI11)
+add_dependencies(pupilxt pupilxt_data)
 
-# Benchmarks and validation drivers: one executable per tools/*.cpp.
+# Benchmarks and validation drivers: one executable per tools/*.cpp. They run from the build tree
+# and may read the source tree (e.g. ../shared/reference), so they get its path; the library not.
 file(GLOB PUPILXT_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/*.cpp)
 foreach(tool_source ${PUPILXT_TOOL_SOURCES})
   get_filename_component(tool_name ${tool_source} NAME_WE)
   add_executable(${tool_name} ${tool_source})
   target_link_libraries(${tool_name} PRIVATE pupilxt_core CLI11::CLI11)
+  target_compile_definitions(${tool_name} PRIVATE PUPILXT_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(${tool_name} pupilxt_data)
 endforeach()
+
+# Install: bin/pupilxt, lib/libpupilxt.a, include/pupilxt/*.hpp (version.hpp included),
+# share/pupilxt/{layouts,scripts} and the CMake package lib/cmake/pupilxt (find_package(pupilxt)).
+# bin/ and share/pupilxt are fixed: the executable looks for ../share/pupilxt from its own folder.
+install(TARGETS pupilxt RUNTIME DESTINATION bin)
+install(TARGETS pupilxt_core EXPORT pupilxtTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/pupilxt DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_BINARY_DIR}/generated/pupilxt/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pupilxt)
+install(FILES ${PUPILXT_LAYOUT_FILES} DESTINATION share/pupilxt/layouts)
+install(PROGRAMS ${PUPILXT_SCRIPT_FILES} DESTINATION share/pupilxt/scripts)
+set(PUPILXT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pupilxt)
+install(EXPORT pupilxtTargets NAMESPACE pupilxt:: DESTINATION ${PUPILXT_CMAKE_DIR})
+if(CFITSIO_FOUND)
+  set(PUPILXT_CONFIG_CFITSIO ON)
+else()
+  set(PUPILXT_CONFIG_CFITSIO OFF)
+endif()
+configure_package_config_file(cmake/pupilxtConfig.cmake.in ${CMAKE_BINARY_DIR}/pupilxtConfig.cmake
+  INSTALL_DESTINATION ${PUPILXT_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/pupilxtConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/pupilxtConfig.cmake ${CMAKE_BINARY_DIR}/pupilxtConfigVersion.cmake
+  DESTINATION ${PUPILXT_CMAKE_DIR})
 
 enable_testing()
 file(GLOB PUPILXT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
 add_executable(pupilxt_tests ${PUPILXT_TEST_SOURCES})
 target_include_directories(pupilxt_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pupilxt_tests PRIVATE pupilxt_core doctest::doctest)
+add_dependencies(pupilxt_tests pupilxt_data)
 target_compile_definitions(pupilxt_tests PRIVATE
+  PUPILXT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   PUPILXT_BINARY="$<TARGET_FILE:pupilxt>"
   PUPILXT_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
 include(${doctest_DIR}/doctest.cmake)
@@ -82,6 +143,11 @@ if(EXISTS /usr/bin/python3)
   add_test(NAME report_browser COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_report_browser.py)
   set_tests_properties(plots report_browser PROPERTIES LABELS unit)
 endif()
+# Install into a temporary prefix, move it, run the installed binary and build a downstream
+# project against the installed package (tests/install/test_install.sh).
+add_test(NAME install COMMAND bash ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh
+  ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} ${CMAKE_CXX_COMPILER})
+set_tests_properties(install PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT CMAKE=${CMAKE_COMMAND})
 if(PUPILXT_LONG_TESTS)
   add_test(NAME long COMMAND pupilxt_tests --test-case=*[long]*)
   set_tests_properties(long PROPERTIES LABELS long)

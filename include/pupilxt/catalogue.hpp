@@ -20,7 +20,8 @@ struct CatalogueEntry {
   Layout layout;
 };
 
-// Where the catalogue lives: $PUPILXT_LAYOUTS if set, else the source tree's layouts/ folder.
+// Where the catalogue lives: $PUPILXT_LAYOUTS if set, else share/pupilxt/layouts found relative
+// to the executable (see resources.hpp). InputError when neither is there.
 std::filesystem::path catalogue_directory();
 
 // Every *.json under the catalogue folder, sorted by key. InputError names a malformed file.

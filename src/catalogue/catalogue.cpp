@@ -1,9 +1,9 @@
 #include "pupilxt/catalogue.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 
 #include "pupilxt/io.hpp"
+#include "pupilxt/resources.hpp"
 
 namespace pupilxt {
 
@@ -22,10 +22,7 @@ bool looks_like_comma_list(const std::string& argument) {
 
 }  // namespace
 
-std::filesystem::path catalogue_directory() {
-  if (const char* override_directory = std::getenv("PUPILXT_LAYOUTS")) return override_directory;
-  return std::filesystem::path(PUPILXT_SOURCE_DIR) / "layouts";
-}
+std::filesystem::path catalogue_directory() { return resources::directory("layouts", "PUPILXT_LAYOUTS"); }
 
 CatalogueEntry read_catalogue_entry(const std::filesystem::path& file) {
   const nlohmann::json document = read_json_file(file);

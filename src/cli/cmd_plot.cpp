@@ -1,5 +1,5 @@
-// `pupilxt plot` and `pupilxt report`: hand the arguments to the Python tools (Debian's python3
-// with matplotlib), so users need not know where they live. The tools' exit status is ours.
+// `pupilxt plot` and `pupilxt report`: hand the arguments to the Python scripts (Debian's python3
+// with matplotlib), so users need not know where they live. The scripts' exit status is ours.
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -11,18 +11,17 @@
 
 #include "cli/commands.hpp"
 #include "pupilxt/io.hpp"
+#include "pupilxt/resources.hpp"
 
 namespace pupilxt::cli {
 
 namespace {
 
-// $PUPILXT_TOOLS, else the source tree's scripts/ folder.
-std::filesystem::path tool_path(const std::string& script) {
-  const char* env = std::getenv("PUPILXT_TOOLS");
-  const std::filesystem::path dir = env && *env ? std::filesystem::path(env) : std::filesystem::path(PUPILXT_SOURCE_DIR) / "scripts";
-  const auto path = dir / script;
+// $PUPILXT_SCRIPTS if set, else share/pupilxt/scripts found relative to the executable.
+std::filesystem::path script_path(const std::string& script) {
+  const auto path = resources::directory("scripts", "PUPILXT_SCRIPTS") / script;
   if (!std::filesystem::exists(path))
-    throw InputError("PUPILXT_TOOLS", path.string() + " does not exist", "the folder holding pupilxt's scripts");
+    throw InputError("PUPILXT_SCRIPTS", path.string() + " does not exist", "the folder holding pupilxt's scripts");
   return path;
 }
 
@@ -30,7 +29,7 @@ std::filesystem::path tool_path(const std::string& script) {
 std::string interpreter() { return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3"; }
 
 [[noreturn]] void run_script(const std::string& script, const std::vector<std::string>& arguments) {
-  const std::string python = interpreter(), path = tool_path(script).string();
+  const std::string python = interpreter(), path = script_path(script).string();
   std::vector<std::string> words{python, path};
   words.insert(words.end(), arguments.begin(), arguments.end());
   std::vector<char*> argv;
