@@ -162,10 +162,19 @@ def fmt_list(values):
     return "[" + ", ".join(fmt(float(v)) for v in values) + "]"
 
 
+def simulate_parameters(doc):
+    """The condition of a simulate JSON: query.condition (schema 2) or parameters (schema 1)."""
+    query = doc.get("query")
+    if isinstance(query, dict) and isinstance(query.get("condition"), dict):
+        return query["condition"]
+    return doc.get("parameters", {})
+
+
 def simulate_label(params):
-    """Legend text of a simulate run from its parameters (alpha is moot without atmosphere)."""
+    """Legend text of a simulate run from its condition (alpha is moot without atmosphere)."""
     greek = [("alpha", "α"), ("beta", "β"), ("delta", "δ"), ("gamma", "γ"), ("tiptilt", "T")]
-    atmosphere = params.get("atmosphere", True)
+    # Schema 1 said "atmosphere": false; schema 2 says alpha 0 or a beam model without screens.
+    atmosphere = params.get("atmosphere", params.get("mode", "atmosphere") == "atmosphere" and params.get("alpha") not in (0, None))
     parts = [f"{sym}={fmt(params[k])}" for k, sym in greek
              if k in params and (atmosphere or k != "alpha")]
     if not atmosphere:
@@ -193,7 +202,7 @@ def extract_curves(doc, index=0):
     """V² curves of a simulate JSON (one) or of an evaluate/rank entry's `curves` (one per
     condition)."""
     if "parameters" in doc or "v2" in doc:
-        return [series(simulate_label(doc.get("parameters", {})), need(doc, "spatial_frequency"),
+        return [series(simulate_label(simulate_parameters(doc)), need(doc, "spatial_frequency"),
                        need(doc, "v2"), doc.get("v2_stderr"))]
     entry = entry_of(doc, index)
     curves = need(entry, "curves")

@@ -8,8 +8,8 @@ namespace pupilxt::testing {
 
 inline Layout layout_of(const std::string& text) { return Layout::parse(text, Rational{1, 1}, "layout"); }
 
-inline EvaluateOptions small_options(long realisations = 200, int pupil_px = 24) {
-  EvaluateOptions o;
+inline Sampling small_options(long realisations = 200, int pupil_px = 24) {
+  Sampling o;
   o.pupil_px = pupil_px;
   o.realisations = realisations;
   o.bins = 4;
@@ -19,7 +19,7 @@ inline EvaluateOptions small_options(long realisations = 200, int pupil_px = 24)
 
 inline Condition classical(bool pinhole) {
   Condition c;
-  c.model = BeamModel::classical;
+  c.mode = BeamModel::classical;
   c.beta = 2;
   c.pinhole = pinhole;
   return c;

@@ -18,14 +18,16 @@ TEST_CASE("simulate writes JSON, CSV and the paper's layout") {
                              "--bins 4 --seed 9 --quiet --json " + json + " --csv " + csv + " --paper-csv " + paper);
   REQUIRE(r.status == 0);
   const auto j = pupilxt::read_json_file(json);
-  for (const char* key : {"parameters", "grid", "seed", "spatial_frequency", "v2", "v2_stderr", "v2_bins", "delta_v2"})
+  for (const char* key : {"query", "grid", "seed", "spatial_frequency", "v2", "v2_stderr", "v2_bins", "delta_v2"})
     CHECK(j.contains(key));
   CHECK(j["seed"] == 9);
   CHECK(j["v2_bins"].size() == 4);
   CHECK(j["grid"]["propagation_grid"].get<long>() > 0);
   CHECK(j["delta_v2"].size() == 6);
   CHECK(j["delta_v2"][1]["offset"] == 1.0);
-  CHECK(j["parameters"]["beta"] == 2.0);
+  CHECK(j["query"]["condition"]["beta"] == 2.0);
+  CHECK(j["command"] == "simulate");
+  CHECK(j["query"]["sampling"]["seed"] == 9);
   std::ifstream p(paper);
   std::string header, first;
   std::getline(p, header);
@@ -44,8 +46,8 @@ TEST_CASE("simulate reads --config and command-line options override it") {
   auto r = run_pupilxt("simulate --config " + config + " --alpha 4 --quiet --json " + json);
   REQUIRE(r.status == 0);
   const auto j = pupilxt::read_json_file(json);
-  CHECK(j["parameters"]["alpha"] == 4.0);
-  CHECK(j["parameters"]["beta"] == "inf");
+  CHECK(j["query"]["condition"]["alpha"] == 4.0);
+  CHECK(j["query"]["condition"]["beta"] == "inf");
   CHECK(j["realisations"] == 8);
   pupilxt::write_json_atomically(config, {{"alpha", 2.0}, {"colour", "blue"}});
   r = run_pupilxt("simulate --config " + config);
@@ -62,7 +64,6 @@ TEST_CASE("simulate: bad input is a one-line error naming the parameter, exit 2"
   for (const Case& c : {Case{"--alpha 25", "alpha"}, Case{"--beta 0.5", "beta"}, Case{"--beta wide", "--beta"},
                         Case{"--delta 2", "delta"}, Case{"--gamma 5", "gamma"}, Case{"--tiptilt 2", "tiptilt"},
                         Case{"--realisations 10 --bins 3", "bins"},
-                        Case{"--propagation-grid 1900000000", "propagation_grid"},
                         Case{"--remove-modes 9..3", "remove_modes"}}) {
     const bool counts = c.args.find("--bins") != std::string::npos;
     const auto r = run_pupilxt("simulate --pupil-px 24 " + std::string(counts ? "" : "--realisations 4 --bins 2 ") + c.args);
@@ -71,6 +72,14 @@ TEST_CASE("simulate: bad input is a one-line error naming the parameter, exit 2"
     CHECK(count_lines(r.output) == 1);
     CHECK(r.output.find(c.field) != std::string::npos);
   }
+}
+
+TEST_CASE("simulate: a run that cannot fit in memory is exit 5, naming the grid") {
+  const auto r = run_pupilxt("simulate --pupil-px 24 --realisations 4 --bins 2 --propagation-grid 1900000000");
+  INFO(r.output);
+  CHECK(r.status == 5);
+  CHECK(count_lines(r.output) == 1);
+  CHECK(r.output.find("propagation_grid") != std::string::npos);
 }
 
 TEST_CASE("simulate --no-atmosphere gives the deterministic curve and a summary") {

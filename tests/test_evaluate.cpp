@@ -98,7 +98,7 @@ TEST_CASE("a pinhole makes classical terms leak; the leaks are the whole delta V
 }
 
 TEST_CASE("paper section 4: 0,3,9,11,16 in the MROI worst case leaks ~9e-4 per neighbour one unit away") {
-  EvaluateOptions o = small_options(400, 60);
+  Sampling o = small_options(400, 60);
   const auto e = evaluate_layout(layout_of("0,3,9,11,16"), {Condition::mroi_worst_case()}, o);
   // One neighbour 1 unit away: 2 (3), 3 (2), 5 (6), 9 (8); both sides: 6, 7, 8. Far baselines: none.
   // The paper quotes one significant figure; 25 % covers that and the 60-px pupil.
@@ -111,9 +111,9 @@ TEST_CASE("paper section 4: 0,3,9,11,16 in the MROI worst case leaks ~9e-4 per n
 TEST_CASE("evaluation results do not depend on the thread count") {
   Condition c = Condition::mroi_worst_case();
   c.pinhole = true;
-  EvaluateOptions one = small_options(40, 16);
+  Sampling one = small_options(40, 16);
   one.image_grid = 1024;
-  EvaluateOptions two = one;
+  Sampling two = one;
   one.threads = 1;
   const auto a = evaluate_layout(layout_of("0,2,6"), {c}, one);
   const auto b = evaluate_layout(layout_of("0,2,6"), {c}, two);
@@ -131,21 +131,21 @@ TEST_CASE("an envelope reports, per baseline, the condition that gave the worst 
   strong.name = "strong";
   const auto e = evaluate_layout(layout_of("0,3,9,11,16"), {mild, strong}, small_options(80, 24));
   CHECK(e.worst.condition == 1);
-  CHECK(to_json(e)["worst"]["condition_name"] == "strong");
+  CHECK(e.to_json()["worst"]["condition_name"] == "strong");
   for (std::size_t b = 0; b < e.baselines.size(); ++b)
     CHECK(e.baselines[b].delta_v2 == std::max(e.per_condition[0].baselines[b].delta_v2, e.per_condition[1].baselines[b].delta_v2));
 }
 
 TEST_CASE("Gaussian fibre beams: V^2 = 1 at the peak; smooth beams diffract into the stop less than top-hats") {
   Condition g;
-  g.model = BeamModel::gaussian;
+  g.mode = BeamModel::gaussian;
   g.gaussian_diameter = 0.6;
   g.delta = 0.4;
   g.gamma = 1;
   Condition top_hat = g;  // alpha 0: no screens, the same propagation and stop
-  top_hat.model = BeamModel::atmosphere;
+  top_hat.mode = BeamModel::atmosphere;
   top_hat.alpha = 0;
-  const EvaluateOptions o = small_options(4, 32);
+  const Sampling o = small_options(4, 32);
   const auto gauss = evaluate_layout(layout_of("0,2,5"), {g}, o);
   const auto flat = evaluate_layout(layout_of("0,2,5"), {top_hat}, o);
   for (const auto& b : gauss.baselines) CHECK(b.v2_own == doctest::Approx(1.0).epsilon(1e-5));
@@ -200,7 +200,9 @@ TEST_CASE("evaluate a catalogue layout by name and write the documented JSON fie
   const auto r = run_pupilxt("evaluate --layout mroi-fourier --pupil-px 16 --realisations 8 --bins 4 --quiet --json " + path);
   REQUIRE(r.status == 0);
   const auto j = read_json_file(path);
-  CHECK(j["schema_version"] == 1);
+  CHECK(j["schema_version"] == 2);
+  CHECK(j["command"] == "evaluate");
+  CHECK(j["query"]["sampling"]["pupil_px"] == 16);
   CHECK(j["layout"]["name"] == "mroi-fourier");
   CHECK(j["layout"]["positions"].size() == 3);
   for (const char* key : {"beams", "spatial_frequency", "v2_own", "v2_measured", "delta_v2", "delta_v2_stderr",

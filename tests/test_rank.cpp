@@ -18,7 +18,7 @@ using namespace pupilxt::testing;
 
 TEST_CASE("screening equals the full evaluation exactly where both are deterministic (classical + pinhole)") {
   const Layout layout = layout_of("0,3,9,11,16");
-  const EvaluateOptions o = small_options();
+  const Sampling o = small_options();
   const auto full = evaluate_layout(layout, {classical(true)}, o);
   const ScreeningCurves curves = screening_curves(classical(true), o, {5, full.per_condition[0].image_grid, 2 * 16 * 24, ""});
   const auto screened = screen_layout(layout, {curves}, o);
@@ -36,7 +36,7 @@ TEST_CASE("screening agrees with an independent full n-beam simulation within 15
     CAPTURE(pinhole);
     Condition c = Condition::mroi_worst_case();
     c.pinhole = pinhole;
-    EvaluateOptions o = small_options(400, 24);
+    Sampling o = small_options(400, 24);
     o.image_grid = 1536;  // lambda/d = 64 image px: a small pinhole grid, no aliasing below 32 d
     const ScreeningCurves curves = screening_curves(c, o, {5, o.image_grid, 2 * 16 * 24, ""});
     const auto screened = screen_layout(layout, {curves}, o);
@@ -58,7 +58,7 @@ TEST_CASE("screening agrees with an independent full n-beam simulation within 15
 TEST_CASE("rank: candidates from the search, beams never closer than beta, Pareto front shorter-is-worse") {
   RankOptions o;
   o.search.beams = 4;
-  o.evaluation = small_options(40, 16);
+  o.sampling = small_options(40, 16);
   o.verify = 1;
   o.top = 3;
   o.cache_directory = "";
@@ -78,7 +78,7 @@ TEST_CASE("rank: candidates from the search, beams never closer than beta, Paret
 TEST_CASE("screening curves are cached and read back identically") {
   const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-cache";
   std::filesystem::remove_all(dir);
-  const EvaluateOptions o = small_options(40, 16);
+  const Sampling o = small_options(40, 16);
   const ScreeningRequest request{3, 5200, 200, dir.string()};
   const auto first = screening_curves(Condition::mroi_worst_case(), o, request);
   const auto second = screening_curves(Condition::mroi_worst_case(), o, request);

@@ -25,15 +25,25 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-SimulationOptions small(double alpha = 0) {
-  SimulationOptions o;
-  o.pupil_px = 32;
-  o.alpha = alpha;
-  o.atmosphere = alpha > 0;
-  o.realisations = 40;
-  o.bins = 4;
-  o.threads = 1;
+// One simulate call: the physics, the sampling, the separation.
+struct TwoBeam {
+  Condition c = Condition::paper_two_beam();
+  Sampling s;
+  double separation = 0;
+};
+
+TwoBeam small(double alpha = 0) {
+  TwoBeam o;
+  o.s.pupil_px = 32;
+  o.c.alpha = alpha;
+  o.s.realisations = 40;
+  o.s.bins = 4;
+  o.s.threads = 1;
   return o;
+}
+
+SimulationResult run(const TwoBeam& o, const SimulationControl& control = {}) {
+  return simulate(o.c, o.s, o.separation, control);
 }
 
 // A random complex field on the (2h+1)^2 pupil window, [x][y].
@@ -99,10 +109,10 @@ TEST_CASE("separable propagation equals the 2-D FFT on the periodic grid and con
 
 TEST_CASE("ideal case: V2 = 4 at 0, 1 at the peak, nothing beyond one unit of either") {
   auto o = small();
-  o.delta = 0;
-  o.beta = kInf;
-  const auto r = simulate(o);
-  const int d = o.pupil_px, peak = r.separation_px;
+  o.c.delta = 0;
+  o.c.beta = kInf;
+  const auto r = run(o);
+  const int d = o.s.pupil_px, peak = r.separation_px;
   CHECK(peak == 4 * d);
   CHECK(r.v2[0] == doctest::Approx(4.0).epsilon(1e-6));
   CHECK(r.v2[peak] == doctest::Approx(1.0).epsilon(1e-6));
@@ -114,10 +124,10 @@ TEST_CASE("ideal case: V2 = 4 at 0, 1 at the peak, nothing beyond one unit of ei
 TEST_CASE("no atmosphere: a stop of beta confines each term to +-beta, and propagation spreads it past 1") {
   for (double beta : {1.5, 2.0, 3.0}) {
     auto o = small();
-    o.beta = beta;
-    o.delta = 0.5;
-    const auto r = simulate(o);
-    const int d = o.pupil_px, peak = r.separation_px;
+    o.c.beta = beta;
+    o.c.delta = 0.5;
+    const auto r = run(o);
+    const int d = o.s.pupil_px, peak = r.separation_px;
     const int reach = r.stop_px;  // largest lag inside a stop of stop_px pixels is stop_px - 1
     INFO("beta " << beta);
     CHECK(reach <= static_cast<int>(std::ceil(beta * d)));
@@ -130,20 +140,20 @@ TEST_CASE("no atmosphere: a stop of beta confines each term to +-beta, and propa
 
 TEST_CASE("gamma = 1 and no stop: the MTF does not depend on delta (also through a nearly open stop)") {
   auto o = small(2.0);
-  o.beta = kInf;
-  o.delta = 0;
-  const auto base = simulate(o);
-  o.delta = 0.8;
-  const auto far = simulate(o);
+  o.c.beta = kInf;
+  o.c.delta = 0;
+  const auto base = run(o);
+  o.c.delta = 0.8;
+  const auto far = run(o);
   for (std::size_t k = 0; k < base.v2.size(); ++k) CHECK(far.v2[k] == doctest::Approx(base.v2[k]).epsilon(1e-6));
   // Independent check through the propagation engine: a stop 10 d wide holds almost all the light
   // for a short propagation, so the curve barely moves with delta there either.
-  o.beta = 10;
+  o.c.beta = 10;
   o.separation = 10;
-  o.delta = 0;
-  const auto open0 = simulate(o);
-  o.delta = 0.02;
-  const auto open1 = simulate(o);
+  o.c.delta = 0;
+  const auto open0 = run(o);
+  o.c.delta = 0.02;
+  const auto open1 = run(o);
   const int peak = open0.separation_px;
   CHECK(open1.v2[peak] == doctest::Approx(open0.v2[peak]).epsilon(0.01));
   CHECK(open1.v2[0] == doctest::Approx(open0.v2[0]).epsilon(0.01));
@@ -151,14 +161,14 @@ TEST_CASE("gamma = 1 and no stop: the MTF does not depend on delta (also through
 
 TEST_CASE("no stop with gamma != 1 agrees with a wide stop (relative-propagation path)") {
   auto o = small(2.0);
-  o.gamma = 2;
-  o.delta = 0.03;
+  o.c.gamma = 2;
+  o.c.delta = 0.03;
   o.separation = 10;
-  o.beta = kInf;
-  const auto open = simulate(o);
-  o.beta = 10;
-  const auto wide = simulate(o);
-  const int peak = open.separation_px, d = o.pupil_px;
+  o.c.beta = kInf;
+  const auto open = run(o);
+  o.c.beta = 10;
+  const auto wide = run(o);
+  const int peak = open.separation_px, d = o.s.pupil_px;
   for (int off : {0, d / 4, d / 2}) {
     INFO("offset " << off);
     CHECK(open.v2[peak + off] == doctest::Approx(wide.v2[peak + off]).epsilon(0.02));
@@ -167,11 +177,11 @@ TEST_CASE("no stop with gamma != 1 agrees with a wide stop (relative-propagation
 
 TEST_CASE("pinhole keeps the peak at 1 and the DC at 4 without atmosphere, and adds tails") {
   auto o = small();
-  o.pinhole = true;
+  o.c.pinhole = true;
   for (double beta : {kInf, 2.0}) {
-    o.beta = beta;
-    const auto r = simulate(o);
-    const int d = o.pupil_px, peak = r.separation_px;
+    o.c.beta = beta;
+    const auto r = run(o);
+    const int d = o.s.pupil_px, peak = r.separation_px;
     CHECK(r.v2[0] == doctest::Approx(4.0).epsilon(1e-5));
     CHECK(r.v2[peak] == doctest::Approx(1.0).epsilon(1e-4));
     CHECK(r.v2[peak + 3 * d] > 0);  // the pinhole gives every term tails
@@ -181,16 +191,16 @@ TEST_CASE("pinhole keeps the peak at 1 and the DC at 4 without atmosphere, and a
 TEST_CASE("same seed: bit-identical for 1 and 2 threads; another seed differs") {
   for (bool pinhole : {false, true}) {
     auto o = small(3.0);
-    o.pinhole = pinhole;
-    o.tiptilt = 0.5;
-    o.threads = 1;
-    const auto one = simulate(o);
-    o.threads = 2;
-    const auto two = simulate(o);
+    o.c.pinhole = pinhole;
+    o.c.tiptilt = 0.5;
+    o.s.threads = 1;
+    const auto one = run(o);
+    o.s.threads = 2;
+    const auto two = run(o);
     CHECK(one.v2 == two.v2);
     CHECK(one.v2_bins == two.v2_bins);
-    o.seed = 2;
-    const auto other = simulate(o);
+    o.s.seed = 2;
+    const auto other = run(o);
     CHECK(other.v2 != one.v2);
   }
 }
@@ -199,8 +209,8 @@ TEST_CASE("checkpoint: an interrupted run resumes to the uninterrupted result") 
   const std::string path = (std::filesystem::temp_directory_path() / "pupilxt_test_checkpoint.json").string();
   std::filesystem::remove(path);
   auto o = small(3.0);
-  o.bins = 8;
-  const auto full = simulate(o);
+  o.s.bins = 8;
+  const auto full = run(o);
   std::atomic<bool> stop{false};
   SimulationControl control;
   control.checkpoint_path = path;
@@ -208,29 +218,29 @@ TEST_CASE("checkpoint: an interrupted run resumes to the uninterrupted result") 
   control.progress = [&stop](long done, long) {
     if (done >= 15) stop = true;  // after three of the eight bins
   };
-  CHECK_THROWS_AS(simulate(o, control), SimulationInterrupted);
+  CHECK_THROWS_AS(run(o, control), Interrupted);
   const auto saved = read_json_file(path);
   CHECK(saved["bins"].size() >= 1);
   CHECK(saved["bins"].size() < 8);
   SimulationControl resume;
   resume.checkpoint_path = path;
-  const auto resumed = simulate(o, resume);
+  const auto resumed = run(o, resume);
   CHECK(resumed.bins_resumed == static_cast<int>(saved["bins"].size()));
   CHECK(resumed.v2 == full.v2);
   CHECK(resumed.v2_bins == full.v2_bins);
   // A checkpoint of other parameters is refused.
-  o.alpha = 4;
-  CHECK_THROWS_AS(simulate(o, resume), InputError);
+  o.c.alpha = 4;
+  CHECK_THROWS_AS(run(o, resume), InputError);
   std::filesystem::remove(path);
 }
 
 TEST_CASE("automatic propagation grid is converged: doubling it changes nothing that matters") {
   auto o = small();
-  o.beta = 3;
-  o.delta = 1.0;
-  const auto automatic = simulate(o);
-  o.propagation_grid = 2 * automatic.propagation_grid;
-  const auto doubled = simulate(o);
+  o.c.beta = 3;
+  o.c.delta = 1.0;
+  const auto automatic = run(o);
+  o.s.propagation_grid = 2 * automatic.propagation_grid;
+  const auto doubled = run(o);
   CHECK(automatic.propagation_grid > automatic.propagation_grid_minimum);
   for (std::size_t k = 0; k < automatic.v2.size(); ++k)
     if (automatic.v2[k] > 1e-7) CHECK(doubled.v2[k] == doctest::Approx(automatic.v2[k]).epsilon(1e-3));
@@ -238,42 +248,50 @@ TEST_CASE("automatic propagation grid is converged: doubling it changes nothing 
 
 TEST_CASE("bad input: one error naming the parameter and the accepted range") {
   // Each case spoils one parameter of a valid small run; the error must name exactly that one.
-  const std::vector<std::pair<std::string, std::function<void(SimulationOptions&)>>> cases{
-      {"alpha", [](SimulationOptions& o) { o.alpha = 25; }},
-      {"beta", [](SimulationOptions& o) { o.beta = 0.5; }},
-      {"delta", [](SimulationOptions& o) { o.delta = 1.5; }},
-      {"gamma", [](SimulationOptions& o) { o.gamma = 0.5; }},
-      {"tiptilt", [](SimulationOptions& o) { o.tiptilt = -0.1; }},
-      {"bins", [](SimulationOptions& o) { o.realisations = 10, o.bins = 3; }},
-      // 48 GB of kernel: refused before allocating.
-      {"propagation_grid", [](SimulationOptions& o) { o.propagation_grid = 1500000000L; }},
+  const std::vector<std::pair<std::string, std::function<void(TwoBeam&)>>> cases{
+      {"alpha", [](TwoBeam& o) { o.c.alpha = 25; }},
+      {"beta", [](TwoBeam& o) { o.c.beta = 0.5; }},
+      {"delta", [](TwoBeam& o) { o.c.delta = 1.5; }},
+      {"gamma", [](TwoBeam& o) { o.c.gamma = 0.5; }},
+      {"tiptilt", [](TwoBeam& o) { o.c.tiptilt = -0.1; }},
+      {"bins", [](TwoBeam& o) { o.s.realisations = 10, o.s.bins = 3; }},
       // Beams of a 2-d stop would overlap.
-      {"separation", [](SimulationOptions& o) { o.separation = 1.5; }},
+      {"separation", [](TwoBeam& o) { o.separation = 1.5; }},
   };
   for (const auto& [field, spoil] : cases) {
     CAPTURE(field);
     auto o = small(3.0);
     spoil(o);
     try {
-      simulate(o);
+      run(o);
       FAIL("no error for " << field);
     } catch (const InputError& e) {
       CHECK(e.field() == field);
       CHECK(std::string(e.what()).find("accepted") != std::string::npos);
     }
   }
-  CHECK_THROWS_AS(SimulationOptions::from_json(nlohmann::json{{"alpah", 3}}), InputError);
-  CHECK_THROWS_AS(SimulationOptions::from_json(nlohmann::json{{"beta", "wide"}}), InputError);
-  CHECK(std::isinf(SimulationOptions::from_json(nlohmann::json{{"beta", "inf"}}).beta));
+  // 48 GB of kernel: refused before allocating, as a resource (not an input) error naming the grid.
+  auto big = small(3.0);
+  big.s.propagation_grid = 1500000000L;
+  CHECK_THROWS_WITH_AS(run(big), doctest::Contains("propagation_grid"), ResourceError);
+  CHECK_THROWS_AS(Condition::from_json(nlohmann::json{{"alpah", 3}}, "config"), InputError);
+  CHECK_THROWS_AS(Condition::from_json(nlohmann::json{{"beta", "wide"}}, "config"), InputError);
+  CHECK(std::isinf(Condition::from_json(nlohmann::json{{"beta", "inf"}}, "config").beta));
 }
 
-TEST_CASE("options round-trip through JSON") {
-  SimulationOptions o;
-  o.alpha = 3.5;
-  o.beta = kInf;
-  o.remove_modes_first = 3;
-  o.remove_modes_last = 15;
-  o.seed = 12345678901234ull;
-  const auto back = SimulationOptions::from_json(o.to_json());
-  CHECK(back.to_json() == o.to_json());
+TEST_CASE("condition and sampling round-trip through JSON") {
+  Condition c = Condition::paper_two_beam();
+  c.alpha = 3.5;
+  c.beta = kInf;
+  c.remove_modes_first = 3;
+  c.remove_modes_last = 15;
+  const auto back = Condition::from_json(c.to_json(2), "condition");
+  CHECK(back.to_json(2) == c.to_json(2));
+  Sampling s;
+  s.seed = 12345678901234ull;
+  s.pupil_px = 64;
+  Sampling read;
+  const nlohmann::json written = s.to_json();
+  for (const auto& [key, value] : written.items()) CHECK(read.set_from_json(key, value, key));
+  CHECK(read.to_json() == s.to_json());
 }

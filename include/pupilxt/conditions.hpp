@@ -1,14 +1,67 @@
 #pragma once
-// Observing conditions in physical units (telescope, seeing, wavelength, zenith angle, beam
-// diameters, propagation paths) turned into the simulator's dimensionless parameters: alpha = D/r0,
-// one delta = 4 lambda z / (pi d^2) per beam (summed over the legs of different beam diameter),
-// and gamma = the ratio of the largest to the smallest delta.
+// The physics of one observing condition, said once: the beam model and the simulator's
+// dimensionless parameters (alpha = D/r0, delta = 4 lambda z / (pi d^2) per beam, the stop beta, the
+// tip/tilt correction, removed modes, the pinhole, the outer scale), with its presets, one validation
+// table whose field names are the JSON keys, and the conversion from physical units (telescope,
+// seeing, wavelength, zenith angle, beam diameters, path lengths). Every verb simulates a Condition.
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 namespace pupilxt {
+
+enum class BeamModel {
+  atmosphere,  // top-hat beams through Von Karman screens (the paper's model; alpha 0: no screens)
+  classical,   // no atmosphere, no propagation: the textbook MTF
+  gaussian,    // fibre-fed beams: Gaussian amplitude, flat wavefront (the fibre filters it)
+};
+
+// One observing condition. In-class defaults: the paper's MROI worst case (section 4.1), no pinhole.
+struct Condition {
+  std::string name;                 // for reports; "" = described by its parameters
+  BeamModel mode = BeamModel::atmosphere;
+  double alpha = 3.14;              // D / r0, [0, 20]; 0 = no phase screens (one deterministic realisation)
+  double beta = 2.0;                // stop diameter / d, [1, 10] or infinity (no stop)
+  double delta = 0.446;             // 4 lambda z / (pi d^2) of the most propagated beam, [0, 1]
+  double gamma = 1.29;              // largest / smallest delta, [1, 3]
+  std::vector<double> deltas;       // per beam in position order; empty: delta, delta/gamma alternately
+  double tiptilt = 1.0;             // T, fraction of the fitted tip/tilt amplitude removed, [0, 1]
+  int remove_modes_first = 0;       // Noll modes first..last removed completely (0 = none), [1, 66]
+  int remove_modes_last = 0;
+  bool pinhole = false;             // pinhole in the image plane
+  double pinhole_radius = 1.22;     // lambda/d, [0.1, 10] (1.22 = first Airy null of one beam)
+  double gaussian_diameter = 1.0;   // gaussian model: 1/e^2 intensity diameter, beam diameters (0.1, 4]
+  double outer_scale = 58.0;        // L0 / D, (0, 1e6]
+
+  // The paper's MROI worst case (section 4.1): the in-class defaults, named.
+  static Condition mroi_worst_case();
+  // The paper's two-beam reference (section 3): alpha 9, beta 2, delta 0.5, gamma 1, T 0; the
+  // default of `pupilxt simulate`.
+  static Condition paper_two_beam();
+
+  bool has_stop() const;            // beta finite
+  // Every beam's delta (classical: all 0).
+  std::vector<double> beam_deltas(int beams) const;
+  // InputError naming `prefix` + the JSON key and the accepted range; `beams` checks the deltas'
+  // count. An empty prefix names the bare key.
+  void validate(int beams, const std::string& prefix = "condition.") const;
+  std::string label() const;        // name, or "atmosphere alpha 3.14 beta 2 ..." when unnamed
+  nlohmann::json to_json(int beams) const;
+  // Keys as in to_json (deltas, delta + gamma, ...); a "physical" object is converted with
+  // to_dimensionless. Unknown keys are an InputError naming `field`.key.
+  static Condition from_json(const nlohmann::json& document, const std::string& field);
+  // Sets the one key `key` from `value`; false when `key` is not a condition key.
+  bool set_from_json(const std::string& key, const nlohmann::json& value, const std::string& field);
+  // The keys from_json accepts, for error messages.
+  static const char* json_keys();
+};
+
+// An envelope: a JSON list of conditions (or one object, or {"conditions": [...]}); never empty.
+std::vector<Condition> conditions_from_json(const nlohmann::json& document, const std::string& field);
+// "beam model" as written in JSON: atmosphere, classical, gaussian.
+const char* beam_model_name(BeamModel model);
+
 
 // One stretch of a beam's path at one beam diameter (e.g. telescope to beam compressor at 95 mm).
 struct PathLeg {
@@ -27,6 +80,11 @@ struct PhysicalConditions {
   double wavelength_um = 2.2;
   double zenith_angle_deg = 0;
   std::vector<PathLeg> legs;  // uncompressed and compressed stretches
+
+  // The paper's MROI worst case in physical units (section 4.1): 1.4 m telescopes, 1" seeing
+  // (factor 0.98), 2.4 µm, 60° from zenith, 95 mm beams over 560.8 m (delayed beam) and 260.3 m, then
+  // 13 mm beams over 14.19 m. The default of `pupilxt conditions`.
+  static PhysicalConditions mroi_worst_case();
 
   int beam_count() const;  // the longest length_per_beam_m list (1 = all beams alike)
   // InputError naming the field and accepted range.
@@ -51,6 +109,11 @@ double propagation_delta(double wavelength_um, double length_m, double beam_diam
 DimensionlessConditions to_dimensionless(const PhysicalConditions& conditions);
 
 nlohmann::json to_json(const DimensionlessConditions& conditions);
+nlohmann::json to_json(const PhysicalConditions& conditions);
+// The `pupilxt conditions` document: the envelope (query: the physical conditions) and the result.
+nlohmann::json conditions_document(const PhysicalConditions& physical, const DimensionlessConditions& result);
+// The text `pupilxt conditions` prints.
+std::string brief_report(const PhysicalConditions& physical, const DimensionlessConditions& result);
 // Reads the keys of PhysicalConditions (snake case, units in the names); unknown keys are errors.
 PhysicalConditions physical_conditions_from_json(const nlohmann::json& document, const std::string& field);
 

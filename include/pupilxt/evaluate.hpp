@@ -6,66 +6,21 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "pupilxt/conditions.hpp"
 #include "pupilxt/layout.hpp"
+#include "pupilxt/sampling.hpp"
 
 namespace pupilxt {
 
-enum class BeamModel {
-  atmosphere,  // top-hat beams through Von Karman screens (the paper's model)
-  classical,   // no atmosphere, no propagation: the textbook MTF
-  gaussian,    // fibre-fed beams: Gaussian amplitude, flat wavefront (the fibre filters it)
-};
-
-// One observing condition in the simulator's dimensionless parameters.
-struct Condition {
-  std::string name;                 // for reports; "" = described by its parameters
-  BeamModel model = BeamModel::atmosphere;
-  double alpha = 3.14;              // D / r0, [0, 20]
-  double beta = 2.0;                // stop diameter / d, [1, 10] or infinity (no stop)
-  double delta = 0.446;             // 4 lambda z / (pi d^2) of the most propagated beam, [0, 1]
-  double gamma = 1.29;              // largest / smallest delta, [1, 3]
-  std::vector<double> deltas;       // per beam in position order; empty: delta, delta/gamma alternately
-  double tiptilt = 1.0;             // T, fraction of the tip/tilt amplitude removed, [0, 1]
-  bool pinhole = false;
-  double pinhole_radius = 1.22;     // lambda/d, [0.1, 10]
-  double gaussian_diameter = 1.0;   // gaussian model: 1/e^2 intensity diameter, beam diameters (0.1, 4]
-  double outer_scale = 58.0;        // L0 / D
-
-  // The defaults above: the MROI worst case of the paper (section 4.1), pinhole off.
-  static Condition mroi_worst_case();
-  // Every beam's delta (classical: all 0).
-  std::vector<double> beam_deltas(int beams) const;
-  // InputError naming `field`.key and the accepted range; `beams` checks the deltas' count.
-  void validate(int beams, const std::string& field = "condition") const;
-  std::string label() const;        // name, or "alpha 3.14 beta 2 delta 0.446 ..." when unnamed
-  nlohmann::json to_json(int beams) const;
-  // Keys as in to_json (deltas, delta + gamma, ...); a "physical" object is converted with the
-  // conditions module (pupilxt conditions). Unknown keys are an InputError.
-  static Condition from_json(const nlohmann::json& document, const std::string& field);
-};
-
-// An envelope: a JSON list of conditions (or one object, or {"conditions": [...]}).
-std::vector<Condition> conditions_from_json(const nlohmann::json& document, const std::string& field);
-
-struct EvaluateOptions {
-  long realisations = 10000;
-  int bins = 20;
-  int pupil_px = 120;               // d in pixels, [8, 1024]
-  std::uint64_t seed = 1;
-  int threads = 0;                  // 0 = all cores; never changes a result bit
-  int image_grid = 0;               // N px (image sampling 1/N per pupil px); 0 = 5000 + L d
-  long propagation_grid = 0;        // G px; 0 = automatic (16x the no-wrap bound)
-  bool curves = true;               // also the measured V^2 over all spatial frequencies
-  double memory_limit_gib = 0;      // 0 = the memory available
-
-  void validate() const;            // InputError naming the field
-  nlohmann::json to_json() const;
-};
+namespace engine {
+struct EngineConfig;
+}
 
 // One MTF term's leak onto a baseline.
 struct TermLeak {
@@ -94,6 +49,8 @@ struct BaselineCrosstalk {
   double v2_measured_direct = 0, v2_measured_direct_stderr = 0;  // |sum of the terms|^2 per image
   double delta_v2_direct = 0, delta_v2_direct_stderr = 0;
   double interference = 0, interference_stderr = 0;
+
+  nlohmann::json to_json() const;
 };
 
 struct Curve {
@@ -104,19 +61,22 @@ struct Curve {
 struct ConditionEvaluation {
   Condition condition;
   std::vector<BaselineCrosstalk> baselines;  // sorted by spatial frequency
-  Curve curve;                               // empty unless options.curves
+  Curve curve;                               // empty unless curves were asked for
   long realisations = 0;                     // 1 for deterministic models
   int bins = 0;
   int image_grid = 0;
   long propagation_grid = 0;
   double seconds = 0;
+  // The engine configuration simulated, for the image writers.
+  std::shared_ptr<const engine::EngineConfig> engine;
 };
 
 struct LayoutEvaluation {
   std::string name;                          // catalogue name, "" if none
   Layout layout{{0, 1}, Rational{1, 1}};
   std::vector<int> positions_px;
-  EvaluateOptions options;
+  Sampling sampling;
+  bool curves = true;
   std::vector<ConditionEvaluation> per_condition;
   // Per baseline, the condition with the largest delta_v2 and its figures.
   std::vector<BaselineCrosstalk> baselines;
@@ -131,6 +91,8 @@ struct LayoutEvaluation {
   double seconds = 0;
 
   std::string brief_report() const;          // a table of the baselines and the worst
+  // docs/evaluate.md: the envelope (query: layout, conditions, sampling, curves) and the results.
+  nlohmann::json to_json() const;
 };
 
 struct EvaluateControl {
@@ -138,12 +100,13 @@ struct EvaluateControl {
   std::function<void(const std::string&, long, long)> progress;
   const std::atomic<bool>* cancel = nullptr;
   std::string checkpoint_path;               // per condition: path + ".c<i>"; resumed when present
+  bool curves = true;                        // also the measured V^2 over all spatial frequencies
 };
 
 // Throws InputError for a layout the beams cannot take (spacing below a stop, redundant), deltas
-// whose count does not match, or options out of range.
+// whose count does not match, or a sampling out of range.
 LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope,
-                                 const EvaluateOptions& options, const EvaluateControl& control = {},
+                                 const Sampling& sampling, const EvaluateControl& control = {},
                                  const std::string& name = "");
 
 // Beam offsets in pupil pixels; InputError when a position is not a whole number of pixels.
@@ -156,9 +119,5 @@ void summarise_worst(LayoutEvaluation& evaluation);
 // Per condition (a sub-folder condition-<i> when there are several): the first realisation's pupil
 // plane, PSF (and pinhole), and the V^2 and MTF curves, as FITS (docs/images.md).
 void write_evaluation_images(const LayoutEvaluation& evaluation, const std::string& directory);
-
-// JSON documented in docs/evaluate.md (schema_version 1).
-nlohmann::json to_json(const LayoutEvaluation& evaluation);
-nlohmann::json to_json(const BaselineCrosstalk& baseline);
 
 }  // namespace pupilxt

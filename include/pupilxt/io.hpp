@@ -39,6 +39,13 @@ class ResourceError : public std::runtime_error {
   ResourceError(const std::string& field, const std::string& problem, const std::string& remedy = "");
 };
 
+// Thrown by a long run (simulate, evaluate, rank) stopped through its cancel flag; the finished
+// bins are in the checkpoint, if one was given. The command line turns it into exit status 130.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // The version of every JSON document pupilxt writes (one envelope for every command).
 inline constexpr int kSchemaVersion = 2;
 // The head every document starts with: schema_version, program {name, version}, command, and the
@@ -52,11 +59,25 @@ void check_range(const std::string& field, double value, double lo, double hi);
 // +infinity, the spelling of "no stop" (beta = inf).
 inline bool is_infinite(double value) { return std::isinf(value) && value > 0; }
 
+// The one reader of real numbers typed by a user (flags, config and conditions files): a decimal
+// or exponent number, or infinity spelled inf, infinity, +inf (any case: Inf, INF, Infinity).
+// Anything else, trailing characters included, is an InputError(field, ..., accepted).
+double parse_real(const std::string& text, const std::string& field, const std::string& accepted);
+// A JSON value as a real: a number, or a string that parse_real reads (so "inf" and "Inf" agree).
+double real_from_json(const nlohmann::json& value, const std::string& field, const std::string& accepted);
+// The one spelling pupilxt writes: a number, or "inf" for +infinity.
+nlohmann::json real_to_json(double value);
+// A JSON integer within [lo, hi] (no truncation of fractions or of values beyond the type).
+long long integer_from_json(const nlohmann::json& value, const std::string& field, long long lo, long long hi);
+// A JSON true/false.
+bool boolean_from_json(const nlohmann::json& value, const std::string& field);
+
 // Writes `text` to `path` atomically (temporary file in the same folder, then rename).
-// Throws InputError("path", ...) when the folder cannot be written.
+// Throws OutputError(path, why) when the file cannot be written, the disk is full or the rename
+// fails; no temporary file is left behind.
 void write_text_atomically(const std::filesystem::path& path, const std::string& text);
 
-// Pretty JSON (2-space indent, trailing newline) written atomically.
+// Pretty JSON (2-space indent, trailing newline) written atomically; OutputError as above.
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& document);
 
 // Reads a whole JSON file; InputError names the file and what is wrong with it.

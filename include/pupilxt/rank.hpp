@@ -49,13 +49,13 @@ struct ScreeningRequest {
 
 // The curves for one condition: read from the cache when an entry with the same key (condition,
 // beams, size, seed, grids, program version) exists, else simulated and stored.
-ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptions& options,
+ScreeningCurves screening_curves(const Condition& condition, const Sampling& sampling,
                                  const ScreeningRequest& request, const EvaluateControl& control = {});
 
 // The screened evaluation of one layout (method "screened"); `detail` false skips the per-term
 // lists (the worst and the per-baseline totals are still filled).
 LayoutEvaluation screen_layout(const Layout& layout, const std::vector<ScreeningCurves>& curves,
-                               const EvaluateOptions& options, bool detail = true);
+                               const Sampling& sampling, bool detail = true);
 
 // Where the screening cache lives: $PUPILXT_CACHE, else $XDG_CACHE_HOME/pupilxt, else
 // ~/.cache/pupilxt.
@@ -66,7 +66,7 @@ struct RankOptions {
   std::vector<Layout> candidates;         // given instead of a search (then `search` is unused)
   std::vector<std::string> candidate_names;
   std::vector<Condition> envelope{Condition::mroi_worst_case()};
-  EvaluateOptions evaluation;             // size of the screening curves and of the verification
+  Sampling sampling;                      // of the screening curves and of the verification
   int top = 20;                           // layouts listed in full
   int verify = 3;                         // best screened layouts verified by the full simulation
   std::string cache_directory = default_cache_directory();
@@ -100,11 +100,11 @@ struct RankResult {
   double screening_seconds = 0, verification_seconds = 0, search_seconds = 0;
 
   std::string brief_report() const;
+  // docs/evaluate.md: the envelope (query: the candidates asked for, conditions, sampling) and the
+  // ranking, Pareto front and every candidate.
+  nlohmann::json to_json() const;
 };
 
 RankResult rank_layouts(const RankOptions& options, const EvaluateControl& control = {});
-
-// docs/evaluate.md, schema_version 1.
-nlohmann::json to_json(const RankResult& result);
 
 }  // namespace pupilxt

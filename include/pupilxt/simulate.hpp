@@ -1,51 +1,26 @@
 #pragma once
 // The crosstalk simulator: the paper's two-beam pipeline (Von Karman screens -> Zernike filter ->
 // Fresnel propagation -> cropping stop -> beam combination -> optional pinhole -> LSF -> MTF ->
-// V^2 = n^2 <|X(f)|^2> / <F>^2 per bin of realisations). Units: beam diameters d for positions and
-// spatial frequency, lambda/d for the pinhole radius, telescope diameters D for the outer scale.
+// V^2 = n^2 <|X(f)|^2> / <F>^2 per bin of realisations), the two-beam case of the same engine and
+// lowering as `evaluate`, with its own estimator over the whole MTF and the paper's CSV layout.
+// Units: beam diameters d for positions and spatial frequency, lambda/d for the pinhole radius.
 #include <atomic>
 #include <cstdint>
 #include <functional>
-#include <limits>
-#include <stdexcept>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "pupilxt/conditions.hpp"
+#include "pupilxt/sampling.hpp"
+
 namespace pupilxt {
 
-struct SimulationOptions {
-  double alpha = 9.0;             // D / r0, [0, 20]
-  double beta = 2.0;              // stop diameter / d, [1, 10] or infinity (no stop)
-  double delta = 0.5;             // 4 lambda z1 / (pi d^2), beam 1; [0, 1]
-  double gamma = 1.0;             // z1 / z2: beam 2 propagates delta / gamma; [1, 3]
-  double tiptilt = 0.0;           // T: fraction of the fitted tip/tilt amplitude removed, [0, 1]
-  int remove_modes_first = 0;     // Noll modes first..last removed completely (0 = none)
-  int remove_modes_last = 0;
-  bool pinhole = false;           // pinhole in the image plane
-  double pinhole_radius = 1.22;   // lambda/d (1.22 = first Airy null of one beam)
-  double separation = 0.0;        // beam diameters; 0 = the paper's: 4, or beta when beta > 4
-  bool atmosphere = true;         // false: one deterministic realisation, no screens
-  double outer_scale = 58.0;      // L0 in telescope diameters D
-  int pupil_px = 120;             // d, pixels across the pupil
-  long propagation_grid = 0;      // G, px; 0 = chosen automatically for convergence
-  long realisations = 10000;
-  int bins = 20;
-  std::uint64_t seed = 1;
-  int threads = 0;                // 0 = all cores (does not change any result bit)
-  double memory_limit_gib = 0.0;  // 0 = the memory available on this machine
-
-  // Throws InputError naming the field and the accepted range.
-  void validate() const;
-  // The beam separation actually used, beam diameters.
-  double effective_separation() const;
-  // Keys are the JSON/config names (see docs/simulate.md); unknown keys are an InputError.
-  nlohmann::json to_json() const;
-  static SimulationOptions from_json(const nlohmann::json& document);
-  // Keys in `document` override `defaults`.
-  static SimulationOptions from_json(const nlohmann::json& document, SimulationOptions defaults);
-};
+namespace engine {
+struct EngineConfig;
+}
 
 // Time split: thread CPU seconds summed over threads per stage, and the run's wall time.
 struct SimulationTiming {
@@ -56,7 +31,11 @@ struct SimulationTiming {
 };
 
 struct SimulationResult {
-  SimulationOptions options;
+  Condition condition;
+  Sampling sampling;
+  double separation = 0;          // beam diameters, the one used (beam 1 at 0, beam 2 here)
+  // The engine configuration simulated, for the image writers.
+  std::shared_ptr<const engine::EngineConfig> engine;
   // Grids actually used.
   long propagation_grid = 0;      // G, px
   bool propagation_grid_forced = false;
@@ -75,30 +54,31 @@ struct SimulationResult {
   std::vector<double> v2_stderr;           // standard error of the mean over bins (0 for one bin)
   std::vector<std::vector<double>> v2_bins;  // [bin][k]
   SimulationTiming timing;
+
+  // Documented in docs/simulate.md: the envelope (query: condition, sampling, separation), grids,
+  // V^2 per bin and its mean, delta V^2 at the offsets below.
+  nlohmann::json to_json() const;
+  std::string to_csv() const;        // spatial_frequency,v2,v2_stderr
+  std::string to_paper_csv() const;  // V (not V^2) per bin, in the layout of the paper's published curves
+  std::string brief_report() const;  // run size, grids, V^2 at 0 and at the peak, delta V^2 at the offsets
 };
 
 // Progress and cancellation hooks for long runs.
 struct SimulationControl {
   // Called (serially) as realisations finish: (done, total).
   std::function<void(long, long)> progress;
-  // When it becomes true the run stops at the next chunk and throws SimulationInterrupted.
+  // When it becomes true the run stops at the next chunk and throws Interrupted (pupilxt/io.hpp).
   const std::atomic<bool>* cancel = nullptr;
   // Finished bins are saved here as they complete; an existing file with the same parameters is resumed.
   std::string checkpoint_path;
 };
 
-class SimulationInterrupted : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-SimulationResult simulate(const SimulationOptions& options, const SimulationControl& control = {});
-
-// Outputs (documented in docs/simulate.md).
-nlohmann::json result_to_json(const SimulationResult& result);
-std::string result_to_csv(const SimulationResult& result);
-// V (not V^2) per bin, in the layout of the paper's published curves.
-std::string result_to_paper_csv(const SimulationResult& result);
+// Two beams, beam 1 at 0 and beam 2 at `separation` beam diameters (0: the paper's 4, or beta when
+// beta > 4), beam 1 propagating delta and beam 2 delta / gamma (or the condition's two deltas).
+// InputError for a condition, sampling or separation out of range (a separation below the stop,
+// where the beams would overlap).
+SimulationResult simulate(const Condition& condition, const Sampling& sampling, double separation = 0,
+                          const SimulationControl& control = {});
 // The first realisation's pupil plane, PSF (and pinhole), and the V^2 and MTF curves, as FITS in
 // `directory` (docs/images.md).
 void write_simulation_images(const SimulationResult& result, const std::string& directory);

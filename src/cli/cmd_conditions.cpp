@@ -1,25 +1,21 @@
 // `pupilxt conditions`: physical observing conditions -> alpha, per-beam delta, gamma.
-// Defaults are the paper's MROI worst case (section 4.1): 1.4 m telescopes, 2.4 µm, 60° from
-// zenith, 95 mm beams over 560.8 m (delayed beam) and 260.3 m, then 13 mm beams over 14.19 m.
-#include <iomanip>
+// Defaults: PhysicalConditions::mroi_worst_case(), the paper's section 4.1.
 #include <iostream>
-#include <sstream>
 
 #include "cli/commands.hpp"
 #include "pupilxt/conditions.hpp"
 #include "pupilxt/io.hpp"
-#include "pupilxt/version.hpp"
 
 namespace pupilxt::cli {
 
 namespace {
 
 struct ConditionsArguments {
-  PhysicalConditions conditions;
-  double beam_diameter_m = 0.095;
-  double compressed_beam_diameter_m = 0.013;
-  std::vector<double> paths_m{560.8, 260.3};
-  std::vector<double> compressed_paths_m{14.19};
+  PhysicalConditions conditions = PhysicalConditions::mroi_worst_case();
+  double beam_diameter_m = conditions.legs[0].beam_diameter_m;
+  double compressed_beam_diameter_m = conditions.legs[1].beam_diameter_m;
+  std::vector<double> paths_m = conditions.legs[0].length_per_beam_m;
+  std::vector<double> compressed_paths_m = conditions.legs[1].length_per_beam_m;
   std::string config_path;
   std::string json_path;
 };
@@ -34,29 +30,11 @@ PhysicalConditions conditions_of(const ConditionsArguments& arguments) {
   return conditions;
 }
 
-void print(const PhysicalConditions& physical, const DimensionlessConditions& result) {
-  std::ostringstream text;
-  text << std::setprecision(4);
-  text << "r0 at " << physical.wavelength_um << " um, " << physical.zenith_angle_deg << " deg from zenith: "
-       << result.r0_m << " m\n"
-       << "alpha = D/r0      " << result.alpha << "\n";
-  for (std::size_t beam = 0; beam < result.deltas.size(); ++beam) {
-    text << "delta beam " << beam + 1 << "      " << result.deltas[beam] << " =";
-    for (std::size_t leg = 0; leg < result.delta_per_leg.size(); ++leg)
-      text << (leg ? " + " : " ") << result.delta_per_leg[leg][beam];
-    text << "  (per leg)\n";
-  }
-  text << "gamma             " << result.gamma << "  (largest delta / smallest delta)\n";
-  std::cout << text.str();
-}
-
 }  // namespace
 
 void add_conditions_command(CLI::App& app, ExitStatus&) {
   auto arguments = std::make_shared<ConditionsArguments>();
   auto& c = arguments->conditions;
-  c.wavelength_um = 2.4;
-  c.zenith_angle_deg = 60;
   CLI::App* command = app.add_subcommand(
       "conditions", "Convert physical observing conditions to alpha, per-beam delta and gamma "
                     "(defaults: the paper's MROI worst case)");
@@ -88,11 +66,8 @@ void add_conditions_command(CLI::App& app, ExitStatus&) {
   command->callback([arguments] {
     const PhysicalConditions physical = conditions_of(*arguments);
     const DimensionlessConditions result = to_dimensionless(physical);
-    print(physical, result);
-    if (!arguments->json_path.empty())
-      write_json_atomically(arguments->json_path, {{"schema_version", 1},
-                                                   {"program", std::string("pupilxt ") + kVersion},
-                                                   {"dimensionless", to_json(result)}});
+    std::cout << brief_report(physical, result);
+    if (!arguments->json_path.empty()) write_json_atomically(arguments->json_path, conditions_document(physical, result));
   });
 }
 

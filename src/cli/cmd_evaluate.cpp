@@ -7,10 +7,10 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
-#include "cli/evaluation_options.hpp"
+#include "cli/condition_options.hpp"
 #include "cli/progress.hpp"
 #include "pupilxt/io.hpp"
-#include "pupilxt/simulate.hpp"
+#include "pupilxt/evaluate.hpp"
 
 namespace pupilxt::cli {
 
@@ -19,8 +19,8 @@ namespace {
 struct EvaluateCommand {
   std::string layout;
   ConditionArguments conditions;
-  EvaluateArguments size;
-  std::string json_path, checkpoint_path, images_path;
+  SamplingArguments sampling;
+  std::string json_path, checkpoint_path, images_path, config_path;
   bool no_curves = false;
   bool quiet = false;
 };
@@ -28,20 +28,23 @@ struct EvaluateCommand {
 int run_evaluate(EvaluateCommand& a) {
   std::string name;
   const Layout layout = resolve_layout_on_any_grid(a.layout, "--layout", &name);
-  const std::vector<Condition> envelope = a.conditions.envelope();
-  EvaluateOptions options = a.size.values;
-  options.curves = !a.no_curves;
+  Condition base = a.conditions.preset;
+  Sampling sampling;
+  if (!a.config_path.empty()) read_config(a.config_path, base, sampling);
+  a.sampling.apply_to(sampling);
+  const std::vector<Condition> envelope = a.conditions.envelope(base);
   Progress progress(!a.quiet && isatty(STDERR_FILENO));
   EvaluateControl control;
+  control.curves = !a.no_curves;
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
   control.checkpoint_path = a.checkpoint_path;
   LayoutEvaluation result;
   const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
     control.cancel = cancel;
-    result = evaluate_layout(layout, envelope, options, control, name);
+    result = evaluate_layout(layout, envelope, sampling, control, name);
   }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*");
   if (!finished) return 130;
-  if (!a.json_path.empty()) write_json_atomically(a.json_path, to_json(result));
+  if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
   if (!a.images_path.empty()) write_evaluation_images(result, a.images_path);
   if (!a.quiet) std::cout << result.brief_report();
   return 0;
@@ -53,8 +56,9 @@ void add_evaluate_command(CLI::App& app, ExitStatus& status) {
   auto a = std::make_shared<EvaluateCommand>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Full n-beam crosstalk simulation of one layout, per baseline");
   cmd->add_option("--layout", a->layout, "positions (0,3,9,11,16), a JSON file, or a catalogue name")->required();
-  a->conditions.add_to(*cmd);
-  a->size.add_to(*cmd, 10000);
+  a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
+  a->sampling.add_to(*cmd);
+  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys; flags override it");
   cmd->add_option("--json", a->json_path, "write the result as JSON (docs/evaluate.md)");
   cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins to FILE.c<condition>; rerun to resume");
   cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");

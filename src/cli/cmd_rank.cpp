@@ -7,13 +7,12 @@
 #include <unistd.h>
 
 #include "cli/commands.hpp"
-#include "cli/evaluation_options.hpp"
+#include "cli/condition_options.hpp"
 #include "cli/options.hpp"
 #include "cli/progress.hpp"
 #include "pupilxt/catalogue.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
-#include "pupilxt/simulate.hpp"
 
 namespace pupilxt::cli {
 
@@ -22,10 +21,10 @@ namespace {
 struct RankCommand {
   int beams = 5;
   LimitArguments limits;
-  std::string max_length, slack, candidates_path, cache;
+  std::string max_length, slack, candidates_path, cache, config_path;
   ConditionArguments conditions;
-  EvaluateArguments size;
-  int top = 20, verify = 3, threads = 0;
+  SamplingArguments sampling;
+  int top = 20, verify = 3;
   bool no_cache = false, quiet = false;
   std::string json_path;
 };
@@ -62,10 +61,12 @@ int run_rank(RankCommand& a) {
     a.limits.apply_to(o.search);
     o.search.max_length = optional_rational(a.max_length, "--max-length");
     o.search.slack = optional_rational(a.slack, "--slack");
-    o.search.threads = a.size.values.threads;
   }
-  o.envelope = a.conditions.envelope();
-  o.evaluation = a.size.values;
+  Condition base = a.conditions.preset;
+  if (!a.config_path.empty()) read_config(a.config_path, base, o.sampling);
+  a.sampling.apply_to(o.sampling);
+  o.search.threads = o.sampling.threads;
+  o.envelope = a.conditions.envelope(base);
   o.top = a.top;
   o.verify = a.verify;
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
@@ -78,7 +79,7 @@ int run_rank(RankCommand& a) {
     result = rank_layouts(o, control);
   }, "nothing written (screening curves already finished are cached)");
   if (!finished) return 130;
-  if (!a.json_path.empty()) write_json_atomically(a.json_path, to_json(result));
+  if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
   if (!a.quiet) std::cout << result.brief_report();
   return 0;
 }
@@ -95,8 +96,9 @@ void add_rank_command(CLI::App& app, ExitStatus& status) {
   max_length->excludes(slack);
   auto* candidates = cmd->add_option("--candidates", a->candidates_path, "JSON list of layouts instead of a search");
   candidates->excludes(max_length)->excludes(slack);
-  a->conditions.add_to(*cmd);
-  a->size.add_to(*cmd, 10000);
+  a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
+  a->sampling.add_to(*cmd);
+  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys; flags override it");
   cmd->add_option("--top", a->top, "layouts listed in full")->capture_default_str();
   cmd->add_option("--verify", a->verify, "best screened layouts verified by the full simulation")->capture_default_str();
   cmd->add_option("--cache", a->cache, "screening-curve cache folder (default: ~/.cache/pupilxt or $PUPILXT_CACHE)");

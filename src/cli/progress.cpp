@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "pupilxt/simulate.hpp"
+#include "pupilxt/io.hpp"
 
 namespace pupilxt::cli {
 
@@ -67,7 +67,7 @@ bool run_interruptible(Progress& progress, const std::function<void(const std::a
   const InterruptGuard interrupt;
   try {
     work(interrupt.flag());
-  } catch (const SimulationInterrupted&) {
+  } catch (const Interrupted&) {
     progress.finish();
     std::cerr << "pupilxt: interrupted; " << what_survives << "\n";
     return false;

@@ -1,39 +1,40 @@
-// Conditions (dimensionless, or physical through the conditions module) and evaluation options:
-// defaults, validation with one-line errors, JSON in and out.
+// Condition: presets, the validation table, labels, JSON in and out (the keys are the field names).
+#include <algorithm>
 #include <cmath>
-#include <limits>
-#include <set>
 #include <sstream>
 
 #include "pupilxt/conditions.hpp"
-#include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
 
 namespace pupilxt {
 
 namespace {
 
+constexpr const char* kBetaAccepted = "[1, 10] or inf (no stop)";
 
-const char* model_name(BeamModel m) {
-  switch (m) {
-    case BeamModel::classical: return "classical";
-    case BeamModel::gaussian: return "gaussian";
-    default: return "atmosphere";
-  }
-}
+// The plain ranges, one line per field: key, member, bounds, whether the lower bound is excluded.
+struct RangeRule {
+  const char* key;
+  double Condition::*member;
+  double lo, hi;
+  bool lo_open;
+  const char* unit;
+};
+constexpr RangeRule kRanges[] = {
+    {"alpha", &Condition::alpha, 0, 20, false, ""},
+    {"delta", &Condition::delta, 0, 1, false, ""},
+    {"tiptilt", &Condition::tiptilt, 0, 1, false, ""},
+    {"pinhole_radius", &Condition::pinhole_radius, 0.1, 10, false, " lambda/d"},
+    {"gaussian_diameter", &Condition::gaussian_diameter, 0.1, 4, true, " beam diameters"},
+    {"outer_scale", &Condition::outer_scale, 0, 1e6, true, " telescope diameters"},
+};
 
-double number(const nlohmann::json& v, const std::string& field) {
-  if (v.is_number()) return v.get<double>();
-  if (v.is_string()) {
-    const std::string s = v.get<std::string>();
-    if (s == "inf" || s == "infinity") return std::numeric_limits<double>::infinity();
-  }
-  throw InputError(field, "must be a number", "a JSON number");
-}
-
-bool boolean(const nlohmann::json& v, const std::string& field) {
-  if (!v.is_boolean()) throw InputError(field, "must be true or false", "true, false");
-  return v.get<bool>();
+void check_rule(const RangeRule& rule, double value, const std::string& prefix) {
+  const bool inside = (rule.lo_open ? value > rule.lo : value >= rule.lo) && value <= rule.hi;
+  if (inside) return;
+  std::ostringstream accepted;
+  accepted << (rule.lo_open ? "(" : "[") << rule.lo << ", " << rule.hi << "]" << rule.unit;
+  throw InputError(prefix + rule.key, "out of range", accepted.str());
 }
 
 // The "physical" object: the conditions module gives alpha and every beam's delta.
@@ -45,7 +46,22 @@ void apply_physical(Condition& c, const nlohmann::json& v, const std::string& fi
   if (d.deltas.size() > 1) c.deltas = d.deltas;
 }
 
+BeamModel beam_model_from_json(const nlohmann::json& v, const std::string& field) {
+  const std::string m = v.is_string() ? v.get<std::string>() : "";
+  for (BeamModel model : {BeamModel::atmosphere, BeamModel::classical, BeamModel::gaussian})
+    if (m == beam_model_name(model)) return model;
+  throw InputError(field, "unknown beam model", "atmosphere, classical, gaussian");
+}
+
 }  // namespace
+
+const char* beam_model_name(BeamModel m) {
+  switch (m) {
+    case BeamModel::classical: return "classical";
+    case BeamModel::gaussian: return "gaussian";
+    default: return "atmosphere";
+  }
+}
 
 Condition Condition::mroi_worst_case() {
   Condition c;
@@ -53,42 +69,52 @@ Condition Condition::mroi_worst_case() {
   return c;
 }
 
+Condition Condition::paper_two_beam() {
+  Condition c;
+  c.alpha = 9.0;
+  c.delta = 0.5;
+  c.gamma = 1.0;
+  c.tiptilt = 0.0;
+  return c;
+}
+
+bool Condition::has_stop() const { return !is_infinite(beta); }
+
 std::vector<double> Condition::beam_deltas(int beams) const {
-  if (model == BeamModel::classical) return std::vector<double>(beams, 0.0);
+  if (mode == BeamModel::classical) return std::vector<double>(beams, 0.0);
   if (!deltas.empty()) return deltas;
   std::vector<double> out(beams);
   for (int j = 0; j < beams; ++j) out[j] = j % 2 == 0 ? delta : delta / gamma;
   return out;
 }
 
-void Condition::validate(int beams, const std::string& field) const {
-  const std::string f = field + ".";
-  check_range(f + "alpha", alpha, 0, 20);
-  if (!is_infinite(beta) && !(beta >= 1 && beta <= 10)) throw InputError(f + "beta", "out of range", "[1, 10] or inf");
-  check_range(f + "delta", delta, 0, 1);
-  if (deltas.empty()) check_range(f + "gamma", gamma, 1, 3);
+void Condition::validate(int beams, const std::string& prefix) const {
+  for (const RangeRule& rule : kRanges) check_rule(rule, this->*rule.member, prefix);
+  if (has_stop() && !(beta >= 1 && beta <= 10)) throw InputError(prefix + "beta", "out of range", kBetaAccepted);
+  if (deltas.empty()) check_range(prefix + "gamma", gamma, 1, 3);
   if (!deltas.empty() && static_cast<int>(deltas.size()) != beams)
-    throw InputError(f + "deltas", "has " + std::to_string(deltas.size()) + " values for " + std::to_string(beams) + " beams",
+    throw InputError(prefix + "deltas",
+                     "has " + std::to_string(deltas.size()) + " values for " + std::to_string(beams) + " beams",
                      "one delta per beam, in position order");
-  for (double d : deltas) check_range(f + "deltas", d, 0, 1);
-  check_range(f + "tiptilt", tiptilt, 0, 1);
-  check_range(f + "pinhole_radius", pinhole_radius, 0.1, 10);
-  if (!(gaussian_diameter > 0.1 && gaussian_diameter <= 4))
-    throw InputError(f + "gaussian_diameter", "out of range", "(0.1, 4] beam diameters");
-  if (!(outer_scale > 0 && outer_scale <= 1e6)) throw InputError(f + "outer_scale", "out of range", "(0, 1e6]");
+  for (double d : deltas) check_range(prefix + "deltas", d, 0, 1);
+  if ((remove_modes_first != 0 || remove_modes_last != 0) &&
+      (remove_modes_first < 1 || remove_modes_last < remove_modes_first || remove_modes_last > 66))
+    throw InputError(prefix + "remove_modes", "must be Noll indices first..last", "1 <= first <= last <= 66");
 }
 
 std::string Condition::label() const {
   if (!name.empty()) return name;
   std::ostringstream s;
-  s << model_name(model);
-  if (model == BeamModel::atmosphere) s << " alpha " << alpha;
+  s << beam_model_name(mode);
+  if (mode == BeamModel::atmosphere) s << " alpha " << alpha;
   s << " beta " << beta;
-  if (model != BeamModel::classical) {
+  if (mode != BeamModel::classical) {
     if (deltas.empty()) s << " delta " << delta << " gamma " << gamma;
     else s << " deltas " << deltas.size();
   }
-  if (model == BeamModel::atmosphere) s << " T " << tiptilt;
+  if (mode == BeamModel::atmosphere) s << " T " << tiptilt;
+  if (mode == BeamModel::atmosphere && remove_modes_first > 0)
+    s << " modes " << remove_modes_first << ".." << remove_modes_last;
   if (pinhole) s << " pinhole " << pinhole_radius;
   return s.str();
 }
@@ -96,65 +122,74 @@ std::string Condition::label() const {
 nlohmann::json Condition::to_json(int beams) const {
   nlohmann::json j;
   j["name"] = label();
-  j["mode"] = model_name(model);
-  j["alpha"] = model == BeamModel::atmosphere ? nlohmann::json(alpha) : nlohmann::json(nullptr);
-  if (is_infinite(beta)) j["beta"] = "inf"; else j["beta"] = beta;
+  j["mode"] = beam_model_name(mode);
+  j["alpha"] = mode == BeamModel::atmosphere ? nlohmann::json(alpha) : nlohmann::json(nullptr);
+  j["beta"] = real_to_json(beta);
   j["deltas"] = beam_deltas(beams);
   j["delta"] = delta;
   j["gamma"] = gamma;
   j["tiptilt"] = tiptilt;
+  j["remove_modes"] = remove_modes_first > 0 ? nlohmann::json{remove_modes_first, remove_modes_last} : nlohmann::json(nullptr);
   j["pinhole"] = pinhole;
   j["pinhole_radius"] = pinhole_radius;
-  j["gaussian_diameter"] = model == BeamModel::gaussian ? nlohmann::json(gaussian_diameter) : nlohmann::json(nullptr);
+  j["gaussian_diameter"] = mode == BeamModel::gaussian ? nlohmann::json(gaussian_diameter) : nlohmann::json(nullptr);
   j["outer_scale"] = outer_scale;
   return j;
+}
+
+const char* Condition::json_keys() {
+  return "name, mode, alpha, beta, delta, gamma, deltas, tiptilt, remove_modes, pinhole, pinhole_radius, "
+         "gaussian_diameter, outer_scale, physical";
+}
+
+bool Condition::set_from_json(const std::string& key, const nlohmann::json& v, const std::string& f) {
+  for (const RangeRule& rule : kRanges)
+    if (key == rule.key) {
+      // alpha and gaussian_diameter are null where the model has none (as to_json writes them).
+      if (!v.is_null() || (key != "alpha" && key != "gaussian_diameter")) this->*rule.member = real_from_json(v, f, "a number");
+      return true;
+    }
+  if (key == "name") {
+    if (!v.is_string()) throw InputError(f, "must be a string", "text");
+    name = v.get<std::string>();
+  } else if (key == "mode") {
+    mode = beam_model_from_json(v, f);
+  } else if (key == "beta") {
+    beta = real_from_json(v, f, kBetaAccepted);
+  } else if (key == "gamma") {
+    gamma = real_from_json(v, f, "a number");
+  } else if (key == "deltas") {
+    if (!v.is_array() || v.empty()) throw InputError(f, "must be a non-empty list of numbers", "[0.446, 0.345, ...]");
+    deltas.clear();
+    for (const auto& x : v) deltas.push_back(real_from_json(x, f, "numbers in [0, 1]"));
+    // A list of per-beam deltas defines delta and gamma too (descriptive: the deltas are simulated).
+    const auto [lo, hi] = std::minmax_element(deltas.begin(), deltas.end());
+    delta = *hi;
+    gamma = *lo > 0 ? *hi / *lo : 1.0;
+  } else if (key == "remove_modes") {
+    if (v.is_null()) {
+      remove_modes_first = remove_modes_last = 0;
+    } else if (v.is_array() && v.size() == 2) {
+      remove_modes_first = static_cast<int>(integer_from_json(v[0], f, 1, 66));
+      remove_modes_last = static_cast<int>(integer_from_json(v[1], f, 1, 66));
+    } else {
+      throw InputError(f, "must be [first, last] or null", "[i, j] Noll indices");
+    }
+  } else if (key == "pinhole") {
+    pinhole = boolean_from_json(v, f);
+  } else if (key == "physical") {
+    apply_physical(*this, v, f);
+  } else {
+    return false;
+  }
+  return true;
 }
 
 Condition Condition::from_json(const nlohmann::json& doc, const std::string& field) {
   if (!doc.is_object()) throw InputError(field, "must be a JSON object", "{\"alpha\": 3.14, \"beta\": 2, ...}");
   Condition c;
-  c.name.clear();
-  bool has_deltas = false;
-  for (const auto& [key, v] : doc.items()) {
-    const std::string f = field + "." + key;
-    if (key == "name") {
-      if (!v.is_string()) throw InputError(f, "must be a string", "text");
-      c.name = v.get<std::string>();
-    } else if (key == "mode") {
-      const std::string m = v.is_string() ? v.get<std::string>() : "";
-      if (m == "atmosphere") c.model = BeamModel::atmosphere;
-      else if (m == "classical") c.model = BeamModel::classical;
-      else if (m == "gaussian") c.model = BeamModel::gaussian;
-      else throw InputError(f, "unknown beam model", "atmosphere, classical, gaussian");
-    } else if (key == "alpha") {
-      if (!v.is_null()) c.alpha = number(v, f);
-    } else if (key == "beta") c.beta = number(v, f);
-    else if (key == "delta") c.delta = number(v, f);
-    else if (key == "gamma") c.gamma = number(v, f);
-    else if (key == "deltas") {
-      if (!v.is_array() || v.empty()) throw InputError(f, "must be a non-empty list of numbers", "[0.446, 0.345, ...]");
-      c.deltas.clear();
-      for (const auto& x : v) c.deltas.push_back(number(x, f));
-      has_deltas = true;
-    } else if (key == "tiptilt") c.tiptilt = number(v, f);
-    else if (key == "pinhole") c.pinhole = boolean(v, f);
-    else if (key == "pinhole_radius") c.pinhole_radius = number(v, f);
-    else if (key == "gaussian_diameter") {
-      if (!v.is_null()) c.gaussian_diameter = number(v, f);
-    } else if (key == "outer_scale") c.outer_scale = number(v, f);
-    else if (key == "physical") apply_physical(c, v, f);
-    else
-      throw InputError(f, "unknown condition key",
-                       "name, mode, alpha, beta, delta, gamma, deltas, tiptilt, pinhole, pinhole_radius, "
-                       "gaussian_diameter, outer_scale, physical");
-  }
-  // A list of per-beam deltas defines delta and gamma too.
-  if (has_deltas) {
-    double lo = c.deltas[0], hi = c.deltas[0];
-    for (double d : c.deltas) lo = std::min(lo, d), hi = std::max(hi, d);
-    c.delta = hi;
-    c.gamma = lo > 0 ? hi / lo : 1.0;  // descriptive only: the deltas are what is simulated
-  }
+  for (const auto& [key, v] : doc.items())
+    if (!c.set_from_json(key, v, field + "." + key)) throw InputError(field + "." + key, "unknown condition key", json_keys());
   return c;
 }
 
@@ -172,26 +207,6 @@ std::vector<Condition> conditions_from_json(const nlohmann::json& doc, const std
   for (std::size_t i = 0; i < list->size(); ++i)
     out.push_back(Condition::from_json((*list)[i], field + "[" + std::to_string(i) + "]"));
   return out;
-}
-
-void EvaluateOptions::validate() const {
-  if (realisations < 1 || realisations > 1000000000L) throw InputError("realisations", "out of range", "[1, 1e9]");
-  if (bins < 1 || bins > 100000) throw InputError("bins", "out of range", "[1, 100000]");
-  if (realisations % bins != 0)
-    throw InputError("bins", "does not divide realisations (" + std::to_string(realisations) + ")",
-                     "a divisor of --realisations");
-  if (pupil_px < 8 || pupil_px > 1024) throw InputError("pupil_px", "out of range", "[8, 1024]");
-  if (image_grid != 0 && (image_grid < 64 || image_grid > 1000000))
-    throw InputError("image_grid", "out of range", "0 (5000 + L d) or [64, 1e6] px");
-  if (propagation_grid != 0 && (propagation_grid < 16 || propagation_grid > 2000000000L))
-    throw InputError("propagation_grid", "out of range", "0 (automatic) or [16, 2e9] px");
-  if (threads < 0 || threads > 1024) throw InputError("threads", "out of range", "0 (all cores) or [1, 1024]");
-  if (!(memory_limit_gib >= 0)) throw InputError("memory_limit_gib", "out of range", ">= 0");
-}
-
-nlohmann::json EvaluateOptions::to_json() const {
-  return {{"realisations", realisations}, {"bins", bins},     {"pupil_px", pupil_px},
-          {"seed", seed},                 {"image_grid", image_grid}, {"propagation_grid", propagation_grid}};
 }
 
 }  // namespace pupilxt

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <iomanip>
 #include <set>
+#include <sstream>
 
 #include "pupilxt/io.hpp"
 
@@ -23,6 +25,14 @@ double leg_length(const PathLeg& leg, int beam) {
 }
 
 }  // namespace
+
+PhysicalConditions PhysicalConditions::mroi_worst_case() {
+  PhysicalConditions c;
+  c.wavelength_um = 2.4;
+  c.zenith_angle_deg = 60;
+  c.legs = {{0.095, {560.8, 260.3}}, {0.013, {14.19}}};
+  return c;
+}
 
 int PhysicalConditions::beam_count() const {
   std::size_t count = 1;
@@ -93,6 +103,37 @@ nlohmann::json to_json(const DimensionlessConditions& conditions) {
           {"deltas", conditions.deltas},   {"delta_per_leg", conditions.delta_per_leg},
           {"gamma", conditions.gamma},     {"smallest_delta", conditions.smallest_delta},
           {"largest_delta", conditions.largest_delta}};
+}
+
+nlohmann::json to_json(const PhysicalConditions& c) {
+  nlohmann::json legs = nlohmann::json::array();
+  for (const auto& leg : c.legs) legs.push_back({{"beam_diameter_m", leg.beam_diameter_m}, {"length_per_beam_m", leg.length_per_beam_m}});
+  return {{"telescope_diameter_m", c.telescope_diameter_m}, {"seeing_fwhm_arcsec", c.seeing_fwhm_arcsec},
+          {"r0_at_500nm_m", c.r0_at_500nm_m},               {"seeing_factor", c.seeing_factor},
+          {"wavelength_um", c.wavelength_um},               {"zenith_angle_deg", c.zenith_angle_deg},
+          {"legs", legs}};
+}
+
+nlohmann::json conditions_document(const PhysicalConditions& physical, const DimensionlessConditions& result) {
+  nlohmann::json document = document_head("conditions", to_json(physical));
+  document["dimensionless"] = to_json(result);
+  return document;
+}
+
+std::string brief_report(const PhysicalConditions& physical, const DimensionlessConditions& result) {
+  std::ostringstream text;
+  text << std::setprecision(4);
+  text << "r0 at " << physical.wavelength_um << " um, " << physical.zenith_angle_deg << " deg from zenith: "
+       << result.r0_m << " m\n"
+       << "alpha = D/r0      " << result.alpha << "\n";
+  for (std::size_t beam = 0; beam < result.deltas.size(); ++beam) {
+    text << "delta beam " << beam + 1 << "      " << result.deltas[beam] << " =";
+    for (std::size_t leg = 0; leg < result.delta_per_leg.size(); ++leg)
+      text << (leg ? " + " : " ") << result.delta_per_leg[leg][beam];
+    text << "  (per leg)\n";
+  }
+  text << "gamma             " << result.gamma << "  (largest delta / smallest delta)\n";
+  return text.str();
 }
 
 PhysicalConditions physical_conditions_from_json(const nlohmann::json& document, const std::string& field) {

@@ -221,9 +221,7 @@ void Engine::propagate(Workspace& w) const {
   }
 }
 
-const cfloat* Engine::pupil(const Workspace& w, int beam) const { return w.pupil[beam].data(); }
 const cfloat* Engine::field(const Workspace& w, int beam) const { return w.field[beam].data(); }
-const std::vector<double>& Engine::last_phase(const Workspace& w, int beam) const { return w.phase[beam]; }
 
 namespace {
 // Thread CPU time, s: the stage split stays meaningful on a machine shared with other work.

@@ -75,17 +75,12 @@ class Engine {
                  StageTimes* times = nullptr) const;
 
   // Pieces, exposed for the physics tests.
-  void pupil_fields(std::uint64_t seed, long r, Workspace& work) const;   // -> pupil(work, j)
+  void pupil_fields(std::uint64_t seed, long r, Workspace& work) const;   // -> the pupil fields
   void propagate(Workspace& work) const;                                  // -> field(work, j)
-  const fft::cfloat* pupil(const Workspace& work, int beam) const;        // [x][y], pupil_side^2
   const fft::cfloat* field(const Workspace& work, int beam) const;        // [y][x], field_side^2
-  const std::vector<double>& last_phase(const Workspace& work, int beam) const;  // filtered phase per pupil pixel
 
-  int pupil_half() const { return pupil_half_; }
   int field_half() const { return field_half_; }
   int screen_px() const { return screens_ ? screens_->fft_size() : 0; }
-  const std::vector<double>& pixel_x() const { return px_; }
-  const std::vector<double>& pixel_y() const { return py_; }
   const EngineConfig& config() const { return config_; }
   const combination::Combiner& combiner() const { return *combiner_; }
 

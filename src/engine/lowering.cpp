@@ -3,42 +3,67 @@
 #include <algorithm>
 #include <cmath>
 
-#include <omp.h>
-
 #include "propagation/fresnel.hpp"
+#include "pupilxt/io.hpp"
 
 namespace pupilxt::engine {
 
-bool is_random(const Condition& c) { return c.model == BeamModel::atmosphere && c.alpha > 0; }
+namespace {
 
-int thread_count(const EvaluateOptions& o) { return o.threads > 0 ? o.threads : std::max(1, omp_get_num_procs()); }
+// Zernike modes removed per beam: tip and tilt (Noll 2, 3) by the fraction T, then every mode of
+// the removed range completely (a tip/tilt inside the range is removed once, completely).
+std::vector<atmosphere::ZernikeFilter::Mode> removed_modes(const Condition& c) {
+  std::vector<atmosphere::ZernikeFilter::Mode> modes;
+  const bool range = c.remove_modes_first > 0;
+  for (int j = 2; j <= 3; ++j)
+    if (c.tiptilt > 0 && !(range && j >= c.remove_modes_first && j <= c.remove_modes_last)) modes.push_back({j, c.tiptilt});
+  if (range)
+    for (int j = c.remove_modes_first; j <= c.remove_modes_last; ++j) modes.push_back({j, 1.0});
+  return modes;
+}
 
-engine::EngineConfig engine_config(const Condition& c, const EvaluateOptions& o, const EngineRequest& r) {
-  engine::EngineConfig e;
-  const int d = o.pupil_px;
-  const int beams = static_cast<int>(r.positions_px.size());
+// The MTF is kept out to the layout's span plus the reach of its terms beyond it: the stop's
+// diameter (or 6 d without a stop, where the seeing halo ends), plus 4 d of the propagated wings.
+int frequencies_for(const Condition& c, int span_px, int image_grid, int pupil_px) {
+  const double reach = (c.has_stop() ? c.beta : 6.0) + 4.0;
+  return std::max(image_grid / 2, span_px + static_cast<int>(std::ceil(reach * pupil_px)) + 1);
+}
+
+}  // namespace
+
+bool is_random(const Condition& c) { return c.mode == BeamModel::atmosphere && c.alpha > 0; }
+
+int image_grid(const Sampling& s, int span_px) { return s.image_grid > 0 ? s.image_grid : 5000 + span_px; }
+
+double two_beam_separation(const Condition& c, double requested) {
+  if (requested > 0) return requested;
+  return (c.has_stop() && c.beta > 4) ? c.beta : 4.0;
+}
+
+EngineConfig engine_config(const std::vector<int>& positions_px, const Condition& c, const Sampling& s,
+                           const LoweringRequest& r) {
+  EngineConfig e;
+  const int d = s.pupil_px;
+  const int beams = static_cast<int>(positions_px.size());
+  const int span = *std::max_element(positions_px.begin(), positions_px.end());
   e.pupil_px = d;
   e.atmosphere = is_random(c);
   e.alpha = c.alpha;
   e.outer_scale_d = c.outer_scale;
-  if (e.atmosphere && c.tiptilt > 0) e.modes = {{2, c.tiptilt}, {3, c.tiptilt}};
-  e.stop = !(std::isinf(c.beta) && c.beta > 0);
+  if (e.atmosphere) e.modes = removed_modes(c);
+  e.stop = c.has_stop();
   e.beta = e.stop ? c.beta : 0;
   const std::vector<double> deltas = c.beam_deltas(beams);
-  for (int j = 0; j < beams; ++j) e.beams.push_back({r.positions_px[j], propagation::lambda_z_px2(deltas[j], d)});
-  e.image_grid = r.image_grid;
-  if (r.frequencies > 0) {
-    e.frequencies = r.frequencies;
-  } else {
-    const int span = *std::max_element(r.positions_px.begin(), r.positions_px.end());
-    const double reach = (e.stop ? c.beta : 6.0) + 4.0;
-    e.frequencies = std::max(e.image_grid / 2, span + static_cast<int>(std::ceil(reach * d)) + 1);
-  }
+  for (int j = 0; j < beams; ++j) e.beams.push_back({positions_px[j], propagation::lambda_z_px2(deltas[j], d)});
+  e.image_grid = image_grid(s, span);
+  e.frequencies = r.frequencies > 0 ? r.frequencies : frequencies_for(c, span, e.image_grid, d);
   e.term_lags = r.term_lags;
   e.pinhole = c.pinhole;
   e.pinhole_radius_px = c.pinhole_radius * e.image_grid / static_cast<double>(d);
-  e.gaussian_diameter_px = c.model == BeamModel::gaussian ? c.gaussian_diameter * d : 0.0;
-  e.grid = o.propagation_grid > 0 ? o.propagation_grid : engine::automatic_propagation_grid(e);
+  e.gaussian_diameter_px = c.mode == BeamModel::gaussian ? c.gaussian_diameter * d : 0.0;
+  if (s.propagation_grid > 0 && e.stop && s.propagation_grid < c.beta * d)
+    throw InputError("propagation_grid", "smaller than the stop", ">= beta * pupil_px");
+  e.grid = s.propagation_grid > 0 ? s.propagation_grid : automatic_propagation_grid(e);
   return e;
 }
 

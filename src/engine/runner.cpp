@@ -13,7 +13,6 @@
 #include <omp.h>
 
 #include "pupilxt/io.hpp"
-#include "pupilxt/simulate.hpp"
 
 namespace pupilxt::engine {
 
@@ -55,8 +54,20 @@ void read_checkpoint(const RunControl& c, std::size_t width, std::vector<BinSums
 
 }  // namespace
 
-std::vector<BinSums> run_realisations(const RunPlan& plan, const std::function<Accumulate()>& make_worker,
-                                      const RunControl& control) {
+RunPlan RunPlan::of(const Sampling& s, bool random, std::size_t width, double scratch_bytes_per_thread) {
+  RunPlan plan;
+  plan.realisations = random ? s.realisations : 1;
+  plan.bins = random ? s.bins : 1;
+  plan.threads = s.thread_count();
+  plan.width = width;
+  plan.scratch_bytes_per_thread = scratch_bytes_per_thread;
+  plan.memory_limit_gib = s.memory_limit_gib;
+  plan.memory_field = s.propagation_grid > 0 ? "propagation_grid" : "memory";
+  return plan;
+}
+
+std::vector<BinSums> run_realisations(const Engine& engine, const RunPlan& plan,
+                                      const std::function<Accumulate()>& make_worker, const RunControl& control) {
   const long per_bin = plan.realisations / plan.bins;
   const long chunk = std::max<long>(1, (per_bin + 24) / 25);
   const long chunks_per_bin = (per_bin + chunk - 1) / chunk;
@@ -109,7 +120,9 @@ std::vector<BinSums> run_realisations(const RunPlan& plan, const std::function<A
 #pragma omp parallel num_threads(threads)
   {
     Accumulate accumulate;
+    Engine::WorkspacePtr workspace;
     try {
+      workspace = engine.make_workspace();
       accumulate = make_worker();
     } catch (...) {
       fail();
@@ -124,7 +137,7 @@ std::vector<BinSums> run_realisations(const RunPlan& plan, const std::function<A
       const long last = std::min(first + chunk, (b + 1) * per_bin);
       try {
         std::vector<double> sums(width, 0.0);
-        for (long r = first; r < last; ++r) accumulate(r, sums.data());
+        for (long r = first; r < last; ++r) accumulate(r, *workspace, sums.data());
         finish_chunk(b, c, std::move(sums), last - first);
       } catch (...) {
         fail();
@@ -133,7 +146,7 @@ std::vector<BinSums> run_realisations(const RunPlan& plan, const std::function<A
   }
   if (error) std::rethrow_exception(error);
   for (const auto& b : bins)
-    if (!b.done) throw SimulationInterrupted("simulation interrupted; finished bins are in the checkpoint");
+    if (!b.done) throw Interrupted("simulation interrupted; finished bins are in the checkpoint");
   return bins;
 }
 
@@ -149,15 +162,20 @@ double available_memory_bytes() {
 }
 }  // namespace
 
-void check_memory(const EngineConfig& engine, int threads, double extra_bytes, double limit_gib, const char* field) {
-  const double per_thread = static_cast<double>(Engine::workspace_bytes(engine));
-  const double need = static_cast<double>(Engine::shared_bytes(engine)) + extra_bytes + per_thread * threads;
-  const double limit = limit_gib > 0 ? limit_gib * 1073741824.0 : 0.9 * available_memory_bytes();
-  if (need <= limit) return;
-  std::ostringstream msg;
-  msg << "needs about " << need / 1073741824.0 << " GiB (grid " << engine.grid << " px, " << threads
-      << " threads), more than the " << limit / 1073741824.0 << " GiB available";
-  throw InputError(field, msg.str(), "a grid and thread count that fit in memory");
+std::unique_ptr<Engine> make_engine(const EngineConfig& config, const RunPlan& plan) {
+  // Per thread: a workspace, the caller's scratch and a chunk's sums in flight (two, counting the
+  // one being moved into its bin); shared: the engine and every bin's sums.
+  const double sums = 8.0 * static_cast<double>(plan.width);
+  const double per_thread = static_cast<double>(Engine::workspace_bytes(config)) + plan.scratch_bytes_per_thread + 2 * sums;
+  const double need = static_cast<double>(Engine::shared_bytes(config)) + sums * plan.bins + per_thread * plan.threads;
+  const double limit = plan.memory_limit_gib > 0 ? plan.memory_limit_gib * 1073741824.0 : 0.9 * available_memory_bytes();
+  if (need > limit) {
+    std::ostringstream msg;
+    msg << "needs about " << need / 1073741824.0 << " GiB (grid " << config.grid << " px, " << plan.threads
+        << " threads), more than the " << limit / 1073741824.0 << " GiB available";
+    throw ResourceError(plan.memory_field, msg.str(), "use a smaller grid or fewer threads, or raise memory_limit_gib");
+  }
+  return std::make_unique<Engine>(config);
 }
 
 MeanError mean_and_error(const std::vector<double>& v) {

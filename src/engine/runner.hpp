@@ -4,12 +4,14 @@
 // thread count. Finished bins go to an optional checkpoint (JSON) and are read back on resume.
 #include <atomic>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "engine/engine.hpp"
+#include "pupilxt/sampling.hpp"
 
 namespace pupilxt::engine {
 
@@ -18,6 +20,13 @@ struct RunPlan {
   int bins = 1;            // must divide realisations
   int threads = 1;
   std::size_t width = 0;   // values summed per realisation
+  double scratch_bytes_per_thread = 0;  // the caller's per-thread buffers, for the memory check
+  double memory_limit_gib = 0;          // 0 = 90 % of the memory available now
+  const char* memory_field = "memory";  // the field a memory error names
+
+  // The plan of one condition: every realisation and bin of `sampling` for a random condition,
+  // else one deterministic realisation in one bin.
+  static RunPlan of(const Sampling& sampling, bool random, std::size_t width, double scratch_bytes_per_thread);
 };
 
 struct RunControl {
@@ -35,17 +44,18 @@ struct BinSums {
   bool resumed = false;      // read back from the checkpoint
 };
 
-// One per thread: adds realisation r's values into sums[0 .. width).
-using Accumulate = std::function<void(long r, double* sums)>;
+// One per thread: adds realisation r's values into sums[0 .. width), with this thread's workspace.
+using Accumulate = std::function<void(long r, Engine::Workspace& work, double* sums)>;
 
-// Calls make_worker() once per thread. Throws SimulationInterrupted (pupilxt/simulate.hpp) when
-// cancelled, rethrows the first worker exception, InputError for a checkpoint that does not match.
-std::vector<BinSums> run_realisations(const RunPlan& plan, const std::function<Accumulate()>& make_worker,
-                                      const RunControl& control);
+// The engine of `config`, after checking that it, `plan.threads` workspaces, the bins' sums and
+// the callers' scratch fit in memory: ResourceError(plan.memory_field) when they do not.
+std::unique_ptr<Engine> make_engine(const EngineConfig& config, const RunPlan& plan);
 
-// Throws InputError(field) when `threads` workspaces of this engine plus `extra_bytes` exceed the
-// limit (GiB; 0 = 90 % of the memory available now).
-void check_memory(const EngineConfig& engine, int threads, double extra_bytes, double limit_gib, const char* field);
+// Gives each thread a workspace of `engine` and calls make_worker() once per thread. Throws
+// Interrupted (pupilxt/io.hpp) when cancelled, rethrows the first worker exception, InputError for
+// a checkpoint that does not match.
+std::vector<BinSums> run_realisations(const Engine& engine, const RunPlan& plan,
+                                      const std::function<Accumulate()>& make_worker, const RunControl& control);
 
 // Mean and standard error of the mean over bins of per-bin estimates est[bin].
 struct MeanError {

@@ -9,11 +9,12 @@
 #include <sstream>
 
 #include "engine/lowering.hpp"
+#include "engine/runner.hpp"
 #include "images/curves.hpp"
 #include "images/snapshot.hpp"
+#include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
-#include "engine/runner.hpp"
 
 namespace pupilxt {
 
@@ -170,58 +171,52 @@ Curve curve_figures(const std::vector<engine::BinSums>& bins, const SumLayout& l
   return c;
 }
 
-nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, const Condition& c,
-                           const EvaluateOptions& o, int image_grid) {
-  return {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"options", o.to_json()},
-          {"image_grid", image_grid}, {"curves", o.curves}, {"version", kVersion}};
+nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, const Condition& c, const Sampling& s,
+                           int image_grid, bool curves) {
+  return {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"sampling", s.numbers_key()},
+          {"image_grid", image_grid}, {"curves", curves}, {"version", kVersion}};
 }
 
 ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<int>& px, const Condition& condition,
-                                       const EvaluateOptions& o, int image_grid, const EvaluateControl& control,
-                                       const std::string& stage, const std::string& checkpoint) {
+                                       const Sampling& s, const EvaluateControl& control, const std::string& stage,
+                                       const std::string& checkpoint) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool random = engine::is_random(condition);
-  engine::EngineRequest request{px, image_grid, 0, {}};
-  engine::EngineConfig config = engine::engine_config(condition, o, request);
-  const ProbePlan plan = probe_plan(layout, px, !random, config.frequencies);
-  config.term_lags = plan.term_lags;
-  const int threads = engine::thread_count(o);
+  engine::EngineConfig lowered = engine::engine_config(px, condition, s);
+  const ProbePlan plan = probe_plan(layout, px, !random, lowered.frequencies);
+  lowered.term_lags = plan.term_lags;
+  const auto config = std::make_shared<const engine::EngineConfig>(std::move(lowered));
   const std::size_t q_count = plan.term_lags.size();
   const int n = layout.beam_count();
-  SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), o.curves ? config.frequencies : 0};
-  const std::size_t terms_bytes = 16 * q_count * static_cast<std::size_t>(n) * n;
-  engine::check_memory(config, threads, static_cast<double>(sums.width()) * 8.0 * (o.bins + 2.0 * threads) +
-                                                static_cast<double>(terms_bytes) * threads,
-                           o.memory_limit_gib, o.propagation_grid > 0 ? "propagation_grid" : "memory");
-  const engine::Engine engine(config);
-  const long total = random ? o.realisations : 1;
-  engine::RunPlan run{total, random ? o.bins : 1, threads, sums.width()};
+  SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), control.curves ? config->frequencies : 0};
+  const double terms_bytes = 16.0 * static_cast<double>(q_count) * n * n;
+  const engine::RunPlan run = engine::RunPlan::of(s, random, sums.width(), terms_bytes);
+  const std::unique_ptr<engine::Engine> engine = engine::make_engine(*config, run);
   engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long all) { control.progress(stage, done, all); };
   rc.cancel = control.cancel;
   rc.checkpoint_path = checkpoint;
   rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
-  rc.fingerprint = fingerprint(layout, px, condition, o, image_grid);
-  const bool need_mtf = random && o.curves;
+  rc.fingerprint = fingerprint(layout, px, condition, s, config->image_grid, control.curves);
+  const bool need_mtf = random && control.curves;
   auto make_worker = [&]() -> engine::Accumulate {
-    auto ws = std::shared_ptr<engine::Engine::Workspace>(engine.make_workspace().release(),
-                                                             engine::Engine::WorkspaceDeleter{});
     auto terms = std::make_shared<std::vector<cdouble>>(q_count * n * n);
-    auto mtf2 = std::make_shared<std::vector<double>>(need_mtf ? config.frequencies : 0);
-    return [&, ws, terms, mtf2](long r, double* s) {
-      const double flux = engine.realise(o.seed, r, *ws, {need_mtf ? mtf2->data() : nullptr, terms->data()});
-      accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), s);
+    auto mtf2 = std::make_shared<std::vector<double>>(need_mtf ? config->frequencies : 0);
+    return [&, terms, mtf2](long r, engine::Engine::Workspace& work, double* sums_out) {
+      const double flux = engine->realise(s.seed, r, work, {need_mtf ? mtf2->data() : nullptr, terms->data()});
+      accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), sums_out);
     };
   };
-  const auto bins = engine::run_realisations(run, make_worker, rc);
+  const auto bins = engine::run_realisations(*engine, run, make_worker, rc);
   ConditionEvaluation e;
   e.condition = condition;
   e.baselines = baseline_figures(bins, plan, sums, layout);
-  if (o.curves) e.curve = curve_figures(bins, sums, o.pupil_px);
-  e.realisations = total;
+  if (control.curves) e.curve = curve_figures(bins, sums, s.pupil_px);
+  e.realisations = run.realisations;
   e.bins = run.bins;
-  e.image_grid = image_grid;
-  e.propagation_grid = config.grid;
+  e.image_grid = config->image_grid;
+  e.propagation_grid = config->grid;
+  e.engine = config;
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
 }
@@ -245,7 +240,7 @@ void check_layout_for(const Layout& layout, const std::vector<Condition>& envelo
   if (const auto r = layout.first_redundancy()) throw InputError(field, describe(*r, layout), "a non-redundant layout");
   const auto marks = layout.marks_in_steps();
   for (std::size_t c = 0; c < envelope.size(); ++c) {
-    const double beta = std::isinf(envelope[c].beta) ? 1.0 : envelope[c].beta;  // beams are d wide
+    const double beta = envelope[c].has_stop() ? envelope[c].beta : 1.0;  // beams are d wide
     for (std::size_t j = 1; j < marks.size(); ++j) {
       const double spacing = layout.to_beam_diameters(marks[j] - marks[j - 1]);
       if (spacing + 1e-9 < beta) {
@@ -277,24 +272,24 @@ void summarise_worst(LayoutEvaluation& e) {
   e.worst = {x.delta_v2, x.delta_v2_stderr, x.beam_i, x.beam_j, x.spatial_frequency, e.baseline_condition[w]};
 }
 
-LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope, const EvaluateOptions& o,
+LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope, const Sampling& s,
                                  const EvaluateControl& control, const std::string& name) {
   const auto t0 = std::chrono::steady_clock::now();
-  o.validate();
+  s.validate();
   if (envelope.empty()) throw InputError("conditions", "is empty", "at least one condition");
   for (std::size_t c = 0; c < envelope.size(); ++c)
-    envelope[c].validate(layout.beam_count(), envelope.size() == 1 ? "condition" : "conditions[" + std::to_string(c) + "]");
+    envelope[c].validate(layout.beam_count(), envelope.size() == 1 ? "condition." : "conditions[" + std::to_string(c) + "].");
   check_layout_for(layout, envelope, "layout");
   LayoutEvaluation e;
   e.name = name;
   e.layout = layout;
-  e.options = o;
-  e.positions_px = positions_in_pixels(layout, o.pupil_px);
-  const int image_grid = o.image_grid > 0 ? o.image_grid : 5000 + e.positions_px.back();
+  e.sampling = s;
+  e.curves = control.curves;
+  e.positions_px = positions_in_pixels(layout, s.pupil_px);
   for (std::size_t c = 0; c < envelope.size(); ++c) {
     const std::string stage = "condition " + std::to_string(c + 1) + "/" + std::to_string(envelope.size());
     const std::string checkpoint = control.checkpoint_path.empty() ? "" : control.checkpoint_path + ".c" + std::to_string(c);
-    e.per_condition.push_back(evaluate_condition(layout, e.positions_px, envelope[c], o, image_grid, control, stage, checkpoint));
+    e.per_condition.push_back(evaluate_condition(layout, e.positions_px, envelope[c], s, control, stage, checkpoint));
   }
   summarise_worst(e);
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -306,23 +301,13 @@ void write_evaluation_images(const LayoutEvaluation& e, const std::string& direc
   for (double x : e.layout.positions_in_beam_diameters()) layout << (layout.tellp() > 0 ? " " : "") << x;
   for (std::size_t c = 0; c < e.per_condition.size(); ++c) {
     const ConditionEvaluation& ce = e.per_condition[c];
-    const Condition& k = ce.condition;
-    EvaluateOptions o = e.options;
-    o.propagation_grid = ce.propagation_grid;
-    const engine::Engine engine(engine::engine_config(k, o, {e.positions_px, ce.image_grid, 0, {}}));
-    std::vector<images::FitsCard> cards = {
-        {"CONDITN", k.label(), "condition"},
-        {"MODEL", std::string(k.model == BeamModel::gaussian ? "gaussian" : k.model == BeamModel::classical ? "classical" : "atmosphere"), "beam model"},
-        {"ALPHA", k.alpha, "D / r0"},
-        {"BETA", k.beta, "stop diameter / d (inf: no stop)"},
-        {"TIPTILT", k.tiptilt, "fraction of tip/tilt removed"},
-        {"LAYOUT", layout.str(), "beam positions, beam diameters"},
-        {"REALTOT", static_cast<long long>(ce.realisations), "realisations in the curves"}};
-    const auto deltas = k.beam_deltas(e.layout.beam_count());
-    for (std::size_t j = 0; j < deltas.size() && j < 100; ++j)
-      cards.push_back({"DELTA" + std::to_string(j), deltas[j], "4 lambda z / (pi d^2) of beam " + std::to_string(j)});
+    if (!ce.engine) throw InputError("save_images", "the evaluation was screened, not simulated", "a verified evaluation");
+    const engine::Engine engine(*ce.engine);
+    std::vector<images::FitsCard> cards = images::condition_cards(ce.condition, e.layout.beam_count());
+    cards.push_back({"LAYOUT", layout.str(), "beam positions, beam diameters"});
+    cards.push_back({"REALTOT", static_cast<long long>(ce.realisations), "realisations in the curves"});
     const std::string dir = e.per_condition.size() == 1 ? directory : directory + "/condition-" + std::to_string(c);
-    images::write_realisation_images(engine, o.seed, 0, dir, cards);
+    images::write_realisation_images(engine, e.sampling.seed, 0, dir, cards);
     images::write_curve_images(dir, e.layout.beam_count(), ce.curve.spatial_frequency, ce.curve.v2, cards);
   }
 }

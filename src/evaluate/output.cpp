@@ -1,10 +1,10 @@
-// The evaluation's JSON (docs/evaluate.md, schema_version 1) and its short text report.
+// The evaluation's JSON (docs/evaluate.md) and its short text report.
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
 #include "pupilxt/evaluate.hpp"
-#include "pupilxt/version.hpp"
+#include "pupilxt/io.hpp"
 
 namespace pupilxt {
 
@@ -21,17 +21,13 @@ nlohmann::json leaks_json(const std::vector<TermLeak>& leaks) {
 }
 
 const char* mode_of(const LayoutEvaluation& e) {
-  if (e.per_condition.empty()) return "atmosphere";
-  switch (e.per_condition[0].condition.model) {
-    case BeamModel::classical: return "classical";
-    case BeamModel::gaussian: return "gaussian";
-    default: return "atmosphere";
-  }
+  return beam_model_name(e.per_condition.empty() ? BeamModel::atmosphere : e.per_condition[0].condition.mode);
 }
 
 }  // namespace
 
-nlohmann::json to_json(const BaselineCrosstalk& x) {
+nlohmann::json BaselineCrosstalk::to_json() const {
+  const BaselineCrosstalk& x = *this;
   return {{"beams", {x.beam_i, x.beam_j}},
           {"spatial_frequency", x.spatial_frequency},
           {"v2_own", finite(x.v2_own)},
@@ -54,22 +50,26 @@ nlohmann::json to_json(const BaselineCrosstalk& x) {
           {"delta_v2_direct_stderr", finite(x.delta_v2_direct_stderr)}};
 }
 
-nlohmann::json to_json(const LayoutEvaluation& e) {
+nlohmann::json LayoutEvaluation::to_json() const {
+  const LayoutEvaluation& e = *this;
   const int n = e.layout.beam_count();
-  nlohmann::json j;
-  j["schema_version"] = 1;
-  j["program"] = {{"name", "pupilxt"}, {"version", kVersion}};
+  nlohmann::json conditions = nlohmann::json::array();
+  for (const auto& c : e.per_condition) conditions.push_back(c.condition.to_json(n));
+  nlohmann::json j = document_head("evaluate", {{"layout", e.layout.positions_in_beam_diameters()},
+                                                {"conditions", conditions},
+                                                {"sampling", e.sampling.to_json()},
+                                                {"curves", e.curves}});
   nlohmann::json layout = pupilxt::to_json(e.layout);
   layout["name"] = e.name.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.name);
   layout["positions_px"] = e.positions_px;
   j["layout"] = layout;
-  nlohmann::json conditions = nlohmann::json::array();
-  for (const auto& c : e.per_condition) conditions.push_back(c.condition.to_json(n));
-  j["conditions"] = conditions;
-  nlohmann::json sim = e.options.to_json();
+  j["conditions"] = conditions;  // as simulated: every beam's delta resolved
+  nlohmann::json sim = {{"pupil_px", e.sampling.pupil_px},         {"seed", e.sampling.seed},
+                        {"image_grid", e.sampling.image_grid},     {"realisations", e.sampling.realisations},
+                        {"bins", e.sampling.bins}};
   sim["mode"] = mode_of(e);
   sim["method"] = e.method;
-  sim["curves"] = e.options.curves;
+  sim["curves"] = e.curves;
   if (!e.per_condition.empty()) {
     sim["image_grid"] = e.per_condition[0].image_grid;
     sim["realisations"] = e.per_condition[0].realisations;
@@ -82,7 +82,7 @@ nlohmann::json to_json(const LayoutEvaluation& e) {
   j["simulation"] = sim;
   nlohmann::json baselines = nlohmann::json::array();
   for (std::size_t b = 0; b < e.baselines.size(); ++b) {
-    nlohmann::json x = to_json(e.baselines[b]);
+    nlohmann::json x = e.baselines[b].to_json();
     x["condition"] = e.baseline_condition[b];
     nlohmann::json per = nlohmann::json::array();
     for (std::size_t c = 0; c < e.per_condition.size(); ++c) {

@@ -265,4 +265,17 @@ void write_mtf_image(const std::string& path, const std::vector<double>& spatial
   write_fits_image(path, static_cast<int>(count), 1, data, joined(std::move(cards), parameters));
 }
 
+std::vector<FitsCard> condition_cards(const Condition& c, int beams) {
+  std::vector<FitsCard> cards = {{"CONDITN", c.label(), "condition"},
+                                 {"MODEL", std::string(beam_model_name(c.mode)), "beam model"},
+                                 {"ALPHA", c.alpha, "D / r0"},
+                                 {"BETA", c.beta, "stop diameter / d (inf: no stop)"},
+                                 {"TIPTILT", c.tiptilt, "fraction of tip/tilt removed"},
+                                 {"L0_D", c.outer_scale, "outer scale / D"}};
+  const auto deltas = c.beam_deltas(beams);
+  for (std::size_t j = 0; j < deltas.size() && j < 100; ++j)
+    cards.push_back({"DELTA" + std::to_string(j), deltas[j], "4 lambda z / (pi d^2) of beam " + std::to_string(j)});
+  return cards;
+}
+
 }  // namespace pupilxt::images

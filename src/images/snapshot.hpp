@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "images/fits.hpp"
 #include "engine/engine.hpp"
+#include "images/fits.hpp"
+#include "pupilxt/conditions.hpp"
 
 namespace pupilxt::images {
 
@@ -25,6 +26,11 @@ namespace pupilxt::images {
 void write_realisation_images(const engine::Engine& engine, std::uint64_t seed, long realisation,
                               const std::string& directory, const std::vector<FitsCard>& parameters,
                               int psf_half_width_px = 0);
+
+// The header cards of one condition for `beams` beams: CONDITN (its label), MODEL, ALPHA, BETA,
+// TIPTILT, L0_D, DELTA0.. (each beam's delta, up to 100 beams); the pinhole is among the geometry
+// cards every snapshot file gets.
+std::vector<FitsCard> condition_cards(const Condition& condition, int beams);
 
 // A 1-D curve on a uniform frequency grid (spatial_frequency in beam diameters, i.e. baseline / d):
 // NAXIS1 = count, CRPIX1 = 1, CRVAL1 = first frequency, CDELT1 = step. bunit: the values' unit

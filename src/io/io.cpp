@@ -1,6 +1,12 @@
 #include "pupilxt/io.hpp"
 
 #include <atomic>
+#include <cctype>
+#include <cstdint>
+#include <cstdlib>
+#include <limits>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -39,22 +45,25 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
   static std::atomic<unsigned> counter{0};
   std::filesystem::path temporary = path;
   temporary += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string(), "cannot be written", "a path in a writable folder");
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temporary, ignored);
-      throw InputError(path.string(), "write failed", "a path on a disk with free space");
-    }
+  // errno after a failed open or write says why (no such folder, permission, disk full).
+  auto reason = [] { return std::string(errno != 0 ? std::strerror(errno) : "unknown reason"); };
+  errno = 0;
+  std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+  if (!out) throw OutputError(path.string(), "cannot be written: " + reason() + " (the folder must exist and be writable)");
+  out << text;
+  out.close();  // flushes: a full disk shows here
+  if (!out) {
+    const std::string why = reason();
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw OutputError(path.string(), "write failed: " + why);
   }
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
   if (error) {
-    std::filesystem::remove(temporary, error);
-    throw InputError(path.string(), "cannot be replaced", "a writable file path");
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw OutputError(path.string(), "cannot be replaced: " + error.message());
   }
 }
 
@@ -83,6 +92,51 @@ std::string range_text(double lo, double hi) {
 
 void check_range(const std::string& field, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi)) throw InputError(field, "out of range", range_text(lo, hi));
+}
+
+double parse_real(const std::string& text, const std::string& field, const std::string& accepted) {
+  std::string lower;
+  for (char c : text) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower == "inf" || lower == "+inf" || lower == "infinity" || lower == "+infinity")
+    return std::numeric_limits<double>::infinity();
+  // strtod would also read "nan", hex floats and leading blanks: only plain decimals pass.
+  const bool plain = !text.empty() && text.find_first_not_of("0123456789+-.eE") == std::string::npos;
+  if (plain) {
+    errno = 0;
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (end == text.c_str() + text.size() && errno != ERANGE) return value;
+  }
+  throw InputError(field, "'" + text + "' is not a number", accepted);
+}
+
+double real_from_json(const nlohmann::json& value, const std::string& field, const std::string& accepted) {
+  if (value.is_number()) return value.get<double>();
+  if (value.is_string()) return parse_real(value.get<std::string>(), field, accepted);
+  throw InputError(field, "must be a number", accepted);
+}
+
+nlohmann::json real_to_json(double value) {
+  if (is_infinite(value)) return "inf";
+  return value;
+}
+
+long long integer_from_json(const nlohmann::json& value, const std::string& field, long long lo, long long hi) {
+  const std::string accepted = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (value.is_number_unsigned()) {
+    const auto v = value.get<std::uint64_t>();
+    if (v > static_cast<std::uint64_t>(hi)) throw InputError(field, "out of range", accepted);
+    return static_cast<long long>(v);
+  }
+  if (!value.is_number_integer()) throw InputError(field, "must be an integer", accepted);
+  const long long v = value.get<long long>();
+  if (v < lo || v > hi) throw InputError(field, "out of range", accepted);
+  return v;
+}
+
+bool boolean_from_json(const nlohmann::json& value, const std::string& field) {
+  if (!value.is_boolean()) throw InputError(field, "must be true or false", "true, false");
+  return value.get<bool>();
 }
 
 }  // namespace pupilxt

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "pupilxt/rank.hpp"
+#include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
 
 namespace pupilxt {
@@ -19,15 +20,16 @@ std::string positions_text(const Layout& l) {
 }
 }  // namespace
 
-nlohmann::json to_json(const RankResult& r) {
+nlohmann::json RankResult::to_json() const {
+  const RankResult& r = *this;
   const int beams = r.all.empty() ? 0 : r.all[0].layout.beam_count();
-  const EvaluateOptions& eval = r.ranking.empty() ? r.options.evaluation : r.ranking[0].evaluation.options;
-  nlohmann::json j;
-  j["schema_version"] = 1;
-  j["program"] = {{"name", "pupilxt"}, {"version", kVersion}};
-  j["query"] = r.query;
+  const Sampling& eval = r.ranking.empty() ? r.options.sampling : r.ranking[0].evaluation.sampling;
   nlohmann::json conditions = nlohmann::json::array();
   for (const auto& c : r.options.envelope) conditions.push_back(c.to_json(beams));
+  nlohmann::json query = r.query;
+  query["conditions"] = conditions;
+  query["sampling"] = r.options.sampling.to_json();
+  nlohmann::json j = document_head("rank", query);
   j["conditions"] = conditions;
   nlohmann::json caches = nlohmann::json::array();
   bool all_cached = true;
@@ -36,9 +38,9 @@ nlohmann::json to_json(const RankResult& r) {
     all_cached = all_cached && c.from_cache;
   }
   j["screening"] = {{"realisations", r.curves.empty() ? 0 : r.curves[0].realisations},
-                    {"bins", r.options.evaluation.bins},
-                    {"pupil_px", r.options.evaluation.pupil_px},
-                    {"seed", r.options.evaluation.seed},
+                    {"bins", r.options.sampling.bins},
+                    {"pupil_px", r.options.sampling.pupil_px},
+                    {"seed", r.options.sampling.seed},
                     {"image_grid", r.curves.empty() ? 0 : r.curves[0].image_grid},
                     {"cache", caches},
                     {"cached", all_cached},
@@ -48,15 +50,16 @@ nlohmann::json to_json(const RankResult& r) {
   j["candidates"] = r.all.size();
   nlohmann::json ranking = nlohmann::json::array();
   for (const auto& x : r.ranking) {
-    nlohmann::json e = to_json(x.evaluation);
+    nlohmann::json e = x.evaluation.to_json();
+    for (const char* head : {"schema_version", "program", "command", "query"}) e.erase(head);  // one envelope per document
     e["rank"] = x.rank;
     e["verified"] = x.verified;
     e["method"] = x.verified ? "verified" : "screened";
     e["length"] = x.evaluation.layout.length_in_beam_diameters();
     e["screened_worst_delta_v2"] = finite(x.screened_worst_delta_v2);
-    e["provenance"] = {{"seed", x.evaluation.options.seed},
-                       {"realisations", x.evaluation.options.realisations},
-                       {"pupil_px", x.evaluation.options.pupil_px},
+    e["provenance"] = {{"seed", x.evaluation.sampling.seed},
+                       {"realisations", x.evaluation.sampling.realisations},
+                       {"pupil_px", x.evaluation.sampling.pupil_px},
                        {"image_grid", eval.image_grid},
                        {"version", kVersion}};
     ranking.push_back(e);

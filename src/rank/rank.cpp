@@ -7,9 +7,10 @@
 #include <filesystem>
 #include <numeric>
 
+#include "engine/lowering.hpp"
 #include "pupilxt/io.hpp"
-#include "rank/cache.hpp"
 #include "pupilxt/rank.hpp"
+#include "rank/cache.hpp"
 
 namespace pupilxt {
 
@@ -22,7 +23,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 double largest_stop(const std::vector<Condition>& envelope) {
   double beta = 1;
   for (const auto& c : envelope)
-    if (std::isfinite(c.beta)) beta = std::max(beta, c.beta);
+    if (c.has_stop()) beta = std::max(beta, c.beta);
   return beta;
 }
 
@@ -122,7 +123,7 @@ void RankOptions::validate() const {
   if (top < 1 || top > 100000) throw InputError("--top", "out of range", "[1, 100000]");
   if (verify < 0 || verify > 1000) throw InputError("--verify", "out of range", "[0, 1000]");
   if (envelope.empty()) throw InputError("conditions", "is empty", "at least one condition");
-  evaluation.validate();
+  sampling.validate();
   if (candidates.empty()) search.validate();
 }
 
@@ -139,14 +140,14 @@ std::vector<int> ranked_order(const std::vector<double>& worst, const std::vecto
 
 // The full evaluation of one candidate with independent realisations (seed + 1) on the same grids;
 // its finished bins stay in the cache folder, so an interrupted rank resumes them.
-LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, const EvaluateOptions& eval,
+LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, const Sampling& eval,
                                   const EvaluateControl& control, const std::string& stage) {
-  EvaluateOptions options = eval;
+  Sampling options = eval;
   options.seed = eval.seed + 1;
   EvaluateControl c = control;
   if (!o.cache_directory.empty()) {
     std::filesystem::create_directories(o.cache_directory);
-    nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"options", options.to_json()}};
+    nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"sampling", options.numbers_key()}};
     for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
     c.checkpoint_path = rank::cache_file_name(o.cache_directory, "verify", key);
   }
@@ -163,7 +164,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.options = o;
   const int beams = o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count();
   for (std::size_t c = 0; c < o.envelope.size(); ++c)
-    o.envelope[c].validate(beams, o.envelope.size() == 1 ? "condition" : "conditions[" + std::to_string(c) + "]");
+    o.envelope[c].validate(beams, o.envelope.size() == 1 ? "condition." : "conditions[" + std::to_string(c) + "].");
   const Candidates candidates = o.candidates.empty() ? searched_candidates(o) : given_candidates(o);
   const std::vector<Layout>& layouts = candidates.layouts;
   if (layouts.empty()) throw InputError("candidates", "none satisfy the constraints", "a wider search");
@@ -171,7 +172,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.query["top"] = o.top;
   r.query["verify"] = o.verify;
   r.search_seconds = candidates.seconds;
-  const int d = o.evaluation.pupil_px;
+  const int d = o.sampling.pupil_px;
   std::int64_t longest = 0, shortest = length_px(layouts[0], d);
   for (const auto& l : layouts) {
     longest = std::max(longest, length_px(l, d));
@@ -180,8 +181,8 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.query["min_length"] = static_cast<double>(shortest) / d;
   r.query["max_length"] = static_cast<double>(longest) / d;
   // One image grid for every candidate, so screened and verified figures share the pinhole pixels.
-  EvaluateOptions eval = o.evaluation;
-  if (eval.image_grid == 0) eval.image_grid = static_cast<int>(5000 + longest);
+  Sampling eval = o.sampling;
+  eval.image_grid = engine::image_grid(eval, static_cast<int>(longest));
 
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& condition : o.envelope)

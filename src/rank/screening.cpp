@@ -12,6 +12,7 @@
 
 #include "combination/combiner.hpp"
 #include "engine/lowering.hpp"
+#include "engine/runner.hpp"
 #include "rank/cache.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
@@ -39,16 +40,15 @@ double at(const std::vector<double>& curve, const ScreeningCurves& c, long offse
   return a < static_cast<long>(curve.size()) ? curve[a] : 0.0;
 }
 
-int curve_lags(const Condition& condition, const EvaluateOptions& o, const ScreeningRequest& r) {
+int curve_lags(const Condition& condition, const Sampling& o, const ScreeningRequest& r) {
   long lags = r.max_offset_px + 1;
   if (condition.pinhole) return static_cast<int>(std::min<long>(lags, r.image_grid / 2 + 1));
-  const bool stop = !(std::isinf(condition.beta) && condition.beta > 0);
   // With a stop every term lies within the stop's autocorrelation support.
-  if (stop) lags = std::min<long>(lags, 2L * engine::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
+  if (condition.has_stop()) lags = std::min<long>(lags, 2L * engine::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
   return static_cast<int>(lags);
 }
 
-nlohmann::json cache_key(const Condition& condition, const EvaluateOptions& o, const ScreeningRequest& r, int lags) {
+nlohmann::json cache_key(const Condition& condition, const Sampling& o, const ScreeningRequest& r, int lags) {
   return {{"condition", condition.to_json(r.beams)},
           {"beams", r.beams},
           {"realisations", o.realisations},
@@ -90,30 +90,27 @@ void write_cache(const std::string& path, const nlohmann::json& key, const Scree
   write_text_atomically(path, doc.dump() + "\n");
 }
 
-void simulate_curves(ScreeningCurves& c, const EvaluateOptions& o, const ScreeningRequest& r, int lags,
+void simulate_curves(ScreeningCurves& c, const Sampling& o, const ScreeningRequest& r, int lags,
                      const EvaluateControl& control) {
   const auto t0 = std::chrono::steady_clock::now();
   const int n = r.beams;
   const int pairs = n * (n - 1) / 2;
-  engine::EngineRequest request{std::vector<int>(n, 0), r.image_grid, lags, {}};
+  engine::LoweringRequest request{lags, {}};
   for (int k = 0; k < lags; ++k) request.term_lags.push_back(k);
-  const engine::EngineConfig config = engine::engine_config(c.condition, o, request);
-  const int threads = engine::thread_count(o);
+  Sampling sampling = o;
+  sampling.image_grid = r.image_grid;
+  const engine::EngineConfig config = engine::engine_config(std::vector<int>(n, 0), c.condition, sampling, request);
   const std::size_t width = 1 + static_cast<std::size_t>(lags) * (1 + pairs);
-  engine::check_memory(config, threads, 8.0 * width * (o.bins + 2.0 * threads) + 16.0 * n * n * lags * threads,
-                           o.memory_limit_gib, "memory");
-  const engine::Engine engine(config);
-  const bool random = engine::is_random(c.condition);
-  engine::RunPlan plan{random ? o.realisations : 1, random ? o.bins : 1, threads, width};
+  engine::RunPlan plan = engine::RunPlan::of(o, engine::is_random(c.condition), width, 16.0 * n * n * lags);
+  plan.memory_field = "memory";
+  const std::unique_ptr<engine::Engine> engine = engine::make_engine(config, plan);
   engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
   rc.cancel = control.cancel;
   auto make_worker = [&]() -> engine::Accumulate {
-    auto ws = std::shared_ptr<engine::Engine::Workspace>(engine.make_workspace().release(),
-                                                             engine::Engine::WorkspaceDeleter{});
     auto terms = std::make_shared<std::vector<cdouble>>(static_cast<std::size_t>(n) * n * lags);
-    return [&, ws, terms, n, pairs, lags](long realisation, double* s) {
-      engine.realise(o.seed, realisation, *ws, {nullptr, terms->data()});
+    return [&, terms, n, pairs, lags](long realisation, engine::Engine::Workspace& work, double* s) {
+      engine->realise(o.seed, realisation, work, {nullptr, terms->data()});
       const cdouble* t = terms->data();
       auto term = [&](int index, int k) { return t[static_cast<std::size_t>(index) * lags + k]; };
       for (int k = 0; k < lags; ++k) {
@@ -127,7 +124,7 @@ void simulate_curves(ScreeningCurves& c, const EvaluateOptions& o, const Screeni
       }
     };
   };
-  const auto bins = engine::run_realisations(plan, make_worker, rc);
+  const auto bins = engine::run_realisations(*engine, plan, make_worker, rc);
   auto curve = [&](std::size_t offset, std::vector<double>& mean, std::vector<double>& error) {
     mean.assign(lags, 0.0);
     error.assign(lags, 0.0);
@@ -160,7 +157,7 @@ std::string default_cache_directory() {
   return "";
 }
 
-ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptions& o, const ScreeningRequest& r,
+ScreeningCurves screening_curves(const Condition& condition, const Sampling& o, const ScreeningRequest& r,
                                  const EvaluateControl& control) {
   o.validate();
   condition.validate(r.beams);
@@ -187,11 +184,11 @@ ScreeningCurves screening_curves(const Condition& condition, const EvaluateOptio
 }
 
 LayoutEvaluation screen_layout(const Layout& layout, const std::vector<ScreeningCurves>& curves,
-                               const EvaluateOptions& o, bool detail) {
+                               const Sampling& o, bool detail) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   LayoutEvaluation e;
   e.layout = layout;
-  e.options = o;
+  e.sampling = o;
   e.method = "screened";
   e.positions_px = positions_in_pixels(layout, o.pupil_px);
   const auto& px = e.positions_px;

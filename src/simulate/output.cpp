@@ -1,11 +1,12 @@
-// The simulator's outputs: JSON (documented in docs/simulate.md), a tidy CSV, and V per bin in the
-// layout of the paper's published curves.
+// The simulator's outputs: JSON (documented in docs/simulate.md), a tidy CSV, V per bin in the
+// layout of the paper's published curves, and the brief text report.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
+#include "pupilxt/io.hpp"
 #include "pupilxt/simulate.hpp"
-#include "pupilxt/version.hpp"
 
 namespace pupilxt {
 
@@ -16,10 +17,10 @@ nlohmann::json finite_or_null(double v) {
 }
 }  // namespace
 
-nlohmann::json result_to_json(const SimulationResult& r) {
-  nlohmann::json j;
-  j["pupilxt_version"] = kVersion;
-  j["parameters"] = r.options.to_json();
+nlohmann::json SimulationResult::to_json() const {
+  const SimulationResult& r = *this;
+  nlohmann::json j = document_head(
+      "simulate", {{"condition", condition.to_json(2)}, {"sampling", sampling.to_json()}, {"separation", separation}});
   j["grid"] = {{"propagation_grid", r.propagation_grid},
                {"propagation_grid_forced", r.propagation_grid_forced},
                {"propagation_grid_no_wrap_bound", r.propagation_grid_minimum},
@@ -28,18 +29,18 @@ nlohmann::json result_to_json(const SimulationResult& r) {
                {"separation_px", r.separation_px},
                {"stop_px", r.stop_px},
                {"pinhole_radius_px", r.pinhole_radius_px}};
-  j["seed"] = r.options.seed;
+  j["seed"] = r.sampling.seed;
   j["realisations"] = r.realisations;
   j["bins"] = r.bins;
   j["bins_resumed"] = r.bins_resumed;
   j["peak_index"] = r.separation_px;
-  j["peak_frequency"] = static_cast<double>(r.separation_px) / r.options.pupil_px;
+  j["peak_frequency"] = static_cast<double>(r.separation_px) / r.sampling.pupil_px;
   j["spatial_frequency"] = r.spatial_frequency;
   j["v2"] = r.v2;
   j["v2_stderr"] = r.v2_stderr;
   j["v2_bins"] = r.v2_bins;
   nlohmann::json delta = nlohmann::json::array();
-  const int d = r.options.pupil_px;
+  const int d = r.sampling.pupil_px;
   const long k_count = static_cast<long>(r.v2.size());
   for (double offset : delta_v2_offsets()) {
     const long step = std::lround(offset * d);
@@ -65,7 +66,8 @@ nlohmann::json result_to_json(const SimulationResult& r) {
   return j;
 }
 
-std::string result_to_csv(const SimulationResult& r) {
+std::string SimulationResult::to_csv() const {
+  const SimulationResult& r = *this;
   std::ostringstream out;
   out << "spatial_frequency,v2,v2_stderr\n";
   char line[128];
@@ -76,9 +78,10 @@ std::string result_to_csv(const SimulationResult& r) {
   return out.str();
 }
 
-std::string result_to_paper_csv(const SimulationResult& r) {
+std::string SimulationResult::to_paper_csv() const {
+  const SimulationResult& r = *this;
   std::ostringstream out;
-  const int columns = std::max(r.options.bins, static_cast<int>(r.v2_bins.size()));
+  const int columns = std::max(r.sampling.bins, static_cast<int>(r.v2_bins.size()));
   out << "Spatial_frequency";
   for (int c = 1; c <= columns; ++c) out << ",Run_" << c;
   out << "\n";
@@ -96,6 +99,27 @@ std::string result_to_paper_csv(const SimulationResult& r) {
     out << "\n";
   }
   return out.str();
+}
+
+std::string SimulationResult::brief_report() const {
+  const int peak = separation_px;
+  const int d = sampling.pupil_px;
+  char line[256];
+  std::string out;
+  std::snprintf(line, sizeof line, "pupilxt simulate: %ld realisations in %d bins, pupil %d px, grid %ld px%s, image %d px (%.1f s)\n",
+                realisations, bins, d, propagation_grid, propagation_grid_forced ? " (forced)" : " (automatic)", image_grid,
+                timing.total_wall);
+  out += line;
+  std::snprintf(line, sizeof line, "  V2 at 0: %.6g   peak (f = %.3g): %.6g +- %.2g\n", v2[0], static_cast<double>(peak) / d,
+                v2[peak], v2_stderr[peak]);
+  out += line;
+  for (double off : delta_v2_offsets()) {
+    const long k = peak + std::lround(off * d);
+    if (k >= static_cast<long>(v2.size())) continue;
+    std::snprintf(line, sizeof line, "  delta V2 at peak + %.1f: %.4e +- %.1e\n", off, v2[k], v2_stderr[k]);
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace pupilxt

@@ -37,10 +37,14 @@ COMMANDS = {
     "rank-small": ["rank", "--beams", "4", "--max-length", "12", "--verify", "2", "--no-cache"] + SMALL,
 }
 
-# Keys that describe the run, not its results (at any depth unless given as a path).
-IGNORED_KEYS = {"schema_version", "program", "pupilxt_version", "query", "options", "seconds", "timing",
+# Keys that describe the run, not its results (at any depth). "parameters" is simulate's echo of its
+# options before the one envelope moved it into "query".
+IGNORED_KEYS = {"schema_version", "program", "pupilxt_version", "query", "options", "parameters", "seconds", "timing",
                 "threads", "cache_file", "from_cache", "search_seconds", "screening_seconds",
                 "verification_seconds", "total_wall", "timing_s", "version", "command"}
+
+# Result keys added since the recording, with why; any other new key fails.
+ADDED_KEYS = {"remove_modes": "evaluate and rank conditions gained simulate's mode removal (null: none)"}
 
 
 def flatten(value, path, out):
@@ -80,7 +84,8 @@ def compare(name, expected_path, actual_path):
         if key not in actual:
             problems.append("%s: %s missing" % (name, key))
         elif key not in expected:
-            problems.append("%s: %s is new" % (name, key))
+            if key.rsplit("/", 1)[-1] not in ADDED_KEYS:
+                problems.append("%s: %s is new" % (name, key))
         elif expected[key] != actual[key]:
             problems.append("%s: %s was %s, now %s" % (name, key, expected[key], actual[key]))
     return len(expected), problems

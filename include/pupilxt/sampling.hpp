@@ -1,0 +1,36 @@
+#pragma once
+// How finely and how long a condition is simulated, said once for every verb: pupil and grid
+// sampling, realisations and their bins, the random stream, threads and memory. None of these
+// fields is physics: a converged run gives the same figures for any of them (threads never change a
+// bit). Units: pixels (px) across the pupil, the propagation grid and the image; GiB of memory.
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace pupilxt {
+
+struct Sampling {
+  int pupil_px = 120;               // d, pixels across a beam, [8, 1024]
+  long propagation_grid = 0;        // G, px; 0 = automatic (16x the no-wrap bound, >= 8192)
+  int image_grid = 0;               // N, px (image sampling 1/N per pupil px); 0 = 5000 + L d
+  long realisations = 10000;        // atmospheric realisations per condition, [1, 1e9]
+  int bins = 20;                    // bins of realisations for the standard errors; divides realisations
+  std::uint64_t seed = 1;           // the random stream; realisation r of a seed is the same everywhere
+  int threads = 0;                  // 0 = all cores; never changes a result bit
+  double memory_limit_gib = 0;      // 0 = 90 % of the memory available when the run starts
+
+  // InputError naming `prefix` + the JSON key and the accepted range.
+  void validate(const std::string& prefix = "") const;
+  int thread_count() const;         // threads, or the cores of this machine
+  // Every field (threads and memory_limit_gib included); keys are the field names.
+  nlohmann::json to_json() const;
+  // The fields that decide the numbers (not threads or memory_limit_gib): checkpoint and cache keys.
+  nlohmann::json numbers_key() const;
+  // Sets the one key `key` from `value`; false when `key` is not a sampling key. Integers must be
+  // JSON integers within their field's range.
+  bool set_from_json(const std::string& key, const nlohmann::json& value, const std::string& field);
+  static const char* json_keys();
+};
+
+}  // namespace pupilxt
