@@ -80,6 +80,10 @@ bool ConditionArguments::any_given() const {
 
 void ConditionArguments::apply_to(Condition& c) const {
   if (!any_given()) return;
+  // A flag given an empty value ("--beta ''") is a typo, not "leave the default".
+  for (const CLI::Option* o : given)
+    if (o->count() > 0 && o->get_expected_min() > 0 && o->as<std::string>().empty())
+      throw InputError(o->get_name(), "is empty", "a value");
   c.name.clear();  // a preset's name no longer describes it
   auto real = [](const std::string& text, const char* flag, double& target, const std::string& accepted) {
     if (!text.empty()) target = parse_real(text, flag, accepted);
