@@ -110,6 +110,9 @@ void ConditionArguments::apply_to(Condition& c) const {
 
 std::vector<Condition> ConditionArguments::envelope(const Condition& base) const {
   if (!conditions_path.empty()) {
+    if (base.to_json(2) != preset.to_json(2))
+      throw InputError("--config", "sets condition keys, which cannot be combined with --conditions",
+                       "sampling keys only in --config, or the conditions in the --conditions file");
     for (const CLI::Option* o : given)
       if (o->count() > 0)
         throw InputError(o->get_name(), "cannot be combined with --conditions", "either condition flags or a file");

@@ -78,7 +78,8 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
   buffer << in.rdbuf();
   try {
     return nlohmann::json::parse(buffer.str());
-  } catch (const nlohmann::json::parse_error& error) {
+  } catch (const nlohmann::json::exception& error) {
+    // parse_error, and out_of_range for numbers beyond a double (1e999).
     std::string what = error.what();
     throw InputError(path.string(), "is not valid JSON: " + what.substr(what.find(':') + 1), "a JSON document");
   }
