@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(pupilxt VERSION 0.2.0 LANGUAGES CXX)
+project(pupilxt VERSION 0.3.0 LANGUAGES CXX)
 
 # Design aid for image-plane beam combiners: layout search, crosstalk simulation, ranking.
 set(CMAKE_CXX_STANDARD 20)
@@ -49,7 +49,7 @@ target_include_directories(pupilxt_core
   PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pupilxt_core PUBLIC
   OpenMP::OpenMP_CXX Eigen3::Eigen nlohmann_json::nlohmann_json
-  PkgConfig::FFTW3F PkgConfig::FFTW3 fftw3f_threads fftw3_threads)
+  PkgConfig::FFTW3F PkgConfig::FFTW3)
 if(CFITSIO_FOUND)
   target_link_libraries(pupilxt_core PUBLIC PkgConfig::CFITSIO)
   target_compile_definitions(pupilxt_core PUBLIC PUPILXT_HAVE_CFITSIO=1)
@@ -141,7 +141,9 @@ set_tests_properties(unit PROPERTIES LABELS unit)
 if(EXISTS /usr/bin/python3)
   add_test(NAME plots COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_plots.py)
   add_test(NAME report_browser COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_report_browser.py)
-  set_tests_properties(plots report_browser PROPERTIES LABELS unit)
+  # Numbers do not move: a fixed set of commands against JSON recorded before the core refactor.
+  add_test(NAME numbers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_numbers.py $<TARGET_FILE:pupilxt>)
+  set_tests_properties(plots report_browser numbers PROPERTIES LABELS unit)
 endif()
 # Install into a temporary prefix, move it, run the installed binary and build a downstream
 # project against the installed package (tests/install/test_install.sh).
