@@ -12,6 +12,7 @@
 
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/rank.hpp"
+#include "pupilxt/sampling.hpp"
 #include "pupilxt/search.hpp"
 
 using namespace pupilxt;
@@ -44,7 +45,7 @@ std::vector<Layout> six_beam_candidates(std::size_t count) {
 
 int main(int argc, char** argv) {
   CLI::App app{"bench_evaluate: screening throughput and full n-beam evaluation cost"};
-  EvaluateOptions o;
+  Sampling o;  // the paper's size: 120-px pupil, 10,000 realisations in 20 bins, seed 1
   long curve_realisations = 2000, growth_realisations = 1000;
   std::size_t candidates = 10000;
   bool skip_full = false;
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
   std::printf("screening %zu six-beam candidates (spacing >= 2, lengths up to %lld), pupil %d px\n", layouts.size(),
               static_cast<long long>(longest), o.pupil_px);
   for (bool pinhole : {false, true}) {
-    EvaluateOptions c = o;
+    Sampling c = o;
     c.realisations = curve_realisations;
     c.image_grid = static_cast<int>(5000 + longest * o.pupil_px);
     ScreeningCurves curves;
@@ -91,7 +92,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> growth = {"0,2,6", "0,3,9,11,16", "0,2,8,20,36,46,50"};
   for (const auto& text : growth) {
     const Layout l = Layout::parse(text, Rational{1, 1}, "layout");
-    EvaluateOptions g = o;
+    Sampling g = o;
     g.realisations = growth_realisations;
     for (bool pinhole : {false, true}) {
       const double s = seconds_of([&] { evaluate_layout(l, {mroi(pinhole)}, g); });

@@ -40,19 +40,15 @@ int main(int argc, char** argv) {
       const pid_t pid = fork();
       if (pid == 0) {
         close(fds[0]);
-        pupilxt::SimulationOptions o;
-        o.alpha = 9;
-        o.beta = 2;
-        o.delta = 0.5;
-        o.gamma = 1;
-        o.tiptilt = 0;
-        o.pinhole = pinhole;
-        o.pupil_px = pupil;
-        o.realisations = realisations;
-        o.bins = 20;
-        while (o.realisations % o.bins) ++o.realisations;
-        o.threads = t;
-        const auto r = pupilxt::simulate(o);
+        pupilxt::Condition c = pupilxt::Condition::paper_two_beam();  // alpha 9, beta 2, delta 0.5, gamma 1, T 0
+        c.pinhole = pinhole;
+        pupilxt::Sampling s;
+        s.pupil_px = pupil;
+        s.realisations = realisations;
+        s.bins = 20;
+        while (s.realisations % s.bins) ++s.realisations;
+        s.threads = t;
+        const auto r = pupilxt::simulate(c, s);
         rusage usage{};
         getrusage(RUSAGE_SELF, &usage);
         Measure m{r.timing.total_wall, r.timing.screens, r.timing.propagation, r.timing.combination,

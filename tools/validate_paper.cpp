@@ -120,7 +120,9 @@ int main(int argc, char** argv) {
   for (const auto& path : files) {
     const std::string name = path.stem().string();
     const Curve curve = read_curve(path);
-    pupilxt::SimulationOptions o;
+    // The paper's two-beam reference, then every parameter the file names.
+    pupilxt::Condition c = pupilxt::Condition::paper_two_beam();
+    pupilxt::Sampling o;
     o.realisations = realisations;
     o.bins = bins;
     o.threads = threads;
@@ -130,39 +132,39 @@ int main(int argc, char** argv) {
     const bool deterministic = curve.columns == 1;
     bool pinhole = false;
     if (name.rfind("Ideal_case", 0) == 0) {
-      o.atmosphere = false;
-      o.delta = 0;
-      o.beta = std::numeric_limits<double>::infinity();
-      o.gamma = 1;
-      o.alpha = 0;
+      c.alpha = 0;  // no phase screens
+      c.delta = 0;
+      c.beta = std::numeric_limits<double>::infinity();
+      c.gamma = 1;
     } else if (name.rfind("PSF_truncation", 0) == 0) {
       pinhole = true;
-      o.pinhole = true;
-      o.atmosphere = name.find("no_atm") == std::string::npos;
-      o.pinhole_radius = o.atmosphere ? pinhole_radius_atm : pinhole_radius_no_atm;
+      c.pinhole = true;
+      const bool atmosphere = name.find("no_atm") == std::string::npos;
+      c.pinhole_radius = atmosphere ? pinhole_radius_atm : pinhole_radius_no_atm;
       // Parameters named in the file win; otherwise the ideal-case ones.
       auto named = [&](const char* key, double fallback) {
         const double v = field_value(name, key);
         return std::isnan(v) ? fallback : v;
       };
-      o.beta = named("Beta", psf_beta);
-      o.delta = named("Delta", psf_delta);
-      o.gamma = named("Gamma", 1.0);
-      o.tiptilt = named("Tip_tilt", 0.0);
-      o.alpha = o.atmosphere ? named("Alpha", 0.0) : 0;
+      c.beta = named("Beta", psf_beta);
+      c.delta = named("Delta", psf_delta);
+      c.gamma = named("Gamma", 1.0);
+      c.tiptilt = named("Tip_tilt", 0.0);
+      c.alpha = atmosphere ? named("Alpha", 0.0) : 0;
     } else {
-      o.atmosphere = name.rfind("Atm_off", 0) != 0;
-      o.alpha = o.atmosphere ? field_value(name, "Alpha") : 0;
-      o.beta = field_value(name, "Beta");
-      o.delta = field_value(name, "Delta");
-      o.gamma = field_value(name, "Gamma");
-      o.tiptilt = field_value(name, "Tip_tilt");
+      const bool atmosphere = name.rfind("Atm_off", 0) != 0;
+      c.alpha = atmosphere ? field_value(name, "Alpha") : 0;
+      c.beta = field_value(name, "Beta");
+      c.delta = field_value(name, "Delta");
+      c.gamma = field_value(name, "Gamma");
+      c.tiptilt = field_value(name, "Tip_tilt");
     }
-    if (!o.atmosphere) o.realisations = o.bins;  // ignored
-    if (std::isinf(o.beta) || o.propagation_grid < o.beta * o.pupil_px) o.propagation_grid = 0;
+    const bool atmosphere = c.alpha > 0;  // alpha 0: one deterministic realisation
+    if (!atmosphere) o.realisations = o.bins;  // ignored
+    if (std::isinf(c.beta) || o.propagation_grid < c.beta * o.pupil_px) o.propagation_grid = 0;
     pupilxt::SimulationResult r;
     try {
-      r = pupilxt::simulate(o);
+      r = pupilxt::simulate(c, o);
     } catch (const std::exception& e) {
       std::cerr << name << ": " << e.what() << "\n";
       ++fails;
@@ -199,7 +201,7 @@ int main(int argc, char** argv) {
       } else if (paper > 1e-6) {
         double tolerance = 0.07;
         const bool far = std::abs(off) > 1.0 && label != "DC";
-        if (pinhole && o.atmosphere && far) tolerance = 0.45;
+        if (pinhole && atmosphere && far) tolerance = 0.45;
         const double allowed = std::max(3 * se, tolerance * paper);
         status = std::abs(diff) <= allowed ? "PASS" : "FAIL";
       } else {

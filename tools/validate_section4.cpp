@@ -15,6 +15,7 @@
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
+#include "pupilxt/sampling.hpp"
 
 using namespace pupilxt;
 
@@ -57,7 +58,7 @@ double sum_of(const std::vector<TermLeak>& leaks) {
 
 int main(int argc, char** argv) {
   CLI::App app{"validate_section4: the paper's section-4 crosstalk figures from the full n-beam simulation"};
-  EvaluateOptions o;
+  Sampling o;  // the paper's size: 120-px pupil, 10,000 realisations in 20 bins
   std::string json_path, only;
   app.add_option("--realisations", o.realisations, "realisations")->capture_default_str();
   app.add_option("--bins", o.bins, "bins")->capture_default_str();
@@ -74,10 +75,10 @@ int main(int argc, char** argv) {
       Condition condition = Condition::mroi_worst_case();
       condition.pinhole = c.pinhole;
       const Layout layout = Layout::parse(c.positions, Rational{1, 1}, "layout");
-      EvaluateOptions full_options = o;
+      Sampling full_options = o;
       full_options.seed = 2;  // independent of the screening curves (seed 1)
       const LayoutEvaluation full = evaluate_layout(layout, {condition}, full_options);
-      EvaluateOptions screen_options = o;
+      Sampling screen_options = o;
       screen_options.image_grid = full.per_condition[0].image_grid;
       const ScreeningCurves curves = screening_curves(
           condition, screen_options, {layout.beam_count(), screen_options.image_grid, 2L * full.positions_px.back(), ""});
