@@ -130,11 +130,11 @@ TEST_CASE("fits: an unwritable target throws and leaves no temporary file") {
   for (const auto& e : fs::directory_iterator(dir)) entries += e.path().filename() != "psf.fits";
   CHECK(entries == 0);
   // A folder that does not exist: cfitsio cannot create the file.
-  CHECK_THROWS_AS(images::write_fits_image((dir / "missing" / "a.fits").string(), 1, 1, {1}, {}), std::runtime_error);
+  CHECK_THROWS_AS(images::write_fits_image((dir / "missing" / "a.fits").string(), 1, 1, {1}, {}), OutputError);
   // The snapshot folder cannot be created under a regular file.
   std::ofstream(dir / "plain") << "x";
   const engine::Engine engine(small_config(false, false));
-  CHECK_THROWS_AS(images::write_realisation_images(engine, 1, 0, (dir / "plain" / "images").string(), {}), InputError);
+  CHECK_THROWS_AS(images::write_realisation_images(engine, 1, 0, (dir / "plain" / "images").string(), {}), OutputError);
   fs::remove_all(dir);
 }
 

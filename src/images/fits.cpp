@@ -17,6 +17,8 @@
 #include <fitsio.h>
 #endif
 
+#include "pupilxt/io.hpp"
+
 namespace pupilxt::images {
 
 namespace fs = std::filesystem;
@@ -93,8 +95,14 @@ std::string cfitsio_message(int status) {
   return message;
 }
 
+// A failed write is an OutputError (exit 4: a full disk, an unwritable folder); a failed read of a
+// file pupilxt did not write is the caller's input.
 void check(int status, const std::string& path, const char* action) {
-  if (status) throw std::runtime_error(path + ": cannot " + action + ": " + cfitsio_message(status));
+  if (!status) return;
+  const std::string problem = std::string("cannot ") + action + ": " + cfitsio_message(status);
+  if (std::string(action).find("read") != std::string::npos || std::string(action).find("open") != std::string::npos)
+    throw InputError(path, problem, "a readable FITS image");
+  throw OutputError(path, problem);
 }
 
 void close_checked(FitsPtr& file, const std::string& path) {

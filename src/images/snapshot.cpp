@@ -234,8 +234,7 @@ void write_realisation_images(const Engine& engine, std::uint64_t seed, long rea
   std::error_code error;
   fs::create_directories(dir, error);
   if (error || !fs::is_directory(dir))
-    throw InputError("save_images", "cannot create folder " + directory + (error ? ": " + error.message() : ""),
-                     "a writable folder");
+    throw OutputError(directory, "cannot create the --save-images folder" + (error ? ": " + error.message() : ""));
   auto work = engine.make_workspace();
   engine.pupil_fields(seed, realisation, *work);
   engine.propagate(*work);

@@ -146,7 +146,10 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
   options.seed = eval.seed + 1;
   EvaluateControl c = control;
   if (!o.cache_directory.empty()) {
-    std::filesystem::create_directories(o.cache_directory);
+    std::error_code error;
+    std::filesystem::create_directories(o.cache_directory, error);
+    if (error || !std::filesystem::is_directory(o.cache_directory))
+      throw OutputError(o.cache_directory, "cannot create the cache folder" + (error ? ": " + error.message() : ""));
     nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"sampling", options.numbers_key()}};
     for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
     c.checkpoint_path = rank::cache_file_name(o.cache_directory, "verify", key);
