@@ -1,7 +1,9 @@
 #pragma once
-// Runs the built pupilxt binary from the tests and captures its status and combined output.
+// Runs the built pupilxt binary from the tests and captures its status and combined output; a
+// fresh temporary folder for the files a test writes.
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <sys/wait.h>
 
@@ -26,4 +28,12 @@ inline int count_lines(const std::string& text) {
   int lines = 0;
   for (char c : text) lines += c == '\n';
   return lines;
+}
+
+// A fresh, empty folder under the system temporary folder: pupilxt_test_<name>.
+inline std::filesystem::path fresh_temp_folder(const std::string& name) {
+  const std::filesystem::path folder = std::filesystem::temp_directory_path() / ("pupilxt_test_" + name);
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  return folder;
 }

@@ -42,7 +42,8 @@ TEST_CASE("check --json writes the verdict for a catalogue file") {
   CHECK(result.status == 0);
   std::ifstream in(path);
   const auto document = nlohmann::json::parse(in);
-  CHECK(document["schema_version"] == 1);
+  CHECK(document["schema_version"] == 2);
+  CHECK(document["command"] == "check");
   CHECK(document["satisfied"] == true);
   CHECK(document["layout"]["positions"] == nlohmann::json({0.0, 3.0, 9.0, 11.0, 16.0}));
   CHECK(document["optimal_length"] == 11.0);

@@ -20,7 +20,8 @@ TEST_CASE("search command: table and JSON for the 5-beam optimum") {
   CHECK(result.output.find("searching") == std::string::npos);  // stderr is a pipe here: no progress
 
   const nlohmann::json document = pupilxt::read_json_file(path);
-  CHECK(document["schema_version"] == 1);
+  CHECK(document["schema_version"] == 2);
+  CHECK(document["command"] == "search");
   CHECK(document["query"]["beams"] == 5);
   CHECK(document["optimal_length"] == 11);
   CHECK(document["proven"] == true);

@@ -102,7 +102,7 @@ std::vector<Marks> brute_force(int beams, const StepConstraints& c, std::int64_t
   return all;
 }
 
-std::vector<Marks> marks_of(const pupilxt::SearchSummary& summary) {
+std::vector<Marks> marks_of(const pupilxt::SearchResult& summary) {
   std::vector<Marks> all;
   for (const auto& layout : summary.layouts) all.push_back(layout.marks_in_steps());
   return all;

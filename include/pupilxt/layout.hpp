@@ -26,6 +26,8 @@ struct Rational {
 
 // How many whole grid steps `value` is; throws InputError(field) when it is not a multiple.
 std::int64_t steps_of(const Rational& value, const Rational& grid_step, const std::string& field);
+// `steps` grid steps in beam diameters as exact decimal text, e.g. 3 steps of 0.5 -> "1.5".
+std::string steps_text(std::int64_t steps, const Rational& grid_step);
 
 // One baseline: the pair of beams (i < j, 0-based, in position order) and its separation.
 struct Baseline {
@@ -85,6 +87,10 @@ struct LayoutLimits {
   std::int64_t min_baseline_in_steps = 1;  // shortest baseline (clears the DC term)
   std::int64_t gap_in_steps = 1;           // between any two MTF terms, DC at 0 included
 };
+
+// The limits in beam diameters, as every JSON query echoes them: {"grid", "min_spacing",
+// "min_baseline", "gap"}.
+nlohmann::json to_json(const LayoutLimits& limits_in_steps, const Rational& grid_step);
 
 // One readable sentence per violated limit (empty when the layout satisfies them all);
 // a repeated baseline names both beam pairs.

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "pupilxt/layout.hpp"
 
 namespace pupilxt {
@@ -38,6 +40,10 @@ struct SearchOptions {
   // Throws InputError(field, problem, accepted range) for anything the search cannot run, including
   // a search that would obviously take hours (it then asks for --max-length).
   void validate() const;
+  // The query echoed in the JSON document, in beam diameters: beams, grid, min_spacing,
+  // min_baseline, gap (unset limits as the one grid step they mean), max_length, slack, limit
+  // (null when unset). InputError when a limit is off the grid (as validate()).
+  nlohmann::json to_json() const;
 };
 
 // Largest number of beams accepted; lengths are also capped at 511 grid steps.
@@ -45,7 +51,8 @@ inline constexpr int kMaxSearchBeams = 24;
 // From this many beams on, an unbounded (no --max-length) search is refused as too long.
 inline constexpr int kUnboundedSearchBeamLimit = 16;
 
-struct SearchSummary {
+struct SearchResult {
+  nlohmann::json query;                      // SearchOptions::to_json() of the search that ran
   int beams = 0;
   Rational grid_step{1, 1};
   std::int64_t optimal_length_in_steps = 0;  // shortest layout under the constraints
@@ -57,16 +64,24 @@ struct SearchSummary {
   int threads = 1;
 
   double optimal_length_in_beam_diameters() const;
-  // A few lines: optimal length, proof, count, nodes, time, threads.
+  // The table of layouts (positions, length, shortest baseline, smallest gap), then a few lines:
+  // optimal length, proof, count, nodes, time, threads. What `pupilxt search` prints.
   std::string brief_report() const;
+  // document_head("search", query) with optimal_length, proven, truncated_by_limit, layouts
+  // (to_json(Layout) each) and stats {nodes, seconds, threads}; lengths in beam diameters.
+  nlohmann::json to_json() const;
 };
+// The former name, kept until every caller says SearchResult.
+using SearchSummary = SearchResult;
 
 // Runs the search. Validates first; throws InputError when --max-length is shorter than any layout.
-SearchSummary search_layouts(const SearchOptions& options);
+SearchResult search_layouts(const SearchOptions& options);
 
 // Order-of-magnitude wall time (seconds, two cores) of the unbounded optimal search for these
 // beams and constraints; `check` can skip the optimal-length comparison when it is large.
 double estimated_search_seconds(const SearchOptions& options);
+// The same from limits already in grid steps (as `check` holds them).
+double estimated_search_seconds(int beams, const LayoutLimits& limits_in_steps);
 
 // The optimal length (grid steps) for options.beams beams under options' constraints; the listing
 // options (max_length, slack, limit) are ignored. Used by `pupilxt check`.

@@ -1,11 +1,9 @@
 // `pupilxt search`: optimal and near-optimal non-redundant beam layouts under spacing, baseline
-// and gap constraints. A table on stdout, optionally JSON (field names are a scripting interface),
-// progress on stderr only when it is a terminal.
+// and gap constraints. The flags become SearchOptions; the library's table goes to stdout and its
+// JSON document to --json; progress on stderr only when it is a terminal.
 #include <cstdio>
-#include <iomanip>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include <unistd.h>
 
@@ -17,8 +15,6 @@
 namespace pupilxt::cli {
 
 namespace {
-
-constexpr int kJsonSchemaVersion = 1;
 
 struct SearchArguments {
   int beams = 0;
@@ -53,68 +49,22 @@ SearchOptions search_options(const SearchArguments& arguments) {
   return options;
 }
 
-std::string decimal(const Layout& layout, std::int64_t steps) {
-  return Rational{steps * layout.grid_step().numerator, layout.grid_step().denominator}.to_string();
-}
-
-std::string position_list(const Layout& layout) {
-  std::string text;
-  for (const std::int64_t mark : layout.marks_in_steps()) text += (text.empty() ? "" : ",") + decimal(layout, mark);
-  return text;
-}
-
-void print_table(const SearchSummary& summary, std::ostream& out) {
-  std::size_t width = 9;
-  for (const auto& layout : summary.layouts) width = std::max(width, position_list(layout).size());
-  out << std::left << std::setw(5) << "#" << std::setw(static_cast<int>(width) + 2) << "positions"
-      << std::setw(8) << "length" << std::setw(18) << "shortest baseline" << "smallest gap\n";
-  int row = 0;
-  for (const auto& layout : summary.layouts)
-    out << std::setw(5) << ++row << std::setw(static_cast<int>(width) + 2) << position_list(layout)
-        << std::setw(8) << decimal(layout, layout.length_in_steps()) << std::setw(18)
-        << decimal(layout, layout.min_baseline_in_steps()) << decimal(layout, layout.min_gap_in_steps()) << "\n";
-  out << "(positions, lengths and gaps in beam diameters; one layout per mirror pair)\n";
-  out << summary.brief_report();
-}
-
-nlohmann::json query_json(const SearchArguments& arguments, const SearchOptions& options) {
-  nlohmann::json query = arguments.limits.to_json();
-  query["beams"] = arguments.beams;
-  query["max_length"] = options.max_length ? nlohmann::json(options.max_length->to_double()) : nlohmann::json();
-  query["slack"] = options.slack ? nlohmann::json(options.slack->to_double()) : nlohmann::json();
-  query["limit"] = options.limit ? nlohmann::json(*options.limit) : nlohmann::json();
-  return query;
-}
-
-nlohmann::json summary_json(const SearchArguments& arguments, const SearchOptions& options,
-                            const SearchSummary& summary) {
-  nlohmann::json layouts = nlohmann::json::array();
-  for (const auto& layout : summary.layouts) layouts.push_back(to_json(layout));
-  return {{"schema_version", kJsonSchemaVersion},
-          {"query", query_json(arguments, options)},
-          {"optimal_length", summary.optimal_length_in_beam_diameters()},
-          {"proven", summary.proven},
-          {"truncated_by_limit", summary.truncated_by_limit},
-          {"layouts", layouts},
-          {"stats", {{"nodes", summary.nodes}, {"seconds", summary.seconds}, {"threads", summary.threads}}}};
-}
-
 void run_search(const SearchArguments& arguments) {
   const SearchOptions options = search_options(arguments);
   // The progress line is rewritten in place; wipe it before the table or an error message.
   auto clear_progress = [&] {
     if (options.progress) std::fprintf(stderr, "\r%78s\r", "");
   };
-  SearchSummary summary;
+  SearchResult result;
   try {
-    summary = search_layouts(options);
+    result = search_layouts(options);
   } catch (...) {
     clear_progress();
     throw;
   }
   clear_progress();
-  print_table(summary, std::cout);
-  if (!arguments.json_file.empty()) write_json_atomically(arguments.json_file, summary_json(arguments, options, summary));
+  std::cout << result.brief_report();
+  if (!arguments.json_file.empty()) write_json_atomically(arguments.json_file, result.to_json());
 }
 
 }  // namespace

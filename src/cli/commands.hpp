@@ -1,6 +1,7 @@
 #pragma once
 // Each pupilxt subcommand registers itself on the top-level CLI11 app through one of these.
-// The callbacks throw pupilxt::InputError for bad input (exit 2) and return the exit status.
+// The callbacks throw pupilxt::InputError for bad input (exit 2), pupilxt::OutputError when a file
+// cannot be written (exit 4), and return the exit status (main.cpp maps the rest).
 #include <CLI/CLI.hpp>
 
 namespace pupilxt::cli {

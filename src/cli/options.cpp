@@ -34,16 +34,6 @@ LayoutLimits LimitArguments::limits() const {
           limit_in_steps(gap, step, "--gap")};
 }
 
-nlohmann::json LimitArguments::to_json() const {
-  const Rational step = grid_step();
-  const LayoutLimits in_steps = limits();
-  auto diameters = [&](std::int64_t steps) { return static_cast<double>(steps) * step.to_double(); };
-  return {{"grid", step.to_double()},
-          {"min_spacing", diameters(in_steps.min_spacing_in_steps)},
-          {"min_baseline", diameters(in_steps.min_baseline_in_steps)},
-          {"gap", diameters(in_steps.gap_in_steps)}};
-}
-
 std::optional<Rational> optional_rational(const std::string& text, const std::string& field) {
   if (text.empty()) return std::nullopt;
   return Rational::parse(text, field);

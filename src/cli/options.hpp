@@ -20,7 +20,6 @@ struct LimitArguments {
   void add_to(CLI::App& command);
   Rational grid_step() const;        // InputError("--grid") unless > 0
   LayoutLimits limits() const;       // InputError naming the option that is off-grid or <= 0
-  nlohmann::json to_json() const;    // the query as beam diameters
   // Grid, spacing, baseline and gap into a search; options the user left out stay unset.
   void apply_to(SearchOptions& options) const;
 };

@@ -62,18 +62,6 @@ void BatchPlanF::execute(const cfloat* in, cfloat* out) const {
                     reinterpret_cast<fftwf_complex*>(out));
 }
 
-Plan2DF::Plan2DF(int n0, int n1, int sign) {
-  std::lock_guard<std::mutex> lock(planner_mutex());
-  auto* scratch = fftwf_alloc_complex(static_cast<std::size_t>(n0) * n1);
-  plan_.reset(fftwf_plan_dft_2d(n0, n1, scratch, scratch, sign, FFTW_ESTIMATE));
-  fftwf_free(scratch);
-  if (!plan_) throw std::runtime_error("FFTW could not plan a 2-D transform");
-}
-void Plan2DF::execute(cfloat* data) const {
-  auto* p = reinterpret_cast<fftwf_complex*>(data);
-  fftwf_execute_dft(plan_.get(), p, p);
-}
-
 PlanD::PlanD(int n, int sign) : n_(n) {
   std::lock_guard<std::mutex> lock(planner_mutex());
   auto* scratch = fftw_alloc_complex(static_cast<std::size_t>(n));

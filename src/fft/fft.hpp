@@ -3,6 +3,9 @@
 // Plans are created serially under one mutex (FFTW's planner is not thread-safe) with FFTW_ESTIMATE,
 // so the chosen algorithm, and therefore every bit of the result, is the same in every run;
 // threads execute them with the new-array functions on their own aligned workspaces.
+// FFTW's threads libraries are not linked: the work is parallel over realisations (one transform
+// per OpenMP thread at a time, never one transform split over threads), and the planner mutex
+// here does what fftw_make_planner_thread_safe() would.
 #include <complex>
 #include <cstddef>
 #include <memory>
@@ -81,16 +84,6 @@ class BatchPlanF {
 
  private:
   int n_;
-  FloatPlan plan_;
-};
-
-// In-place 2-D complex float transform of an n0 x n1 row-major array.
-class Plan2DF {
- public:
-  Plan2DF(int n0, int n1, int sign);
-  void execute(cfloat* data) const;
-
- private:
   FloatPlan plan_;
 };
 

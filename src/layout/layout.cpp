@@ -91,6 +91,10 @@ std::int64_t steps_of(const Rational& value, const Rational& grid_step, const st
   return static_cast<std::int64_t>(top / bottom);
 }
 
+std::string steps_text(std::int64_t steps, const Rational& grid_step) {
+  return Rational{steps * grid_step.numerator, grid_step.denominator}.to_string();
+}
+
 Layout::Layout(std::vector<std::int64_t> marks_in_steps, Rational grid_step_in_beam_diameters)
     : marks_(std::move(marks_in_steps)), grid_step_(grid_step_in_beam_diameters) {
   if (grid_step_.numerator <= 0) throw InputError("grid", "must be positive", "a grid step > 0");
@@ -98,8 +102,7 @@ Layout::Layout(std::vector<std::int64_t> marks_in_steps, Rational grid_step_in_b
   if (marks_.front() != 0) throw InputError("layout", "the first beam must sit at 0", "positions starting at 0");
   for (std::size_t k = 1; k < marks_.size(); ++k)
     if (marks_[k] <= marks_[k - 1])
-      throw InputError("layout", "two beams share position " + Rational{marks_[k] * grid_step_.numerator,
-                                                                            grid_step_.denominator}.to_string() +
+      throw InputError("layout", "two beams share position " + steps_text(marks_[k], grid_step_) +
                                      " or positions are not sorted",
                        "distinct positions");
 }
@@ -191,16 +194,12 @@ Layout Layout::canonical() const {
 
 std::string describe(const Redundancy& redundancy, const Layout& layout) {
   auto pair = [](const Baseline& b) { return std::to_string(b.beam_i) + "-" + std::to_string(b.beam_j); };
-  return "baseline " + Rational{redundancy.first.separation_in_steps * layout.grid_step().numerator,
-                                layout.grid_step().denominator}.to_string() +
-         " is repeated: beams " + pair(redundancy.first) + " and beams " + pair(redundancy.second);
+  return "baseline " + steps_text(redundancy.first.separation_in_steps, layout.grid_step()) + " is repeated: beams " + pair(redundancy.first) + " and beams " + pair(redundancy.second);
 }
 
 std::vector<std::string> limit_violations(const Layout& layout, const LayoutLimits& limits) {
   std::vector<std::string> reasons;
-  auto shown = [&](std::int64_t steps) {
-    return Rational{steps * layout.grid_step().numerator, layout.grid_step().denominator}.to_string();
-  };
+  auto shown = [&](std::int64_t steps) { return steps_text(steps, layout.grid_step()); };
   if (const auto redundancy = layout.first_redundancy()) reasons.push_back(describe(*redundancy, layout));
   if (layout.min_spacing_in_steps() < limits.min_spacing_in_steps)
     reasons.push_back("smallest spacing " + shown(layout.min_spacing_in_steps()) + " is below the minimum spacing " +
@@ -226,6 +225,14 @@ nlohmann::json to_json(const Layout& layout) {
           {"min_spacing", layout.to_beam_diameters(layout.min_spacing_in_steps())},
           {"min_gap", layout.to_beam_diameters(layout.min_gap_in_steps())},
           {"non_redundant", layout.is_non_redundant()}};
+}
+
+nlohmann::json to_json(const LayoutLimits& limits_in_steps, const Rational& grid_step) {
+  auto diameters = [&](std::int64_t steps) { return static_cast<double>(steps) * grid_step.to_double(); };
+  return {{"grid", grid_step.to_double()},
+          {"min_spacing", diameters(limits_in_steps.min_spacing_in_steps)},
+          {"min_baseline", diameters(limits_in_steps.min_baseline_in_steps)},
+          {"gap", diameters(limits_in_steps.gap_in_steps)}};
 }
 
 Layout layout_from_json(const nlohmann::json& document, const Rational& default_grid_step, const std::string& field) {

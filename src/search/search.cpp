@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iomanip>
 #include <set>
 #include <sstream>
 
@@ -41,10 +42,6 @@ RulerProblem ruler_problem(const SearchOptions& options) {
                                   constraint_steps(options.min_baseline, options.grid_step, "--min-baseline"),
                                   problem.gap});
   return problem;
-}
-
-std::string beam_diameters(std::int64_t steps, const Rational& grid) {
-  return Rational{steps * grid.numerator, grid.denominator}.to_string();
 }
 
 // Order-of-magnitude wall time on two 2020s cores, measured: the plain 14-beam search takes ~5 s
@@ -185,10 +182,10 @@ void SearchOptions::validate() const {
     const std::int64_t steps = steps_of(*max_length, grid_step, "--max-length");
     if (steps < shortest)
       throw InputError("--max-length", "shorter than any possible " + std::to_string(beams) + "-beam layout",
-                       ">= " + beam_diameters(shortest, grid_step) + " beam diameters");
+                       ">= " + steps_text(shortest, grid_step) + " beam diameters");
     if (steps > kMaxLengthInSteps)
       throw InputError("--max-length", "longer than the search supports",
-                       "<= " + beam_diameters(kMaxLengthInSteps, grid_step) + " beam diameters");
+                       "<= " + steps_text(kMaxLengthInSteps, grid_step) + " beam diameters");
   }
   if (slack) {
     if (slack->numerator < 0) throw InputError("--slack", "must not be negative", ">= 0");
@@ -203,14 +200,50 @@ void SearchOptions::validate() const {
                          " plain beams (fewer with wide gaps), or --max-length L");
 }
 
-double SearchSummary::optimal_length_in_beam_diameters() const {
+nlohmann::json SearchOptions::to_json() const {
+  auto optional = [](const auto& value) { return value ? nlohmann::json(value->to_double()) : nlohmann::json(); };
+  const LayoutLimits limits{constraint_steps(min_spacing, grid_step, "--min-spacing"),
+                            constraint_steps(min_baseline, grid_step, "--min-baseline"),
+                            constraint_steps(gap, grid_step, "--gap")};
+  nlohmann::json query = pupilxt::to_json(limits, grid_step);
+  query["beams"] = beams;
+  query["max_length"] = optional(max_length);
+  query["slack"] = optional(slack);
+  query["limit"] = limit ? nlohmann::json(*limit) : nlohmann::json();
+  return query;
+}
+
+double SearchResult::optimal_length_in_beam_diameters() const {
   return static_cast<double>(optimal_length_in_steps) * grid_step.to_double();
 }
 
-std::string SearchSummary::brief_report() const {
+namespace {
+std::string position_list(const Layout& layout) {
+  std::string text;
+  for (const std::int64_t mark : layout.marks_in_steps()) {
+    if (!text.empty()) text += ',';
+    text += steps_text(mark, layout.grid_step());
+  }
+  return text;
+}
+}  // namespace
+
+std::string SearchResult::brief_report() const {
   std::ostringstream out;
+  std::size_t width = 9;
+  for (const auto& layout : layouts) width = std::max(width, position_list(layout).size());
+  out << std::left << std::setw(5) << "#" << std::setw(static_cast<int>(width) + 2) << "positions"
+      << std::setw(8) << "length" << std::setw(18) << "shortest baseline" << "smallest gap\n";
+  int row = 0;
+  for (const auto& layout : layouts) {
+    auto shown = [&](std::int64_t steps) { return steps_text(steps, layout.grid_step()); };
+    out << std::setw(5) << ++row << std::setw(static_cast<int>(width) + 2) << position_list(layout)
+        << std::setw(8) << shown(layout.length_in_steps()) << std::setw(18) << shown(layout.min_baseline_in_steps())
+        << shown(layout.min_gap_in_steps()) << "\n";
+  }
+  out << "(positions, lengths and gaps in beam diameters; one layout per mirror pair)\n";
   out << beams << " beams, grid " << grid_step.to_string() << ": optimal length "
-      << beam_diameters(optimal_length_in_steps, grid_step) << " beam diameters ("
+      << steps_text(optimal_length_in_steps, grid_step) << " beam diameters ("
       << optimal_length_in_steps << " steps)" << (proven ? ", proven optimal" : ", not proven") << "\n";
   out << layouts.size() << " layout" << (layouts.size() == 1 ? "" : "s") << " (one per mirror pair)"
       << (truncated_by_limit ? ", cut by --limit: more may exist" : "") << "\n";
@@ -220,6 +253,18 @@ std::string SearchSummary::brief_report() const {
                 seconds > 0 ? static_cast<double>(nodes) / seconds : 0.0, threads, threads == 1 ? "" : "s");
   out << timing;
   return out.str();
+}
+
+nlohmann::json SearchResult::to_json() const {
+  nlohmann::json listed = nlohmann::json::array();
+  for (const auto& layout : layouts) listed.push_back(pupilxt::to_json(layout));
+  nlohmann::json document = document_head("search", query);
+  document["optimal_length"] = optimal_length_in_beam_diameters();
+  document["proven"] = proven;
+  document["truncated_by_limit"] = truncated_by_limit;
+  document["layouts"] = listed;
+  document["stats"] = {{"nodes", nodes}, {"seconds", seconds}, {"threads", threads}};
+  return document;
 }
 
 namespace {
@@ -263,7 +308,7 @@ Listing list_by_length(SearchRun& run, const SearchOptions& options, const SpanB
   if (!listing.optimal_length && max_steps)
     throw InputError("--max-length",
                      "no " + std::to_string(options.beams) + "-beam layout is that short (searched exhaustively)",
-                     "> " + beam_diameters(*max_steps, options.grid_step) + " beam diameters");
+                     "> " + steps_text(*max_steps, options.grid_step) + " beam diameters");
   if (!listing.optimal_length)
     throw InputError("--beams", "no layout within the supported length", "fewer beams or smaller constraints");
   return listing;
@@ -271,7 +316,7 @@ Listing list_by_length(SearchRun& run, const SearchOptions& options, const SpanB
 
 }  // namespace
 
-SearchSummary search_layouts(const SearchOptions& options) {
+SearchResult search_layouts(const SearchOptions& options) {
   options.validate();
   const int threads = options.threads > 0 ? options.threads : std::max(1, omp_get_max_threads());
   SearchRun run(options, threads);
@@ -282,24 +327,25 @@ SearchSummary search_layouts(const SearchOptions& options) {
                problem.marks > 2 ? search_detail::length_bound_from_smaller(problem, bounds[problem.marks - 1]) : 0);
   const Listing listing = list_by_length(run, options, bounds, lower);
 
-  SearchSummary summary;
-  summary.beams = options.beams;
-  summary.grid_step = options.grid_step;
-  summary.threads = threads;
-  summary.optimal_length_in_steps = *listing.optimal_length;
-  summary.proven = true;  // every length from a valid lower bound up to the optimum was exhausted
-  summary.layouts = canonical_layouts(listing.rulers, options.grid_step);
-  std::stable_sort(summary.layouts.begin(), summary.layouts.end(), [](const Layout& a, const Layout& b) {
+  SearchResult result;
+  result.query = options.to_json();
+  result.beams = options.beams;
+  result.grid_step = options.grid_step;
+  result.threads = threads;
+  result.optimal_length_in_steps = *listing.optimal_length;
+  result.proven = true;  // every length from a valid lower bound up to the optimum was exhausted
+  result.layouts = canonical_layouts(listing.rulers, options.grid_step);
+  std::stable_sort(result.layouts.begin(), result.layouts.end(), [](const Layout& a, const Layout& b) {
     return a.length_in_steps() < b.length_in_steps();
   });
-  if (options.limit && static_cast<std::int64_t>(summary.layouts.size()) >= *options.limit) {
-    summary.truncated_by_limit =
-        static_cast<std::int64_t>(summary.layouts.size()) > *options.limit || listing.lengths_left_unsearched;
-    summary.layouts.erase(summary.layouts.begin() + *options.limit, summary.layouts.end());
+  if (options.limit && static_cast<std::int64_t>(result.layouts.size()) >= *options.limit) {
+    result.truncated_by_limit =
+        static_cast<std::int64_t>(result.layouts.size()) > *options.limit || listing.lengths_left_unsearched;
+    result.layouts.erase(result.layouts.begin() + *options.limit, result.layouts.end());
   }
-  summary.nodes = run.nodes();
-  summary.seconds = run.seconds();
-  return summary;
+  result.nodes = run.nodes();
+  result.seconds = run.seconds();
+  return result;
 }
 
 double estimated_search_seconds(const SearchOptions& options) {
@@ -314,14 +360,25 @@ std::int64_t optimal_length_in_steps(const SearchOptions& options) {
   return search_layouts(plain).optimal_length_in_steps;
 }
 
-std::int64_t optimal_length_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads) {
+namespace {
+// The same constraints on a grid of one step (what `check` holds).
+SearchOptions options_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads) {
   SearchOptions options;
   options.beams = beams;
   options.threads = threads;
   options.min_spacing = Rational{limits_in_steps.min_spacing_in_steps, 1};
   options.min_baseline = Rational{limits_in_steps.min_baseline_in_steps, 1};
   options.gap = Rational{limits_in_steps.gap_in_steps, 1};
-  return optimal_length_in_steps(options);
+  return options;
+}
+}  // namespace
+
+double estimated_search_seconds(int beams, const LayoutLimits& limits_in_steps) {
+  return estimated_search_seconds(options_in_steps(beams, limits_in_steps, 0));
+}
+
+std::int64_t optimal_length_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads) {
+  return optimal_length_in_steps(options_in_steps(beams, limits_in_steps, threads));
 }
 
 }  // namespace pupilxt
