@@ -6,13 +6,14 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config   # compiler, build system
   libeigen3-dev                      # dense linear algebra (Zernike fits)
-  libfftw3-dev                       # FFTW3 float + double, with threads (libfftw3f/libfftw3_threads)
+  libfftw3-dev                       # FFTW3 float + double (one plan per OpenMP thread; the threads libraries are not used)
   nlohmann-json3-dev                 # JSON in and out
   doctest-dev                        # unit tests
   libcli11-dev                       # command line
   libcfitsio-dev                     # FITS images
   python3 python3-numpy python3-matplotlib   # plotting tools
   chromium                           # headless browser for the report test
+  pybind11-dev python3-pybind11 python3-pytest   # the Python package (python/) and its tests
 )
 
 missing=()

@@ -71,8 +71,6 @@ struct SearchResult {
   // (to_json(Layout) each) and stats {nodes, seconds, threads}; lengths in beam diameters.
   nlohmann::json to_json() const;
 };
-// The former name, kept until every caller says SearchResult.
-using SearchSummary = SearchResult;
 
 // Runs the search. Validates first; throws InputError when --max-length is shorter than any layout.
 SearchResult search_layouts(const SearchOptions& options);

@@ -60,17 +60,11 @@ Candidates searched_candidates(const RankOptions& o) {
     resilient.progress = nullptr;
     s.max_length = in_beam_diameters(optimal_length_in_steps(resilient), step);
   }
-  const SearchSummary summary = search_layouts(s);
+  const SearchResult summary = search_layouts(s);
   c.layouts = summary.layouts;
   c.shortest = summary.optimal_length_in_steps;
-  c.query = {{"beams", s.beams},
-             {"grid", step.to_double()},
-             {"min_spacing", s.min_spacing->to_double()},
-             {"min_baseline", s.min_baseline ? nlohmann::json(s.min_baseline->to_double()) : nlohmann::json(nullptr)},
-             {"gap", s.gap ? s.gap->to_double() : step.to_double()},
-             {"max_length", s.max_length ? nlohmann::json(s.max_length->to_double()) : nlohmann::json(nullptr)},
-             {"slack", s.slack ? nlohmann::json(s.slack->to_double()) : nlohmann::json(nullptr)},
-             {"candidates_file", nullptr}};
+  c.query = summary.query;  // the search as run: the stop's spacing and the resilient length filled in
+  c.query["candidates_file"] = nullptr;
   c.seconds = seconds_since(t0);
   return c;
 }
