@@ -98,6 +98,55 @@ foreach(tool_source ${PUPILXT_TOOL_SOURCES})
   add_dependencies(${tool_name} pupilxt_data)
 endforeach()
 
+# The Python package (python/): the pybind11 module _pupilxt over the library, with the pure-Python
+# layer beside it in <build>/python/pupilxt (PYTHONPATH=<build>/python), installed into
+# <prefix>/lib/python3/dist-packages/pupilxt (Debian's layout for /usr/bin/python3). On by default
+# when pybind11 is found (Debian: pybind11-dev python3-pybind11).
+option(PUPILXT_PYTHON "Build the Python package (pybind11)" ON)
+set(PUPILXT_PYTHON_BUILT OFF)
+if(PUPILXT_PYTHON)
+  if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(PYTHON_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(pybind11 CONFIG)
+  if(pybind11_FOUND)
+    set(PUPILXT_PYTHON_BUILT ON)
+  else()
+    message(STATUS "pupilxt: pybind11 not found, the Python package is skipped (apt-get install pybind11-dev python3-pybind11)")
+  endif()
+else()
+  message(STATUS "pupilxt: PUPILXT_PYTHON is OFF, the Python package is skipped")
+endif()
+if(PUPILXT_PYTHON_BUILT)
+  set_target_properties(pupilxt_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  set(PUPILXT_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/pupilxt)
+  file(GLOB PUPILXT_PYTHON_BINDINGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/src/*.cpp)
+  pybind11_add_module(_pupilxt ${PUPILXT_PYTHON_BINDINGS})
+  target_link_libraries(_pupilxt PRIVATE pupilxt_core)
+  set_target_properties(_pupilxt PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PUPILXT_PYTHON_DIR})
+  file(GLOB PUPILXT_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/pupilxt/*.py)
+  set(PUPILXT_PYTHON_STAGED)
+  foreach(python_source ${PUPILXT_PYTHON_FILES} ${PUPILXT_LAYOUT_FILES})
+    get_filename_component(python_name ${python_source} NAME)
+    if(python_source MATCHES "\\.json$")
+      set(python_target ${PUPILXT_PYTHON_DIR}/layouts/${python_name})
+    else()
+      set(python_target ${PUPILXT_PYTHON_DIR}/${python_name})
+    endif()
+    add_custom_command(OUTPUT ${python_target}
+      COMMAND ${CMAKE_COMMAND} -E copy ${python_source} ${python_target}
+      DEPENDS ${python_source}
+      COMMENT "Staging ${python_name} in python/pupilxt")
+    list(APPEND PUPILXT_PYTHON_STAGED ${python_target})
+  endforeach()
+  add_custom_target(pupilxt_python ALL DEPENDS ${PUPILXT_PYTHON_STAGED})
+  add_dependencies(_pupilxt pupilxt_python)
+  set(PUPILXT_PYTHON_INSTALL_DIR lib/python3/dist-packages/pupilxt)
+  install(TARGETS _pupilxt LIBRARY DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR})
+  install(FILES ${PUPILXT_PYTHON_FILES} DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR})
+  install(FILES ${PUPILXT_LAYOUT_FILES} DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR}/layouts)
+endif()
+
 # Install: bin/pupilxt, lib/libpupilxt.a, include/pupilxt/*.hpp (version.hpp included),
 # share/pupilxt/{layouts,scripts} and the CMake package lib/cmake/pupilxt (find_package(pupilxt)).
 # bin/ and share/pupilxt are fixed: the executable looks for ../share/pupilxt from its own folder.
@@ -144,6 +193,29 @@ if(EXISTS /usr/bin/python3)
   # Numbers do not move: a fixed set of commands against JSON recorded before the core refactor.
   add_test(NAME numbers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_numbers.py $<TARGET_FILE:pupilxt>)
   set_tests_properties(plots report_browser numbers PROPERTIES LABELS unit)
+endif()
+# The Python package against the CLI (same numbers, same errors), when the module is built and
+# /usr/bin/python3 has pytest and numpy (python3-pytest, python3-numpy).
+set(PUPILXT_PYTHON_TESTS OFF)
+if(PUPILXT_PYTHON_BUILT)
+  execute_process(COMMAND /usr/bin/python3 -c "import pytest, numpy" RESULT_VARIABLE PUPILXT_PYTEST_MISSING
+    OUTPUT_QUIET ERROR_QUIET)
+  if(PUPILXT_PYTEST_MISSING)
+    message(STATUS "pupilxt: /usr/bin/python3 lacks pytest or numpy, the Python package tests are skipped")
+  else()
+    set(PUPILXT_PYTHON_TESTS ON)
+  endif()
+endif()
+if(PUPILXT_PYTHON_TESTS)
+  add_test(NAME python_package COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+    ${CMAKE_SOURCE_DIR}/tests/python/test_package.py)
+  set_tests_properties(python_package PROPERTIES LABELS unit TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PUPILXT_BINARY=$<TARGET_FILE:pupilxt>;PUPILXT_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE=${CMAKE_COMMAND}")
+  # The example at its CI size (16 px, 8 realisations, no cache): it runs and writes its PNGs.
+  add_test(NAME python_example COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/design_six_beams.py
+    --small --out ${CMAKE_BINARY_DIR}/example-output)
+  set_tests_properties(python_example PROPERTIES LABELS unit TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
 # Install into a temporary prefix, move it, run the installed binary and build a downstream
 # project against the installed package (tests/install/test_install.sh).

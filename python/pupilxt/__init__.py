@@ -1,0 +1,284 @@
+"""pupilxt: a design aid for image-plane beam combiners of optical interferometers.
+
+The Python face of the pupilxt C++ library (the same code as the ``pupilxt`` command line, so the
+same numbers for the same seed and sizes). Units throughout:
+
+* beam positions, separations, lengths and spatial frequencies: beam diameters ``d``;
+* the pinhole radius: ``lambda/d``;
+* ``alpha = D / r0`` with ``D`` the telescope diameter; ``delta = 4 lambda z / (pi d^2)``;
+* the stop diameter ``beta``: beam diameters (``float('inf')`` or ``"inf"``: no stop).
+
+Functions: :func:`search`, :func:`check`, :func:`layout`, :func:`catalogue`, :func:`simulate`,
+:func:`evaluate`, :func:`rank`, :func:`conditions_from_physical`, :func:`physical_to_dimensionless`.
+Classes: :class:`Layout`, :class:`Condition`, :class:`Sampling`.
+
+Bad values raise ``ValueError`` with the command line's one-line message (naming the parameter and
+the accepted range), wrong types ``TypeError``; an output that cannot be written ``OSError``, a run
+beyond the memory limit ``MemoryError``. Long calls (simulate, evaluate, rank) release the GIL, use
+every core by default (``Sampling(threads=0)``) and stop on Ctrl-C with ``KeyboardInterrupt``.
+"""
+import os as _os
+
+# The catalogue ships inside the package; the library looks for it through PUPILXT_LAYOUTS
+# (its own executable-relative lookup would search beside the Python interpreter).
+_LAYOUTS = _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "layouts")
+if not _os.environ.get("PUPILXT_LAYOUTS") and _os.path.isdir(_LAYOUTS):
+    _os.environ["PUPILXT_LAYOUTS"] = _LAYOUTS
+
+from . import _pupilxt  # noqa: E402
+from ._pupilxt import (  # noqa: E402,F401
+    BaselineCrosstalk,
+    CandidateSummary,
+    CheckResult,
+    Condition,
+    Layout,
+    LayoutEvaluation,
+    RankedLayout,
+    RankResult,
+    Sampling,
+    SearchResult,
+    SimulationResult,
+    TermLeak,
+)
+from ._progress import progress_reporter as _progress_reporter  # noqa: E402
+
+__version__ = _pupilxt.__version__
+__all__ = [
+    "search", "check", "layout", "catalogue", "simulate", "evaluate", "rank",
+    "conditions_from_physical", "physical_to_dimensionless",
+    "Layout", "Condition", "Sampling",
+]
+
+
+def _decimal(value, field):
+    return None if value is None else _pupilxt._decimal(value, field)
+
+
+def _search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack):
+    # The limits as the exact decimal text the library parses, named by the CLI's flags.
+    return (beams, _decimal(grid, "--grid"), _decimal(min_spacing, "--min-spacing"),
+            _decimal(min_baseline, "--min-baseline"), _decimal(gap, "--gap"),
+            _decimal(max_length, "--max-length"), _decimal(slack, "--slack"))
+
+
+def _as_layout(value, field="--layout"):
+    if isinstance(value, Layout):
+        return value
+    if isinstance(value, (str, _os.PathLike)):
+        return layout(_os.fspath(value))
+    return Layout(value)
+
+
+def search(beams, grid=1, min_spacing=None, min_baseline=None, gap=None, max_length=None,
+           slack=None, limit=None, threads=0):
+    """Every shortest (or near-shortest) non-redundant layout of ``beams`` beams.
+
+    All lengths are in beam diameters and must be whole multiples of ``grid`` (numbers or exact
+    decimal strings such as ``"0.5"``):
+
+    * ``grid=1``: beam positions are multiples of this many beam diameters;
+    * ``min_spacing=None`` (one grid step): adjacent beams at least this far apart (a stop of
+      diameter beta needs ``min_spacing >= beta``);
+    * ``min_baseline=None`` (one grid step): shortest baseline (clears the DC term);
+    * ``gap=None`` (one grid step): any two MTF terms, the DC term at 0 included, this far apart;
+    * ``max_length=None``: list every layout up to this length; or ``slack=None``: every layout up
+      to the optimal length + slack; neither: the proven optimal length only;
+    * ``limit=None``: at most this many layouts, shortest first;
+    * ``threads=0``: all cores (the result does not depend on it).
+
+    Returns a :class:`SearchResult` with ``.optimal_length`` (beam diameters), ``.proven``,
+    ``.layouts`` (:class:`Layout`, one per mirror pair) and ``.to_json()`` (the document
+    ``pupilxt search --json`` writes). The GIL is released while it runs.
+    """
+    return _pupilxt._search(*_search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack),
+                            limit, threads)
+
+
+def check(layout, grid=1, min_spacing=None, min_baseline=None, gap=None, optimum="auto", threads=0):
+    """Check a proposed layout: non-redundancy, spacing, baseline and MTF-gap limits, optimum.
+
+    ``layout``: a :class:`Layout`, a comma list ``"0,2,6"``, a JSON file or a catalogue name
+    (positions in beam diameters). The limits are in beam diameters, multiples of ``grid``
+    (default 1); ``None`` = one grid step. ``optimum``: ``"auto"`` (search the optimal length when
+    the search is estimated under 10 s), ``"always"`` or ``"never"``. Returns a
+    :class:`CheckResult` with ``.satisfied``, ``.violations``, ``.optimal_length`` (beam
+    diameters or None) and ``.to_json()`` (the document ``pupilxt check --json`` writes).
+    """
+    given = layout if isinstance(layout, Layout) else None
+    argument = "" if given is not None else (
+        _os.fspath(layout) if isinstance(layout, (str, _os.PathLike))
+        else ",".join(_pupilxt._decimal(x, "--layout") for x in layout))
+    return _pupilxt._check(argument, given, _decimal(grid, "--grid"),
+                           _decimal(min_spacing, "--min-spacing"),
+                           _decimal(min_baseline, "--min-baseline"), _decimal(gap, "--gap"),
+                           optimum, threads)
+
+
+def layout(argument, grid=None):
+    """A layout from a catalogue name (``"mroi-fourier"``), a comma list in beam diameters
+    (``"0,2,6"``) or a JSON file with ``positions``, as ``--layout`` reads it.
+
+    ``grid=None`` takes the coarsest grid (1, 0.5, 0.25, 0.1, 0.05, 0.01 beam diameters) that
+    holds the positions. A catalogue layout carries its key as ``.name``.
+    """
+    argument = _os.fspath(argument)
+    result = _pupilxt._resolve_layout(argument, grid, "--layout")
+    result.name = argument if ("," not in argument and not _os.path.exists(argument)) else ""
+    return result
+
+
+def catalogue():
+    """The ``layouts/`` catalogue as a list of dicts: key, name, instrument, reference, units,
+    file and layout (a :class:`Layout`, positions in beam diameters or the entry's units).
+    The folder is ``$PUPILXT_LAYOUTS`` (set to the package's copy when unset at import)."""
+    entries = _pupilxt._catalogue(_os.environ.get("PUPILXT_LAYOUTS", _LAYOUTS))
+    for entry in entries:
+        entry["layout"].name = entry["key"]
+    return entries
+
+
+def conditions_from_physical(telescope_diameter_m=1.4, seeing_fwhm_arcsec=1.0, r0_at_500nm_m=0.0,
+                             seeing_factor=0.98, wavelength_um=2.2, zenith_angle_deg=0.0, legs=None,
+                             **condition):
+    """A :class:`Condition` from physical units (the library's ``to_dimensionless``).
+
+    * ``telescope_diameter_m=1.4``: D, metres;
+    * ``seeing_fwhm_arcsec=1.0``: seeing FWHM at 0.5 um at zenith, arcseconds, or
+      ``r0_at_500nm_m`` (metres; > 0 wins over the seeing);
+    * ``seeing_factor=0.98``: FWHM = factor * lambda / r0 (the paper's MROI numbers use 1.0);
+    * ``wavelength_um=2.2``: micrometres; ``zenith_angle_deg=0``: degrees;
+    * ``legs``: required, a list of ``{"beam_diameter_m": d, "length_per_beam_m": [z per beam]}``,
+      the uncompressed leg first.
+
+    alpha = D / r0 (r0 scaled to the wavelength and zenith angle), per-beam delta summed over the
+    legs, gamma = largest / smallest delta. Other keywords (``beta``, ``pinhole``, ...) are
+    Condition fields. See :func:`physical_to_dimensionless` for the intermediate figures.
+    """
+    physical = dict(telescope_diameter_m=telescope_diameter_m, seeing_fwhm_arcsec=seeing_fwhm_arcsec,
+                    r0_at_500nm_m=r0_at_500nm_m, seeing_factor=seeing_factor,
+                    wavelength_um=wavelength_um, zenith_angle_deg=zenith_angle_deg,
+                    legs=list(legs) if legs is not None else [])
+    return Condition(physical=physical, **condition)
+
+
+def physical_to_dimensionless(**physical):
+    """The ``pupilxt conditions --json`` document (a dict) for physical conditions given as the
+    keywords of :func:`conditions_from_physical`: r0, alpha, deltas per beam and leg, gamma."""
+    return _pupilxt._conditions_document(physical)
+
+
+def _run_with_progress(progress, call):
+    reporter = _progress_reporter(progress)
+    try:
+        return call(reporter)
+    finally:
+        if reporter is not None:
+            reporter.close()
+
+
+def simulate(condition=None, sampling=None, separation=0.0, progress=False):
+    """The two-beam crosstalk simulation (the paper's pipeline), as ``pupilxt simulate``.
+
+    * ``condition``: a :class:`Condition`; default ``Condition.paper_two_beam()`` (alpha 9,
+      beta 2, delta 0.5, gamma 1, T 0);
+    * ``sampling``: a :class:`Sampling`; default ``Sampling()`` (120 px pupil, 10,000
+      realisations in 20 bins, seed 1, all cores);
+    * ``separation=0``: beam 2's position in beam diameters (0: the paper's 4, or beta when
+      beta > 4);
+    * ``progress=False``: True shows a tqdm bar (or a plain stderr line without tqdm).
+
+    Returns a :class:`SimulationResult`: ``.spatial_frequency`` (beam diameters), ``.v2``,
+    ``.v2_stderr`` and ``.v2_bins`` (numpy arrays), ``.to_json()`` (the ``--json`` document).
+    Ctrl-C stops it within about a second (``KeyboardInterrupt``).
+    """
+    condition = Condition.paper_two_beam() if condition is None else condition
+    sampling = Sampling() if sampling is None else sampling
+    return _run_with_progress(progress, lambda reporter: _pupilxt._simulate(
+        condition, sampling, float(separation), reporter))
+
+
+def evaluate(layout, conditions=None, sampling=None, curves=True, progress=False, checkpoint=None):
+    """Crosstalk of a whole layout: the full n-beam simulation, as ``pupilxt evaluate``.
+
+    * ``layout``: a :class:`Layout`, a catalogue name, a comma list or a JSON file (beam
+      diameters);
+    * ``conditions``: a :class:`Condition` or a list of them (the envelope: worst case over
+      them); default ``[Condition.mroi_worst_case()]``;
+    * ``sampling``: a :class:`Sampling`; default ``Sampling()``;
+    * ``curves=True``: also the measured V^2 over all spatial frequencies;
+    * ``progress=False``: a tqdm bar or a stderr line when True;
+    * ``checkpoint=None``: a path; finished bins are saved there (per condition ``.c<i>``) and
+      resumed.
+
+    Returns a :class:`LayoutEvaluation` with per-baseline numpy arrays ``.spatial_frequency``
+    (beam diameters), ``.v2_own``, ``.v2_measured``, ``.delta_v2``, ``.delta_v2_stderr``, ``.dc``,
+    the leak breakdown in ``.baselines``, ``.worst``, ``.to_json()`` and ``.to_pandas()`` (when
+    pandas is installed).
+    """
+    layout_value = _as_layout(layout)
+    if conditions is None:
+        conditions = [Condition.mroi_worst_case()]
+    elif isinstance(conditions, Condition):
+        conditions = [conditions]
+    sampling = Sampling() if sampling is None else sampling
+    name = getattr(layout_value, "name", "") or ""
+    return _run_with_progress(progress, lambda reporter: _pupilxt._evaluate(
+        layout_value, list(conditions), sampling, bool(curves), name,
+        "" if checkpoint is None else _os.fspath(checkpoint), reporter))
+
+
+def rank(beams=5, grid=1, min_spacing=None, min_baseline=None, gap=None, max_length=None,
+         slack=None, candidates=None, conditions=None, sampling=None, top=20, verify=3,
+         cache=True, progress=False):
+    """Rank candidate layouts by their worst crosstalk, as ``pupilxt rank``.
+
+    Candidates: every layout of ``beams`` beams from the search (``grid``, ``min_spacing``,
+    ``min_baseline``, ``gap``, ``max_length``, ``slack`` as in :func:`search`, beam diameters;
+    no length limit: from the shortest layout clearing the stop up to the shortest
+    crosstalk-resilient one), or ``candidates``, a list of layouts (:class:`Layout`, names, comma
+    lists). ``conditions``: the envelope, default ``[Condition.mroi_worst_case()]``;
+    ``sampling``: default ``Sampling()`` (screening curves and verification); ``top=20`` listed
+    in full, ``verify=3`` best verified by the full simulation; ``cache=True``: the screening
+    cache (``$PUPILXT_CACHE`` or ``~/.cache/pupilxt``), a folder, or False for none.
+
+    Returns a :class:`RankResult`: ``.ranking`` (best first), ``.all``, ``.pareto`` (length
+    against worst delta V^2) and ``.to_json()`` (the ``pupilxt rank --json`` document).
+    """
+    names, layouts = [], []
+    for item in candidates or []:
+        value = _as_layout(item)
+        layouts.append(value)
+        names.append(getattr(value, "name", "") or "")
+    if conditions is None:
+        conditions = [Condition.mroi_worst_case()]
+    elif isinstance(conditions, Condition):
+        conditions = [conditions]
+    sampling = Sampling() if sampling is None else sampling
+    if cache is True:
+        cache_directory = _pupilxt._default_cache_directory()
+    elif cache is False or cache is None:
+        cache_directory = ""
+    else:
+        cache_directory = _os.fspath(cache)
+    limits = _search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack)
+    return _run_with_progress(progress, lambda reporter: _pupilxt._rank(
+        *limits, layouts, names, list(conditions), sampling, top, verify, cache_directory, reporter))
+
+
+def _to_pandas(self):
+    """The per-baseline figures as a pandas DataFrame (one row per baseline; spatial frequency in
+    beam diameters). Needs pandas (not a dependency of pupilxt)."""
+    try:
+        import pandas
+    except ImportError as error:
+        raise ImportError("LayoutEvaluation.to_pandas needs pandas (apt-get install python3-pandas)") from error
+    pairs = self.beam_pairs
+    return pandas.DataFrame({
+        "beam_i": [p[0] for p in pairs], "beam_j": [p[1] for p in pairs],
+        "spatial_frequency": self.spatial_frequency, "v2_own": self.v2_own,
+        "v2_measured": self.v2_measured, "delta_v2": self.delta_v2,
+        "delta_v2_stderr": self.delta_v2_stderr, "dc": self.dc,
+    })
+
+
+LayoutEvaluation.to_pandas = _to_pandas

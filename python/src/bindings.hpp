@@ -1,0 +1,54 @@
+#pragma once
+// Shared helpers of the _pupilxt extension: JSON <-> Python objects, Rationals from Python
+// decimal text, and the interruptible runner of long calls (GIL released, Ctrl-C polled).
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+#include <pybind11/pybind11.h>
+
+#include "pupilxt/layout.hpp"
+#include "pupilxt/search.hpp"
+
+namespace pupilxt::python {
+
+namespace py = pybind11;
+
+// Through the json module: shortest round-trip doubles, so the numbers are exactly the library's.
+py::object to_python(const nlohmann::json& document);
+nlohmann::json from_python(const py::handle& object, const std::string& field);
+
+// A Python number (int, float) or decimal string as the decimal text Rational::parse reads;
+// TypeError for anything else (bool included).
+std::string decimal_text(const py::handle& value, const std::string& field);
+
+// Progress as the worker reports it; the calling thread (holding the GIL) forwards it to Python.
+struct ProgressState {
+  std::mutex mutex;
+  std::string what;
+  long done = 0, total = 0;
+  bool changed = false;
+  void set(const std::string& stage, long d, long t);
+};
+
+// Runs work(cancel, progress) in a worker thread with the GIL released; every 0.1 s the calling
+// thread takes the GIL, forwards progress to `progress` (a Python callable or None) and checks
+// signals: a KeyboardInterrupt sets the cancel flag, waits for the worker (the library throws
+// Interrupted) and raises KeyboardInterrupt. Library exceptions are rethrown here.
+void run_interruptible(const std::function<void(const std::atomic<bool>*, ProgressState&)>& work,
+                       const py::object& progress);
+
+// An optional limit as the decimal text the user gave (None: unset).
+using Decimal = std::optional<std::string>;
+// The search's options as the command line's limit flags give them (InputError names the flag).
+SearchOptions search_options(int beams, const std::string& grid, const Decimal& min_spacing,
+                             const Decimal& min_baseline, const Decimal& gap, const Decimal& max_length,
+                             const Decimal& slack);
+
+void bind_layouts(py::module_& m);
+void bind_physics(py::module_& m);
+
+}  // namespace pupilxt::python

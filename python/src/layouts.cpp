@@ -1,0 +1,190 @@
+// Bindings of layouts, the catalogue, search and check. Lengths in beam diameters.
+#include <pybind11/numpy.h>
+#include <pybind11/operators.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+#include "pupilxt/catalogue.hpp"
+#include "pupilxt/check.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/search.hpp"
+
+namespace pupilxt::python {
+
+namespace {
+
+std::optional<Rational> optional_rational(const Decimal& text, const std::string& field) {
+  if (!text) return std::nullopt;
+  return Rational::parse(*text, field);
+}
+
+Rational grid_step(const std::string& text) {
+  const Rational step = Rational::parse(text, "--grid");
+  if (step.numerator <= 0) throw InputError("--grid", "must be positive, got " + text, "a grid step > 0, e.g. 1 or 0.5");
+  return step;
+}
+
+std::int64_t limit_in_steps(const std::optional<std::string>& text, const Rational& step, const std::string& field) {
+  if (!text) return 1;
+  const std::int64_t steps = steps_of(Rational::parse(*text, field), step, field);
+  if (steps < 1) throw InputError(field, "must be at least one grid step, got " + *text, "a multiple of the grid >= grid");
+  return steps;
+}
+
+// As the command line reads --layout for evaluate and rank: the coarsest grid that holds it.
+Layout layout_on_any_grid(const std::string& argument, const std::string& field) {
+  const char* grids[] = {"1", "0.5", "0.25", "0.1", "0.05", "0.01"};
+  for (const char* g : grids) {
+    try {
+      return resolve_layout(argument, Rational::parse(g, "--grid"), field);
+    } catch (const InputError& e) {
+      if (std::string(e.what()).find("grid") == std::string::npos || std::string(g) == "0.01") throw;
+    }
+  }
+  throw InputError(field, "cannot be placed on a grid", "positions that are multiples of 0.01");
+}
+
+py::array_t<double> array_of(const std::vector<double>& values) {
+  return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
+}
+
+}  // namespace
+
+SearchOptions search_options(int beams, const std::string& grid, const Decimal& min_spacing,
+                             const Decimal& min_baseline, const Decimal& gap, const Decimal& max_length,
+                             const Decimal& slack) {
+  SearchOptions o;
+  o.beams = beams;
+  o.grid_step = grid_step(grid);
+  o.min_spacing = optional_rational(min_spacing, "--min-spacing");
+  o.min_baseline = optional_rational(min_baseline, "--min-baseline");
+  o.gap = optional_rational(gap, "--gap");
+  o.max_length = optional_rational(max_length, "--max-length");
+  o.slack = optional_rational(slack, "--slack");
+  return o;
+}
+
+void bind_layouts(py::module_& m) {
+  py::class_<Layout>(m, "Layout", py::dynamic_attr())
+      .def(py::init([](const py::object& positions, const py::object& grid) {
+             std::string text;
+             if (py::isinstance<py::str>(positions)) {
+               text = positions.cast<std::string>();
+             } else {
+               for (const py::handle item : positions) {
+                 if (py::isinstance<py::str>(item)) throw py::type_error("layout: positions must be numbers");
+                 if (!text.empty()) text += ",";
+                 text += decimal_text(item, "layout");
+               }
+             }
+             if (!grid.is_none()) return Layout::parse(text, grid_step(decimal_text(grid, "--grid")), "layout");
+             return layout_on_any_grid(text, "layout");
+           }),
+           py::arg("positions"), py::arg("grid") = py::none(),
+           "Layout(positions, grid=None): beam positions in beam diameters (a sequence of numbers or "
+           "\"0,2,6\"), on a grid of `grid` beam diameters (None: the coarsest of 1, 0.5, 0.25, 0.1, "
+           "0.05, 0.01 that holds them); shifted so that the first beam is at 0.")
+      .def_property_readonly("positions", [](const Layout& l) { return array_of(l.positions_in_beam_diameters()); })
+      .def_property_readonly("marks", &Layout::marks_in_steps)
+      .def_property_readonly("grid", [](const Layout& l) { return l.grid_step().to_double(); })
+      .def_property_readonly("beam_count", &Layout::beam_count)
+      .def_property_readonly("length", &Layout::length_in_beam_diameters)
+      .def_property_readonly("min_spacing", [](const Layout& l) { return l.to_beam_diameters(l.min_spacing_in_steps()); })
+      .def_property_readonly("min_baseline", [](const Layout& l) { return l.to_beam_diameters(l.min_baseline_in_steps()); })
+      .def_property_readonly("min_gap", [](const Layout& l) { return l.to_beam_diameters(l.min_gap_in_steps()); })
+      .def_property_readonly("non_redundant", &Layout::is_non_redundant)
+      .def_property_readonly("baselines",
+                             [](const Layout& l) {
+                               py::list out;
+                               for (const Baseline& b : l.baselines())
+                                 out.append(py::make_tuple(b.beam_i, b.beam_j, l.to_beam_diameters(b.separation_in_steps)));
+                               return out;
+                             })
+      .def("mirrored", &Layout::mirrored)
+      .def("canonical", &Layout::canonical)
+      .def("to_json", [](const Layout& l) { return to_python(to_json(l)); })
+      .def(py::self == py::self);
+
+  m.def("_layout_from_json", [](const py::object& document, const std::string& grid, const std::string& field) {
+    return layout_from_json(from_python(document, field), grid_step(grid), field);
+  });
+  m.def("_resolve_layout", [](const std::string& argument, const py::object& grid, const std::string& field) {
+    if (grid.is_none()) return layout_on_any_grid(argument, field);
+    return resolve_layout(argument, grid_step(decimal_text(grid, "--grid")), field);
+  });
+  m.def("_catalogue", [](const std::filesystem::path& directory) {
+    py::list out;
+    for (const CatalogueEntry& e : read_catalogue(directory)) {
+      py::dict entry;
+      entry["key"] = e.key;
+      entry["name"] = e.name;
+      entry["instrument"] = e.instrument;
+      entry["reference"] = e.reference;
+      entry["units"] = e.units;
+      entry["file"] = e.file.string();
+      entry["layout"] = py::cast(e.layout);
+      out.append(entry);
+    }
+    return out;
+  });
+
+  py::class_<SearchResult>(m, "SearchResult")
+      .def_property_readonly("optimal_length", &SearchResult::optimal_length_in_beam_diameters)
+      .def_readonly("proven", &SearchResult::proven)
+      .def_readonly("layouts", &SearchResult::layouts)
+      .def_readonly("truncated_by_limit", &SearchResult::truncated_by_limit)
+      .def_readonly("beams", &SearchResult::beams)
+      .def_readonly("nodes", &SearchResult::nodes)
+      .def_readonly("seconds", &SearchResult::seconds)
+      .def_readonly("threads", &SearchResult::threads)
+      .def("brief_report", &SearchResult::brief_report)
+      .def("to_json", [](const SearchResult& r) { return to_python(r.to_json()); });
+
+  m.def("_search",
+        [](int beams, const std::string& grid, const Decimal& min_spacing, const Decimal& min_baseline,
+           const Decimal& gap, const Decimal& max_length, const Decimal& slack, std::optional<std::int64_t> limit,
+           int threads) {
+          SearchOptions o = search_options(beams, grid, min_spacing, min_baseline, gap, max_length, slack);
+          o.limit = limit;
+          o.threads = threads;
+          o.validate();
+          py::gil_scoped_release release;
+          return search_layouts(o);
+        });
+
+  py::class_<CheckResult>(m, "CheckResult")
+      .def_readonly("layout", &CheckResult::layout)
+      .def_readonly("violations", &CheckResult::violations)
+      .def_property_readonly("satisfied", &CheckResult::satisfied)
+      .def_property_readonly("optimal_length",
+                             [](const CheckResult& r) -> std::optional<double> {
+                               if (!r.optimal_length_in_steps) return std::nullopt;
+                               return r.grid_step.to_double() * static_cast<double>(*r.optimal_length_in_steps);
+                             })
+      .def("brief_report", &CheckResult::brief_report)
+      .def("to_json", [](const CheckResult& r) { return to_python(r.to_json()); });
+
+  m.def("_check",
+        [](const std::string& layout_argument, const Layout* layout, const std::string& grid,
+           const std::optional<std::string>& min_spacing, const std::optional<std::string>& min_baseline,
+           const std::optional<std::string>& gap, const std::string& optimum, int threads) {
+          CheckOptions o;
+          o.grid_step = grid_step(grid);
+          o.limits = {limit_in_steps(min_spacing, o.grid_step, "--min-spacing"),
+                      limit_in_steps(min_baseline, o.grid_step, "--min-baseline"),
+                      limit_in_steps(gap, o.grid_step, "--gap")};
+          if (optimum == "auto") o.optimum = OptimumSearch::automatic;
+          else if (optimum == "always") o.optimum = OptimumSearch::always;
+          else if (optimum == "never") o.optimum = OptimumSearch::never;
+          else throw InputError("--optimum", "'" + optimum + "' is not a choice", "auto, always, never");
+          o.threads = threads;
+          const Layout resolved = layout ? *layout : resolve_layout(layout_argument, o.grid_step, "--layout");
+          py::gil_scoped_release release;
+          return check_layout(resolved, o);
+        },
+        py::arg("layout_argument"), py::arg("layout").none(true), py::arg("grid"), py::arg("min_spacing"),
+        py::arg("min_baseline"), py::arg("gap"), py::arg("optimum"), py::arg("threads"));
+}
+
+}  // namespace pupilxt::python

@@ -1,0 +1,320 @@
+// Bindings of Condition, Sampling, the physical-units conversion, simulate, evaluate and rank.
+// Units: positions and spatial frequencies in beam diameters d, the pinhole radius in lambda/d,
+// alpha = D / r0 with D the telescope diameter.
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "pupilxt/conditions.hpp"
+#include "pupilxt/evaluate.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/rank.hpp"
+#include "pupilxt/sampling.hpp"
+#include "pupilxt/simulate.hpp"
+
+namespace pupilxt::python {
+
+namespace {
+
+py::array_t<double> array_of(const std::vector<double>& values) {
+  return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
+}
+
+py::array_t<double> matrix_of(const std::vector<std::vector<double>>& rows) {
+  const py::ssize_t n = static_cast<py::ssize_t>(rows.size());
+  const py::ssize_t k = n ? static_cast<py::ssize_t>(rows[0].size()) : 0;
+  py::array_t<double> out({n, k});
+  auto view = out.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i)
+    for (py::ssize_t j = 0; j < k; ++j) view(i, j) = rows[i][j];
+  return out;
+}
+
+// A per-baseline column of an evaluation as a numpy array.
+template <class Getter>
+py::array_t<double> column(const std::vector<BaselineCrosstalk>& baselines, Getter get) {
+  std::vector<double> values;
+  values.reserve(baselines.size());
+  for (const BaselineCrosstalk& b : baselines) values.push_back(get(b));
+  return array_of(values);
+}
+
+// Condition keyword arguments: the JSON keys (Condition::json_keys), plus remove_modes_first/last.
+Condition condition_from_kwargs(const py::kwargs& kwargs) {
+  Condition c;
+  for (const auto& [key_handle, value] : kwargs) {
+    const std::string key = key_handle.cast<std::string>();
+    if (key == "remove_modes_first" || key == "remove_modes_last") {
+      if (!py::isinstance<py::int_>(value) || py::isinstance<py::bool_>(value))
+        throw py::type_error(key + ": must be an int");
+      (key == "remove_modes_first" ? c.remove_modes_first : c.remove_modes_last) = value.cast<int>();
+      continue;
+    }
+    if (!c.set_from_json(key, from_python(value, key), key))
+      throw InputError(key, "unknown condition key",
+                       std::string(Condition::json_keys()) + ", remove_modes_first, remove_modes_last");
+  }
+  c.validate(std::max<int>(2, static_cast<int>(c.deltas.size())), "");
+  return c;
+}
+
+Sampling sampling_from_kwargs(const py::kwargs& kwargs) {
+  Sampling s;
+  for (const auto& [key_handle, value] : kwargs) {
+    const std::string key = key_handle.cast<std::string>();
+    if (py::isinstance<py::str>(value) || py::isinstance<py::sequence>(value) || py::isinstance<py::dict>(value) ||
+        value.is_none())
+      throw py::type_error(key + ": expected a number, got " +
+                           std::string(py::str(py::type::of(value).attr("__name__"))));
+    if (!s.set_from_json(key, from_python(value, key), key))
+      throw InputError(key, "unknown sampling key", Sampling::json_keys());
+  }
+  s.validate("");
+  return s;
+}
+
+}  // namespace
+
+void bind_physics(py::module_& m) {
+  py::enum_<BeamModel>(m, "BeamModel")
+      .value("atmosphere", BeamModel::atmosphere)
+      .value("classical", BeamModel::classical)
+      .value("gaussian", BeamModel::gaussian);
+
+  py::class_<Condition>(m, "Condition", R"doc(One observing condition (the physics of a run).
+
+Condition(**fields): every keyword is a field; fields left out keep the defaults, the paper's
+MROI worst case (section 4.1), no pinhole:
+  name=""                  label for reports
+  mode="atmosphere"        beam model: "atmosphere", "classical" or "gaussian"
+  alpha=3.14               D / r0 (D: telescope diameter), [0, 20]; 0 = no phase screens
+  beta=2.0                 stop diameter in beam diameters d, [1, 10] or float('inf') / "inf" (no stop)
+  delta=0.446              4 lambda z / (pi d^2) of the most propagated beam, [0, 1]
+  gamma=1.29               largest / smallest delta, [1, 3]
+  deltas=[]                per-beam deltas in position order (overrides delta, gamma)
+  tiptilt=1.0              T, fraction of the fitted tip/tilt removed, [0, 1]
+  remove_modes=None        [first, last] Noll modes removed (or remove_modes_first/_last), [1, 66]
+  pinhole=False            pinhole in the image plane
+  pinhole_radius=1.22      pinhole radius in lambda/d, [0.1, 10]
+  gaussian_diameter=1.0    gaussian model: 1/e^2 diameter in beam diameters, (0, 4]
+  outer_scale=58.0         L0 / D, (0, 1e6]
+  physical={...}           physical units converted (see conditions_from_physical)
+A bad value raises ValueError naming the field and the accepted range.)doc")
+      .def(py::init(&condition_from_kwargs))
+      .def_static("mroi_worst_case", &Condition::mroi_worst_case,
+                  "The paper's MROI worst case (alpha 3.14, beta 2, delta 0.446, gamma 1.29, T 1, no pinhole).")
+      .def_static("paper_two_beam", &Condition::paper_two_beam,
+                  "The paper's two-beam reference (alpha 9, beta 2, delta 0.5, gamma 1, T 0): simulate's default.")
+      .def_readwrite("name", &Condition::name)
+      .def_property("mode", [](const Condition& c) { return std::string(beam_model_name(c.mode)); },
+                    [](Condition& c, const py::object& v) { c.set_from_json("mode", from_python(v, "mode"), "mode"); })
+      .def_readwrite("alpha", &Condition::alpha, "D / r0")
+      .def_readwrite("beta", &Condition::beta, "stop diameter, beam diameters (inf: no stop)")
+      .def_readwrite("delta", &Condition::delta, "4 lambda z / (pi d^2) of the most propagated beam")
+      .def_readwrite("gamma", &Condition::gamma, "largest / smallest delta")
+      .def_readwrite("deltas", &Condition::deltas, "per-beam deltas (empty: delta, delta/gamma alternately)")
+      .def_readwrite("tiptilt", &Condition::tiptilt, "fraction of tip/tilt removed")
+      .def_readwrite("remove_modes_first", &Condition::remove_modes_first)
+      .def_readwrite("remove_modes_last", &Condition::remove_modes_last)
+      .def_readwrite("pinhole", &Condition::pinhole)
+      .def_readwrite("pinhole_radius", &Condition::pinhole_radius, "lambda/d")
+      .def_readwrite("gaussian_diameter", &Condition::gaussian_diameter, "beam diameters")
+      .def_readwrite("outer_scale", &Condition::outer_scale, "L0 / D")
+      .def("validate", &Condition::validate, py::arg("beams") = 2, py::arg("prefix") = "")
+      .def("label", &Condition::label)
+      .def("to_json", [](const Condition& c, int beams) { return to_python(c.to_json(beams)); }, py::arg("beams") = 2)
+      .def("__repr__", [](const Condition& c) { return "pupilxt.Condition(" + c.label() + ")"; });
+
+  m.def("_condition_from_json", [](const py::object& document, const std::string& field) {
+    return Condition::from_json(from_python(document, field), field);
+  });
+  m.def("_conditions_document", [](const py::object& physical) {
+    const PhysicalConditions p = physical_conditions_from_json(from_python(physical, "physical"), "physical");
+    return to_python(conditions_document(p, to_dimensionless(p)));
+  });
+
+  py::class_<Sampling>(m, "Sampling", R"doc(How finely and how long a condition is simulated (no physics).
+
+Sampling(**fields), defaults:
+  pupil_px=120             pixels across a beam diameter d, [8, 1024]
+  propagation_grid=0       G px; 0 = automatic
+  image_grid=0             N px (image sampling 1/N per pupil px); 0 = 5000 + L d
+  realisations=10000       atmospheric realisations per condition, [1, 1e9]
+  bins=20                  bins for the standard errors; must divide realisations
+  seed=1                   random stream
+  threads=0                0 = all cores (never changes a result bit)
+  memory_limit_gib=0       0 = 90 % of the available memory
+A bad value raises ValueError naming the field and the accepted range.)doc")
+      .def(py::init(&sampling_from_kwargs))
+      .def_readwrite("pupil_px", &Sampling::pupil_px)
+      .def_readwrite("propagation_grid", &Sampling::propagation_grid)
+      .def_readwrite("image_grid", &Sampling::image_grid)
+      .def_readwrite("realisations", &Sampling::realisations)
+      .def_readwrite("bins", &Sampling::bins)
+      .def_readwrite("seed", &Sampling::seed)
+      .def_readwrite("threads", &Sampling::threads)
+      .def_readwrite("memory_limit_gib", &Sampling::memory_limit_gib)
+      .def("validate", &Sampling::validate, py::arg("prefix") = "")
+      .def("to_json", [](const Sampling& s) { return to_python(s.to_json()); })
+      .def("__repr__", [](const Sampling& s) { return "pupilxt.Sampling(" + s.to_json().dump() + ")"; });
+
+  py::class_<SimulationResult>(m, "SimulationResult", "Two-beam V^2 curves; spatial frequency in beam diameters.")
+      .def_readonly("condition", &SimulationResult::condition)
+      .def_readonly("sampling", &SimulationResult::sampling)
+      .def_readonly("separation", &SimulationResult::separation, "beam diameters")
+      .def_readonly("realisations", &SimulationResult::realisations)
+      .def_readonly("bins", &SimulationResult::bins)
+      .def_readonly("propagation_grid", &SimulationResult::propagation_grid)
+      .def_readonly("image_grid", &SimulationResult::image_grid)
+      .def_property_readonly("spatial_frequency", [](const SimulationResult& r) { return array_of(r.spatial_frequency); })
+      .def_property_readonly("v2", [](const SimulationResult& r) { return array_of(r.v2); })
+      .def_property_readonly("v2_stderr", [](const SimulationResult& r) { return array_of(r.v2_stderr); })
+      .def_property_readonly("v2_bins", [](const SimulationResult& r) { return matrix_of(r.v2_bins); })
+      .def_property_readonly("wall_seconds", [](const SimulationResult& r) { return r.timing.total_wall; })
+      .def("brief_report", &SimulationResult::brief_report)
+      .def("to_csv", &SimulationResult::to_csv)
+      .def("to_json", [](const SimulationResult& r) { return to_python(r.to_json()); });
+
+  m.def("_simulate",
+        [](const Condition& condition, const Sampling& sampling, double separation, const py::object& progress) {
+          SimulationResult result;
+          run_interruptible(
+              [&](const std::atomic<bool>* cancel, ProgressState& state) {
+                SimulationControl control;
+                control.cancel = cancel;
+                control.progress = [&state](long done, long total) { state.set("realisations", done, total); };
+                result = simulate(condition, sampling, separation, control);
+              },
+              progress);
+          return result;
+        });
+
+  py::class_<TermLeak>(m, "TermLeak")
+      .def_readonly("beam_i", &TermLeak::beam_i)
+      .def_readonly("beam_j", &TermLeak::beam_j)
+      .def_readonly("centre", &TermLeak::centre)
+      .def_readonly("offset", &TermLeak::offset)
+      .def_readonly("delta_v2", &TermLeak::delta_v2)
+      .def_readonly("delta_v2_stderr", &TermLeak::delta_v2_stderr);
+  py::class_<BaselineCrosstalk>(m, "BaselineCrosstalk")
+      .def_readonly("beam_i", &BaselineCrosstalk::beam_i)
+      .def_readonly("beam_j", &BaselineCrosstalk::beam_j)
+      .def_readonly("spatial_frequency", &BaselineCrosstalk::spatial_frequency)
+      .def_readonly("v2_own", &BaselineCrosstalk::v2_own)
+      .def_readonly("v2_measured", &BaselineCrosstalk::v2_measured)
+      .def_readonly("delta_v2", &BaselineCrosstalk::delta_v2)
+      .def_readonly("delta_v2_stderr", &BaselineCrosstalk::delta_v2_stderr)
+      .def_readonly("dc", &BaselineCrosstalk::dc)
+      .def_readonly("baselines", &BaselineCrosstalk::baselines)
+      .def_readonly("mirrored", &BaselineCrosstalk::mirrored)
+      .def("to_json", [](const BaselineCrosstalk& b) { return to_python(b.to_json()); });
+
+  py::class_<LayoutEvaluation>(m, "LayoutEvaluation",
+                               "Crosstalk of a layout, worst case over the conditions; per-baseline arrays.")
+      .def_readonly("name", &LayoutEvaluation::name)
+      .def_readonly("layout", &LayoutEvaluation::layout)
+      .def_readonly("method", &LayoutEvaluation::method)
+      .def_readonly("baselines", &LayoutEvaluation::baselines, "worst-condition figures per baseline")
+      .def_readonly("baseline_condition", &LayoutEvaluation::baseline_condition)
+      .def_property_readonly("beam_pairs",
+                             [](const LayoutEvaluation& e) {
+                               py::list out;
+                               for (const auto& b : e.baselines) out.append(py::make_tuple(b.beam_i, b.beam_j));
+                               return out;
+                             })
+      .def_property_readonly("spatial_frequency",
+                             [](const LayoutEvaluation& e) { return column(e.baselines, [](auto& b) { return b.spatial_frequency; }); })
+      .def_property_readonly("v2_own", [](const LayoutEvaluation& e) { return column(e.baselines, [](auto& b) { return b.v2_own; }); })
+      .def_property_readonly("v2_measured",
+                             [](const LayoutEvaluation& e) { return column(e.baselines, [](auto& b) { return b.v2_measured; }); })
+      .def_property_readonly("delta_v2", [](const LayoutEvaluation& e) { return column(e.baselines, [](auto& b) { return b.delta_v2; }); })
+      .def_property_readonly("delta_v2_stderr",
+                             [](const LayoutEvaluation& e) { return column(e.baselines, [](auto& b) { return b.delta_v2_stderr; }); })
+      .def_property_readonly("dc", [](const LayoutEvaluation& e) { return column(e.baselines, [](auto& b) { return b.dc; }); })
+      .def_property_readonly("worst",
+                             [](const LayoutEvaluation& e) {
+                               py::dict w;
+                               w["delta_v2"] = e.worst.delta_v2;
+                               w["delta_v2_stderr"] = e.worst.delta_v2_stderr;
+                               w["beams"] = py::make_tuple(e.worst.beam_i, e.worst.beam_j);
+                               w["spatial_frequency"] = e.worst.spatial_frequency;
+                               w["condition"] = e.worst.condition;
+                               return w;
+                             })
+      .def_readonly("seconds", &LayoutEvaluation::seconds)
+      .def("brief_report", &LayoutEvaluation::brief_report)
+      .def("to_json", [](const LayoutEvaluation& e) { return to_python(e.to_json()); });
+
+  m.def("_evaluate",
+        [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, bool curves,
+           const std::string& name, const std::string& checkpoint, const py::object& progress) {
+          LayoutEvaluation result;
+          run_interruptible(
+              [&](const std::atomic<bool>* cancel, ProgressState& state) {
+                EvaluateControl control;
+                control.cancel = cancel;
+                control.curves = curves;
+                control.checkpoint_path = checkpoint;
+                control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
+                result = evaluate_layout(layout, envelope, sampling, control, name);
+              },
+              progress);
+          return result;
+        });
+
+  py::class_<CandidateSummary>(m, "CandidateSummary")
+      .def_readonly("layout", &CandidateSummary::layout)
+      .def_readonly("worst_delta_v2", &CandidateSummary::worst_delta_v2)
+      .def_property_readonly("worst_beams", [](const CandidateSummary& c) { return py::make_tuple(c.worst_beam_i, c.worst_beam_j); })
+      .def_readonly("rank", &CandidateSummary::rank)
+      .def_readonly("verified", &CandidateSummary::verified);
+  py::class_<RankedLayout>(m, "RankedLayout")
+      .def_readonly("evaluation", &RankedLayout::evaluation)
+      .def_readonly("screened_worst_delta_v2", &RankedLayout::screened_worst_delta_v2)
+      .def_readonly("rank", &RankedLayout::rank)
+      .def_readonly("verified", &RankedLayout::verified);
+  py::class_<RankResult>(m, "RankResult", "Candidates ranked by worst delta V^2; lengths in beam diameters.")
+      .def_readonly("ranking", &RankResult::ranking, "the best `top`, best first")
+      .def_readonly("all", &RankResult::all, "every candidate, by rank")
+      .def_property_readonly("pareto",
+                             [](const RankResult& r) {
+                               py::list out;
+                               for (int i : r.pareto) out.append(py::cast(r.all.at(static_cast<std::size_t>(i))));
+                               return out;
+                             })
+      .def_readonly("screening_seconds", &RankResult::screening_seconds)
+      .def_readonly("verification_seconds", &RankResult::verification_seconds)
+      .def("brief_report", &RankResult::brief_report)
+      .def("to_json", [](const RankResult& r) { return to_python(r.to_json()); });
+
+  m.def("_default_cache_directory", &default_cache_directory);
+  m.def("_rank",
+        [](int beams, const std::string& grid, const Decimal& min_spacing, const Decimal& min_baseline,
+           const Decimal& gap, const Decimal& max_length, const Decimal& slack,
+           const std::vector<Layout>& candidates, const std::vector<std::string>& names,
+           const std::vector<Condition>& envelope, const Sampling& sampling, int top, int verify,
+           const std::string& cache, const py::object& progress) {
+          RankOptions o;
+          o.search = search_options(beams, grid, min_spacing, min_baseline, gap, max_length, slack);
+          o.candidates = candidates;
+          o.candidate_names = names;
+          o.search.threads = sampling.threads;
+          o.envelope = envelope;
+          o.sampling = sampling;
+          o.top = top;
+          o.verify = verify;
+          o.cache_directory = cache;
+          RankResult result;
+          run_interruptible(
+              [&](const std::atomic<bool>* cancel, ProgressState& state) {
+                EvaluateControl control;
+                control.cancel = cancel;
+                control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
+                result = rank_layouts(o, control);
+              },
+              progress);
+          return result;
+        });
+}
+
+}  // namespace pupilxt::python

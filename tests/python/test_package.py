@@ -1,0 +1,259 @@
+"""The Python package against the command line: the same numbers for the same seed and sizes, the
+same one-line errors, numpy arrays, units in help(), Ctrl-C. Run by ctest (python_package) with
+PYTHONPATH=<build>/python and PUPILXT_BINARY=<build>/pupilxt."""
+import json
+import math
+import os
+import pydoc
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import pupilxt
+
+BINARY = os.environ.get("PUPILXT_BINARY", "")
+needs_binary = pytest.mark.skipif(not os.path.isfile(BINARY), reason="PUPILXT_BINARY not set")
+
+# Run-dependent figures (wall time, machine threads) left out of the comparisons.
+VOLATILE = {"seconds", "timing", "timing_s", "stats", "threads", "memory_limit_gib", "wall_seconds"}
+
+
+def strip(document):
+    if isinstance(document, dict):
+        return {k: strip(v) for k, v in document.items() if k not in VOLATILE and not k.endswith("_seconds")}
+    if isinstance(document, list):
+        return [strip(v) for v in document]
+    return document
+
+
+def cli_json(tmp_path, *arguments):
+    out = tmp_path / "out.json"
+    run = subprocess.run([BINARY, *arguments, "--json", str(out)], capture_output=True, text=True)
+    assert run.returncode in (0, 1), run.stderr
+    with open(out) as handle:
+        return json.load(handle)
+
+
+def cli_error(*arguments):
+    run = subprocess.run([BINARY, *arguments], capture_output=True, text=True)
+    assert run.returncode == 2, (run.returncode, run.stdout, run.stderr)
+    line = run.stderr.strip().splitlines()[-1]
+    for prefix in ("pupilxt: ", "error: "):  # the CLI's framing around the library's message
+        line = line[len(prefix):] if line.startswith(prefix) else line
+    return line
+
+
+def test_imports_with_version():
+    assert pupilxt.__version__.count(".") == 2
+    assert callable(pupilxt.search) and callable(pupilxt.evaluate)
+
+
+@needs_binary
+def test_search_matches_cli(tmp_path):
+    result = pupilxt.search(8)
+    assert result.optimal_length == 34 and result.proven
+    layout = result.layouts[0]
+    assert isinstance(layout, pupilxt.Layout)
+    assert isinstance(layout.positions, np.ndarray) and layout.positions.dtype == np.float64
+    assert layout.length == 34 and layout.min_gap >= 1 and len(layout.baselines) == 28
+    assert strip(result.to_json()) == strip(cli_json(tmp_path, "search", "--beams", "8", "--quiet"))
+
+
+def test_search_constraints():
+    result = pupilxt.search(5, min_baseline=2)
+    assert all(l.min_baseline >= 2 for l in result.layouts)
+    lengths = {n: pupilxt.search(n).optimal_length for n in range(2, 8)}
+    assert lengths == {2: 1, 3: 3, 4: 6, 5: 11, 6: 17, 7: 25}
+    assert len(pupilxt.search(5, grid="0.5", min_spacing=2).layouts) >= 1
+
+
+@needs_binary
+def test_check_matches_cli(tmp_path):
+    result = pupilxt.check("0,2,6")
+    assert result.satisfied and result.optimal_length == 3
+    assert strip(result.to_json()) == strip(cli_json(tmp_path, "check", "--layout", "0,2,6"))
+    assert not pupilxt.check([0, 1, 2]).satisfied
+    assert strip(pupilxt.check(pupilxt.layout("0,1,2")).to_json()) == strip(
+        cli_json(tmp_path, "check", "--layout", "0,1,2"))
+
+
+def test_catalogue_and_layouts():
+    keys = [entry["key"] for entry in pupilxt.catalogue()]
+    assert "mroi-fourier" in keys and "vlti-matisse" in keys
+    fourier = pupilxt.layout("mroi-fourier")
+    assert fourier.name == "mroi-fourier"
+    np.testing.assert_array_equal(fourier.positions, [0, 2, 6])
+    assert pupilxt.Layout([0, 1.5, 4]).grid == 0.5
+    assert pupilxt.Layout(np.array([0, 3, 9, 11, 16])).length == 16
+    assert pupilxt.Layout("0,2,6") == fourier
+
+
+def small_sampling(pupil_px):
+    return pupilxt.Sampling(pupil_px=pupil_px, realisations=8, bins=2)
+
+
+@needs_binary
+def test_simulate_matches_cli(tmp_path):
+    result = pupilxt.simulate(pupilxt.Condition.paper_two_beam(), small_sampling(24))
+    for name in ("spatial_frequency", "v2", "v2_stderr", "v2_bins"):
+        assert isinstance(getattr(result, name), np.ndarray), name
+    assert result.v2_bins.shape == (2, result.v2.size)
+    cli = cli_json(tmp_path, "simulate", "--pupil-px", "24", "--realisations", "8", "--bins", "2", "--quiet")
+    assert strip(result.to_json()) == strip(cli)
+    # The arrays are the document's numbers, bit for bit.
+    mine = result.to_json()
+    for key, value in mine.items():
+        if isinstance(value, list) and value and isinstance(value[0], float):
+            assert value == cli[key], key
+    found = [k for k in cli if k in ("v2", "spatial_frequency")]
+    for key in found:
+        np.testing.assert_array_equal(getattr(result, key), np.array(cli[key]))
+
+
+@needs_binary
+def test_evaluate_matches_cli(tmp_path):
+    result = pupilxt.evaluate("mroi-fourier", pupilxt.Condition.mroi_worst_case(), small_sampling(16))
+    assert isinstance(result.delta_v2, np.ndarray) and result.delta_v2.size == 3
+    np.testing.assert_array_equal(result.spatial_frequency, [2, 4, 6])
+    assert result.worst["delta_v2"] == result.delta_v2.max()
+    cli = cli_json(tmp_path, "evaluate", "--layout", "mroi-fourier", "--pupil-px", "16",
+                   "--realisations", "8", "--bins", "2", "--quiet")
+    assert strip(result.to_json()) == strip(cli)
+
+
+@needs_binary
+def test_rank_matches_cli(tmp_path):
+    names = ["0,2,6", "0,3,7", "0,2,7", "mroi-fourier"]
+    candidates = tmp_path / "candidates.json"
+    candidates.write_text(json.dumps(names))
+    small = ["--pupil-px", "16", "--realisations", "8", "--bins", "2", "--no-cache", "--verify", "1", "--quiet"]
+    result = pupilxt.rank(candidates=names, sampling=small_sampling(16), verify=1, cache=False)
+    cli = cli_json(tmp_path, "rank", "--candidates", str(candidates), *small)
+    assert strip(result.to_json()) == strip(cli)
+    assert [c.rank for c in result.all] == sorted(c.rank for c in result.all)
+    assert result.pareto and result.ranking[0].verified
+    searched = pupilxt.rank(beams=4, sampling=small_sampling(16), verify=1, cache=False)
+    assert strip(searched.to_json()) == strip(cli_json(tmp_path, "rank", "--beams", "4", *small))
+
+
+@pytest.mark.skipif(not os.environ.get("PUPILXT_BUILD_DIR"), reason="PUPILXT_BUILD_DIR not set")
+def test_installed_package_imports(tmp_path):
+    prefix = tmp_path / "prefix"
+    cmake = os.environ.get("CMAKE", "cmake")
+    run = subprocess.run([cmake, "--install", os.environ["PUPILXT_BUILD_DIR"], "--prefix", str(prefix)],
+                         capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    site = prefix / "lib" / "python3" / "dist-packages"
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PUPILXT_LAYOUTS")}
+    env["PYTHONPATH"] = str(site)
+    code = ("import pupilxt, sys; assert pupilxt.__file__.startswith(sys.argv[1]), pupilxt.__file__; "
+            "print(pupilxt.search(5).optimal_length, list(pupilxt.layout('mroi-fourier').positions))")
+    run = subprocess.run(["/usr/bin/python3", "-c", code, str(site)], capture_output=True, text=True,
+                         env=env, cwd=str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["11.0", "[0.0,", "2.0,", "6.0]"]
+
+
+def test_conditions_and_sampling():
+    assert math.isinf(pupilxt.Condition(beta="inf").beta)
+    assert math.isinf(pupilxt.Condition(beta=float("inf")).beta)
+    condition = pupilxt.Condition(alpha=1.5, pinhole=True, pinhole_radius=2, remove_modes=[2, 3])
+    assert (condition.alpha, condition.pinhole, condition.remove_modes_first) == (1.5, True, 2)
+    worst = pupilxt.Condition.mroi_worst_case()
+    assert (worst.alpha, worst.beta, worst.delta, worst.gamma) == (3.14, 2.0, 0.446, 1.29)
+    assert pupilxt.Sampling().threads == 0 and pupilxt.Sampling(seed=7).seed == 7
+
+
+@needs_binary
+def test_physical_conditions_match_cli(tmp_path):
+    physical = {"telescope_diameter_m": 1.4, "r0_at_500nm_m": 0.103, "wavelength_um": 2.4,
+                "zenith_angle_deg": 60, "seeing_factor": 1.0,
+                "legs": [{"beam_diameter_m": 0.095, "length_per_beam_m": [560.8, 260.3]},
+                         {"beam_diameter_m": 0.013, "length_per_beam_m": [14.19]}]}
+    config = tmp_path / "physical.json"
+    config.write_text(json.dumps(physical))
+    cli = cli_json(tmp_path, "conditions", "--config", str(config))
+    assert strip(pupilxt.physical_to_dimensionless(**physical)) == strip(cli)
+    condition = pupilxt.conditions_from_physical(**physical)
+    assert condition.alpha == cli["dimensionless"]["alpha"]
+    assert condition.deltas == cli["dimensionless"]["deltas"]
+
+
+@needs_binary
+@pytest.mark.parametrize("cli, call", [
+    (["simulate", "--alpha", "30"], lambda: pupilxt.simulate(pupilxt.Condition(alpha=30))),
+    (["search", "--beams", "1"], lambda: pupilxt.search(1)),
+    (["search", "--beams", "5", "--grid", "0"], lambda: pupilxt.search(5, grid=0)),
+    (["search", "--beams", "5", "--gap", "0.5"], lambda: pupilxt.search(5, gap=0.5)),
+    (["search", "--beams", "5", "--grid", "abc"], lambda: pupilxt.search(5, grid="abc")),
+    (["check", "--layout", "no-such-layout"], lambda: pupilxt.check("no-such-layout")),
+])
+def test_bad_values_raise_value_error_with_cli_message(cli, call):
+    message = cli_error(*cli)
+    with pytest.raises(ValueError) as caught:
+        call()
+    assert str(caught.value) == message
+    assert "\n" not in str(caught.value)
+
+
+def test_more_bad_values():
+    with pytest.raises(ValueError, match="beta"):
+        pupilxt.Condition(beta=0.5)
+    with pytest.raises(ValueError, match="bins"):
+        pupilxt.Sampling(realisations=10, bins=3)
+    with pytest.raises(ValueError, match="no_such_key"):
+        pupilxt.Condition(no_such_key=1)
+    with pytest.raises(ValueError, match="mode"):
+        pupilxt.Condition(mode="laser")
+    redundant = pupilxt.Layout([0, 2, 4])  # a Layout may be redundant; evaluate refuses it
+    with pytest.raises(ValueError, match="--layout|layout"):
+        pupilxt.evaluate(redundant, sampling=small_sampling(16))
+    with pytest.raises(ValueError, match="delta"):
+        pupilxt.Condition(delta=2)
+    with pytest.raises(ValueError, match="pupil_px"):
+        pupilxt.Sampling(pupil_px=4)
+
+
+def test_wrong_types_raise_type_error():
+    with pytest.raises(TypeError):
+        pupilxt.search("eight")
+    with pytest.raises(TypeError):
+        pupilxt.search(5, grid=[1])
+    with pytest.raises(TypeError):
+        pupilxt.simulate("not a condition")
+    with pytest.raises(TypeError):
+        pupilxt.Sampling(pupil_px="many")
+    with pytest.raises(TypeError):
+        pupilxt.Layout([0, "x", 3])
+
+
+def test_help_states_units():
+    text = pydoc.render_doc(pupilxt, renderer=pydoc.plaintext)
+    for phrase in ("beam diameters", "lambda/d", "telescope diameter"):
+        assert phrase in text, phrase
+    assert "beam diameters" in pupilxt.search.__doc__ and "default" in pupilxt.simulate.__doc__
+    assert "lambda/d" in pupilxt.Condition.__doc__ and "pupil_px=120" in pupilxt.Sampling.__doc__
+
+
+def test_progress_callable_and_ctrl_c():
+    seen = []
+    pupilxt.simulate(sampling=small_sampling(16), progress=lambda what, done, total: seen.append((done, total)))
+    assert seen and seen[-1] == (8, 8)
+    long_run = pupilxt.Sampling(pupil_px=32, realisations=1000000, bins=10)  # minutes: never done in 1 s
+    sent = []
+
+    def interrupt():
+        sent.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(1.0, interrupt)  # after the engine is set up
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        pupilxt.simulate(sampling=long_run)
+    stopped = time.monotonic()
+    timer.join()
+    assert sent and stopped - sent[0] < 3.0, stopped - sent[0]  # the library stops at its next chunk
