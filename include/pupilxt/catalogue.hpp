@@ -32,4 +32,10 @@ CatalogueEntry read_catalogue_entry(const std::filesystem::path& file);
 // "positions", or a catalogue key. InputError(field) when none of these fits.
 Layout resolve_layout(const std::string& argument, const Rational& grid_step, const std::string& field);
 
+// The same on the coarsest grid of 1, 0.5, 0.25, 0.1, 0.05, 0.01 beam diameters that holds the
+// positions (evaluate and rank, which need no --grid); `catalogue_key`, when given, receives the
+// catalogue key when the argument was one ("" otherwise).
+Layout resolve_layout_on_any_grid(const std::string& argument, const std::string& field,
+                                  std::string* catalogue_key = nullptr);
+
 }  // namespace pupilxt

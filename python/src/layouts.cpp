@@ -33,18 +33,6 @@ std::int64_t limit_in_steps(const std::optional<std::string>& text, const Ration
 }
 
 // As the command line reads --layout for evaluate and rank: the coarsest grid that holds it.
-Layout layout_on_any_grid(const std::string& argument, const std::string& field) {
-  const char* grids[] = {"1", "0.5", "0.25", "0.1", "0.05", "0.01"};
-  for (const char* g : grids) {
-    try {
-      return resolve_layout(argument, Rational::parse(g, "--grid"), field);
-    } catch (const InputError& e) {
-      if (std::string(e.what()).find("grid") == std::string::npos || std::string(g) == "0.01") throw;
-    }
-  }
-  throw InputError(field, "cannot be placed on a grid", "positions that are multiples of 0.01");
-}
-
 py::array_t<double> array_of(const std::vector<double>& values) {
   return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
 }
@@ -79,7 +67,7 @@ void bind_layouts(py::module_& m) {
                }
              }
              if (!grid.is_none()) return Layout::parse(text, grid_step(decimal_text(grid, "--grid")), "layout");
-             return layout_on_any_grid(text, "layout");
+             return resolve_layout_on_any_grid(text, "layout");
            }),
            py::arg("positions"), py::arg("grid") = py::none(),
            "Layout(positions, grid=None): beam positions in beam diameters (a sequence of numbers or "
@@ -110,7 +98,7 @@ void bind_layouts(py::module_& m) {
     return layout_from_json(from_python(document, field), grid_step(grid), field);
   });
   m.def("_resolve_layout", [](const std::string& argument, const py::object& grid, const std::string& field) {
-    if (grid.is_none()) return layout_on_any_grid(argument, field);
+    if (grid.is_none()) return resolve_layout_on_any_grid(argument, field);
     return resolve_layout(argument, grid_step(decimal_text(grid, "--grid")), field);
   });
   m.def("_catalogue", [](const std::filesystem::path& directory) {

@@ -1,6 +1,7 @@
 #include "pupilxt/catalogue.hpp"
 
 #include <algorithm>
+#include <filesystem>
 
 #include "pupilxt/io.hpp"
 #include "pupilxt/resources.hpp"
@@ -55,6 +56,23 @@ Layout resolve_layout(const std::string& argument, const Rational& grid_step, co
     throw InputError(field, "'" + argument + "' is neither a comma list, a JSON file nor a catalogue name",
                      "e.g. 0,2,6 or layouts/mroi-fourier.json or mroi-fourier");
   return layout_from_json(read_json_file(file), grid_step, file.string());
+}
+
+Layout resolve_layout_on_any_grid(const std::string& argument, const std::string& field, std::string* catalogue_key) {
+  if (catalogue_key) {
+    catalogue_key->clear();
+    const bool is_file = std::filesystem::exists(argument);
+    if (!is_file && argument.find(',') == std::string::npos) *catalogue_key = argument;
+  }
+  for (const char* g : {"1", "0.5", "0.25", "0.1", "0.05", "0.01"}) {
+    try {
+      return resolve_layout(argument, Rational::parse(g, "--grid"), field);
+    } catch (const InputError& e) {
+      // Only "not on this grid" tries the next, finer grid; any other problem is the answer.
+      if (std::string(e.what()).find("grid") == std::string::npos || std::string(g) == "0.01") throw;
+    }
+  }
+  throw InputError(field, "cannot be placed on a grid", "positions that are multiples of 0.01");
 }
 
 }  // namespace pupilxt

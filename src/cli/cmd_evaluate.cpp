@@ -10,6 +10,7 @@
 #include "cli/condition_options.hpp"
 #include "cli/progress.hpp"
 #include "pupilxt/io.hpp"
+#include "pupilxt/catalogue.hpp"
 #include "pupilxt/evaluate.hpp"
 
 namespace pupilxt::cli {

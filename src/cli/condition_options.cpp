@@ -168,21 +168,4 @@ void read_config(const std::string& path, Condition& condition, Sampling& sampli
   condition = read;
 }
 
-Layout resolve_layout_on_any_grid(const std::string& argument, const std::string& field, std::string* name) {
-  if (name) {
-    name->clear();
-    const bool is_file = std::filesystem::exists(argument);
-    if (!is_file && argument.find(',') == std::string::npos) *name = argument;
-  }
-  const char* grids[] = {"1", "0.5", "0.25", "0.1", "0.05", "0.01"};
-  for (const char* g : grids) {
-    try {
-      return resolve_layout(argument, Rational::parse(g, "--grid"), field);
-    } catch (const InputError& e) {
-      if (std::string(e.what()).find("grid") == std::string::npos || std::string(g) == "0.01") throw;
-    }
-  }
-  throw InputError(field, "cannot be placed on a grid", "positions that are multiples of 0.01");
-}
-
 }  // namespace pupilxt::cli

@@ -46,8 +46,4 @@ struct SamplingArguments {
 void read_config(const std::string& path, Condition& condition, Sampling& sampling, const std::string& extra_keys = "",
                  const std::function<bool(const std::string&, const nlohmann::json&)>& extra = {});
 
-// A --layout argument on the coarsest grid of 1, 0.5, 0.25, 0.1, 0.05, 0.01 beam diameters that
-// holds it; `name` receives the catalogue key when it was one.
-Layout resolve_layout_on_any_grid(const std::string& argument, const std::string& field, std::string* name);
-
 }  // namespace pupilxt::cli
