@@ -2,9 +2,12 @@
 // a brute-force cross-check on random constraint sets, and the rules (mirror, DC gap, grid,
 // threads, limit, bad input). Cases named "[long]" are opt-in (see CMakeLists.txt).
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <random>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -422,4 +425,22 @@ TEST_CASE("search: one tree for a window of lengths finds exactly each length's 
       CHECK(found.nodes == counters.nodes.load());
     }
   }
+}
+
+TEST_CASE("a search stops on its cancel flag with Interrupted, from the first window or mid-way") {
+  std::atomic<bool> cancel{true};
+  pupilxt::SearchOptions options;
+  options.beams = 10;
+  options.cancel = &cancel;
+  CHECK_THROWS_AS(pupilxt::search_layouts(options), pupilxt::Interrupted);
+  // Raised while the threads work through a window: the search still ends with Interrupted.
+  cancel = false;
+  options.beams = 14;  // about 6 s on two cores uncancelled
+  options.threads = 2;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    cancel = true;
+  });
+  CHECK_THROWS_AS(pupilxt::search_layouts(options), pupilxt::Interrupted);
+  stopper.join();
 }

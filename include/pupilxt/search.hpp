@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,9 @@ struct SearchOptions {
   int threads = 0;                         // 0 = all available cores
   std::function<void(const SearchProgress&)> progress;  // null = silent
   double progress_interval_seconds = 3.0;
+  // When it becomes true the search stops after the subtrees in flight and throws Interrupted
+  // (pupilxt/io.hpp); nothing is returned.
+  const std::atomic<bool>* cancel = nullptr;
 
   // Throws InputError(field, problem, accepted range) for anything the search cannot run, including
   // a search that would obviously take hours (it then asks for --max-length).

@@ -137,8 +137,12 @@ void bind_layouts(py::module_& m) {
           o.limit = limit;
           o.threads = threads;
           o.validate();
-          py::gil_scoped_release release;
-          return search_layouts(o);
+          SearchResult result;
+          run_interruptible([&](const std::atomic<bool>* cancel, ProgressState&) {
+            o.cancel = cancel;
+            result = search_layouts(o);
+          }, py::none());
+          return result;
         });
 
   py::class_<CheckResult>(m, "CheckResult")

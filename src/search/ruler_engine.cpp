@@ -33,6 +33,8 @@
 
 #include <omp.h>
 
+#include "pupilxt/io.hpp"
+
 namespace pupilxt::search_detail {
 
 namespace {
@@ -464,6 +466,7 @@ WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, 
     WindowSearch<W> worker(problem, first_length, count, bounds);
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t i = 0; i < stubs.size(); ++i) {
+      if (progress.cancel && progress.cancel->load()) continue;  // an OpenMP loop cannot break
       worker.start_from(stubs[i], stub_depth);
       const std::uint64_t n = worker.take_nodes();
       worker_nodes += n;
@@ -473,6 +476,7 @@ WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, 
     }
     per_thread[omp_get_thread_num()] = std::move(worker.solutions());
   }
+  if (progress.cancel && progress.cancel->load()) throw Interrupted("search interrupted");
   result.nodes += worker_nodes;
   for (auto& list : per_thread)
     for (auto& ruler : list) result.rulers.push_back(std::move(ruler));

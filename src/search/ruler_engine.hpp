@@ -37,6 +37,7 @@ struct SearchCounters {
 // the caller throttles what it shows.
 struct ProgressHook {
   std::function<void(int marks, std::int64_t length_in_steps, std::uint64_t nodes)> report;
+  const std::atomic<bool>* cancel = nullptr;  // true: skip the remaining subtrees, throw Interrupted
 };
 
 struct WindowResult {

@@ -82,6 +82,7 @@ class SearchRun {
   SearchRun(const SearchOptions& options, int threads)
       : options_(options), problem_(ruler_problem(options)), threads_(threads),
         start_(std::chrono::steady_clock::now()) {
+    hook_.cancel = options.cancel;
     if (options.progress)
       hook_.report = [this](int marks, std::int64_t length, std::uint64_t nodes) {
         const double now = seconds();
