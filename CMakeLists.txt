@@ -211,9 +211,10 @@ if(PUPILXT_PYTHON_TESTS)
     ${CMAKE_SOURCE_DIR}/tests/python/test_package.py)
   set_tests_properties(python_package PROPERTIES LABELS unit TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PUPILXT_BINARY=$<TARGET_FILE:pupilxt>;PUPILXT_BUILD_DIR=${CMAKE_BINARY_DIR};CMAKE=${CMAKE_COMMAND}")
-  # The example at its CI size (16 px, 8 realisations, no cache): it runs and writes its PNGs.
+  # The example at its CI size (16 px, 8 realisations, no cache): it runs, writes its PNGs and
+  # (--check) reads them back: each present, of plausible size, not one uniform colour.
   add_test(NAME python_example COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/examples/design_six_beams.py
-    --small --out ${CMAKE_BINARY_DIR}/example-output)
+    --small --check --out ${CMAKE_BINARY_DIR}/example-output)
   set_tests_properties(python_example PROPERTIES LABELS unit TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()

@@ -14,6 +14,8 @@ Sampling: by default a reduced one (48 px pupil, 400 realisations in 4 bins): ab
 two cores (measured with an empty cache); the paper's size is --paper (120 px, 10,000 realisations:
 several minutes; the screening curves are cached in ~/.cache/pupilxt). --small (or
 PUPILXT_EXAMPLE_SMALL=1) is the CI size (16 px, 8 realisations): numbers too coarse to design with.
+--check (as ctest's python_example runs it) then reads each PNG back and fails unless it exists, is
+of a plausible size and is not one uniform colour.
 """
 import argparse
 import os
@@ -45,6 +47,22 @@ def draw_breakdown(axes, evaluation, what):
     axes.legend(fontsize=8)
 
 
+def check_png(path, min_bytes=5000):
+    """Fail (SystemExit) unless ``path`` is a PNG of plausible size whose pixels are not all one colour."""
+    import matplotlib.image as mpimg
+
+    if not os.path.isfile(path):
+        raise SystemExit("check: %s was not written" % path)
+    size = os.path.getsize(path)
+    pixels = mpimg.imread(path)
+    if size < min_bytes or pixels.ndim != 3 or min(pixels.shape[:2]) < 200:
+        raise SystemExit("check: %s is implausible (%d bytes, %s pixels)" % (path, size, pixels.shape))
+    spread = float(pixels[..., :3].std())
+    if not spread > 0:
+        raise SystemExit("check: %s is blank (one uniform colour)" % path)
+    print("check: %s ok (%d bytes, %dx%d px, pixel std %.3f)" % (path, size, pixels.shape[1], pixels.shape[0], spread))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=".", help="folder for the PNGs (default: here)")
@@ -52,6 +70,8 @@ def main():
     size.add_argument("--small", action="store_true", help="CI size: 16 px pupil, 8 realisations")
     size.add_argument("--paper", action="store_true", help="the paper's size: 120 px, 10,000 realisations")
     parser.add_argument("--progress", action="store_true", help="show progress")
+    parser.add_argument("--check", action="store_true",
+                        help="read the PNGs back: fail unless each exists, is of plausible size and is not blank")
     arguments = parser.parse_args()
     small = arguments.small or os.environ.get("PUPILXT_EXAMPLE_SMALL") == "1"
 
@@ -107,6 +127,9 @@ def main():
     figure.savefig(breakdown_png, dpi=100)
     plt.close(figure)
     print("wrote", pareto_png, "and", breakdown_png)
+    if arguments.check:
+        for png in (pareto_png, breakdown_png):
+            check_png(png)
 
 
 if __name__ == "__main__":

@@ -63,11 +63,35 @@ def test_search_matches_cli(tmp_path):
     assert strip(result.to_json()) == strip(cli_json(tmp_path, "search", "--beams", "8", "--quiet"))
 
 
+# OEIS A003022 (optimal Golomb ruler lengths) and A036501 (optimal rulers up to mirror image) for
+# n = 2..10, as in tests/test_search.cpp (kOptimalLength, kOptimalCount).
+OPTIMAL_LENGTH = {2: 1, 3: 3, 4: 6, 5: 11, 6: 17, 7: 25, 8: 34, 9: 44, 10: 55}
+OPTIMAL_COUNT = {2: 1, 3: 1, 4: 1, 5: 2, 6: 4, 7: 5, 8: 1, 9: 1, 10: 1}
+
+
+@pytest.mark.parametrize("beams", sorted(OPTIMAL_LENGTH))
+def test_optimal_golomb_rulers(beams):
+    result = pupilxt.search(beams)
+    assert result.proven and not result.truncated_by_limit
+    assert result.optimal_length == OPTIMAL_LENGTH[beams]
+    assert len(result.layouts) == OPTIMAL_COUNT[beams]  # one per mirror pair
+    seen = set()
+    for layout in result.layouts:
+        positions = tuple(layout.positions)
+        assert len(positions) == beams and layout.length == OPTIMAL_LENGTH[beams] and layout.non_redundant
+        mirror = tuple(OPTIMAL_LENGTH[beams] - p for p in reversed(positions))
+        assert positions not in seen and mirror not in seen
+        seen.add(positions)
+
+
 def test_search_constraints():
+    # 5 beams, every baseline at least 2 beam diameters: length 14 (the OGR-5, length 11, has a
+    # baseline of 1), three layouts up to mirror image (a brute force over the 5-mark rulers agrees).
     result = pupilxt.search(5, min_baseline=2)
+    assert result.proven and result.optimal_length == 14
+    assert sorted(tuple(l.positions) for l in result.layouts) == [
+        (0, 2, 6, 9, 14), (0, 2, 6, 11, 14), (0, 3, 8, 10, 14)]
     assert all(l.min_baseline >= 2 for l in result.layouts)
-    lengths = {n: pupilxt.search(n).optimal_length for n in range(2, 8)}
-    assert lengths == {2: 1, 3: 3, 4: 6, 5: 11, 6: 17, 7: 25}
     assert len(pupilxt.search(5, grid="0.5", min_spacing=2).layouts) >= 1
 
 
@@ -140,22 +164,58 @@ def test_rank_matches_cli(tmp_path):
     assert strip(searched.to_json()) == strip(cli_json(tmp_path, "rank", "--beams", "4", *small))
 
 
+# Run in the installed copy: every file Python opens (imports included, through the "open" audit
+# event) and every file mapped into the process must lie outside the build and source trees.
+INSTALLED_CHECK = r"""
+import os, sys
+build, source, site = sys.argv[1:4]
+opened = []
+sys.addaudithook(lambda event, args: opened.append(str(args[0])) if event == "open" and args
+                 and isinstance(args[0], (str, bytes, os.PathLike)) else None)
+import numpy as np
+import pupilxt
+assert pupilxt.__file__.startswith(site), pupilxt.__file__
+assert pupilxt._pupilxt.__file__.startswith(site), pupilxt._pupilxt.__file__
+assert os.environ["PUPILXT_LAYOUTS"].startswith(site), os.environ["PUPILXT_LAYOUTS"]
+assert not any(p.startswith(build) for p in sys.path), sys.path
+result = pupilxt.search(5)
+fourier = pupilxt.layout("mroi-fourier")
+run = pupilxt.evaluate(fourier, pupilxt.Condition.mroi_worst_case(),
+                       pupilxt.Sampling(pupil_px=16, realisations=8, bins=2, threads=1))
+assert run.delta_v2.shape == (3,) and np.all(np.isfinite(run.delta_v2))
+with open("/proc/self/maps") as maps:
+    mapped = [line.split()[-1] for line in maps if "/" in line]
+leaked = [p for p in opened + mapped if p.startswith(build + os.sep) or p.startswith(source + os.sep)]
+assert not leaked, leaked
+print(result.optimal_length, list(fourier.positions), len(pupilxt.catalogue()) > 0)
+"""
+
+
 @pytest.mark.skipif(not os.environ.get("PUPILXT_BUILD_DIR"), reason="PUPILXT_BUILD_DIR not set")
-def test_installed_package_imports(tmp_path):
-    prefix = tmp_path / "prefix"
+def test_installed_package_works_with_build_tree_out_of_reach(tmp_path):
+    # cmake --install into a temporary prefix, then move the prefix (a relocated install) and run
+    # the copy with a PYTHONPATH of the moved prefix only, from a folder outside both trees. The
+    # build tree is not renamed (the python_example test may be using it at the same time): the
+    # child proves it never opened or mapped a file of the build or source tree instead.
+    build = os.path.realpath(os.environ["PUPILXT_BUILD_DIR"])
+    source = os.path.realpath(os.path.join(os.path.dirname(__file__), "..", ".."))
     cmake = os.environ.get("CMAKE", "cmake")
-    run = subprocess.run([cmake, "--install", os.environ["PUPILXT_BUILD_DIR"], "--prefix", str(prefix)],
+    run = subprocess.run([cmake, "--install", build, "--prefix", str(tmp_path / "installed")],
                          capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
-    site = prefix / "lib" / "python3" / "dist-packages"
-    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PUPILXT_LAYOUTS")}
-    env["PYTHONPATH"] = str(site)
-    code = ("import pupilxt, sys; assert pupilxt.__file__.startswith(sys.argv[1]), pupilxt.__file__; "
-            "print(pupilxt.search(5).optimal_length, list(pupilxt.layout('mroi-fourier').positions))")
-    run = subprocess.run(["/usr/bin/python3", "-c", code, str(site)], capture_output=True, text=True,
-                         env=env, cwd=str(tmp_path))
+    moved = tmp_path / "moved"
+    os.rename(tmp_path / "installed", moved)
+    site = os.path.realpath(moved / "lib" / "python3" / "dist-packages")
+    assert os.path.isfile(os.path.join(site, "pupilxt", "__init__.py"))
+    assert os.path.isfile(os.path.join(site, "pupilxt", "layouts", "mroi-fourier.json"))
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PUPILXT_") and k != "PYTHONPATH"}
+    env["PYTHONPATH"] = site
+    (tmp_path / "elsewhere").mkdir()
+    run = subprocess.run(["/usr/bin/python3", "-c", INSTALLED_CHECK, build, source, site],
+                         capture_output=True, text=True, env=env, cwd=str(tmp_path / "elsewhere"),
+                         timeout=120)
     assert run.returncode == 0, run.stderr
-    assert run.stdout.split() == ["11.0", "[0.0,", "2.0,", "6.0]"]
+    assert run.stdout.split() == ["11.0", "[0.0,", "2.0,", "6.0]", "True"]
 
 
 def test_conditions_and_sampling():
@@ -191,6 +251,15 @@ def test_physical_conditions_match_cli(tmp_path):
     (["search", "--beams", "5", "--gap", "0.5"], lambda: pupilxt.search(5, gap=0.5)),
     (["search", "--beams", "5", "--grid", "abc"], lambda: pupilxt.search(5, grid="abc")),
     (["check", "--layout", "no-such-layout"], lambda: pupilxt.check("no-such-layout")),
+    (["search", "--beams", "5", "--max-length", "5"], lambda: pupilxt.search(5, max_length=5)),
+    (["search", "--beams", "5", "--min-spacing", "0.3"], lambda: pupilxt.search(5, min_spacing=0.3)),
+    (["simulate", "--beta", "0.5"], lambda: pupilxt.Condition(beta=0.5)),
+    (["simulate", "--delta", "2"], lambda: pupilxt.Condition(delta=2)),
+    (["simulate", "--tiptilt", "2"], lambda: pupilxt.Condition(tiptilt=2)),
+    (["simulate", "--pinhole", "--pinhole-radius", "20"], lambda: pupilxt.Condition(pinhole=True, pinhole_radius=20)),
+    (["simulate", "--realisations", "10", "--bins", "3"], lambda: pupilxt.Sampling(realisations=10, bins=3)),
+    (["evaluate", "--layout", "0,2,4"], lambda: pupilxt.evaluate(pupilxt.Layout([0, 2, 4]))),
+    (["rank", "--beams", "4", "--top", "0"], lambda: pupilxt.rank(beams=4, top=0)),
 ])
 def test_bad_values_raise_value_error_with_cli_message(cli, call):
     message = cli_error(*cli)
@@ -214,8 +283,13 @@ def test_more_bad_values():
         pupilxt.evaluate(redundant, sampling=small_sampling(16))
     with pytest.raises(ValueError, match="delta"):
         pupilxt.Condition(delta=2)
-    with pytest.raises(ValueError, match="pupil_px"):
+    # The CLI says "pupil_px: out of range (accepted: [8, 1024])"; the binding adds "an integer in".
+    with pytest.raises(ValueError, match="^pupil_px: out of range"):
         pupilxt.Sampling(pupil_px=4)
+    # The CLI's own parser words a bad --optimum choice differently ("sometimes not in
+    # {auto,always,never} (see --help)"), so only the flag name is compared here.
+    with pytest.raises(ValueError, match="^--optimum: "):
+        pupilxt.check("0,1,4", optimum="sometimes")
 
 
 def test_wrong_types_raise_type_error():
