@@ -67,8 +67,10 @@ double parse_real(const std::string& text, const std::string& field, const std::
 double real_from_json(const nlohmann::json& value, const std::string& field, const std::string& accepted);
 // The one spelling pupilxt writes: a number, or "inf" for +infinity.
 nlohmann::json real_to_json(double value);
-// A JSON integer within [lo, hi] (no truncation of fractions or of values beyond the type).
-long long integer_from_json(const nlohmann::json& value, const std::string& field, long long lo, long long hi);
+// A JSON integer within [lo, hi] (no truncation of fractions or of values beyond the type);
+// `accepted` is the error's range text ("" = "an integer in [lo, hi]").
+long long integer_from_json(const nlohmann::json& value, const std::string& field, long long lo, long long hi,
+                            const std::string& accepted = "");
 // A JSON true/false.
 bool boolean_from_json(const nlohmann::json& value, const std::string& field);
 

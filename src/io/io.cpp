@@ -122,8 +122,10 @@ nlohmann::json real_to_json(double value) {
   return value;
 }
 
-long long integer_from_json(const nlohmann::json& value, const std::string& field, long long lo, long long hi) {
-  const std::string accepted = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+long long integer_from_json(const nlohmann::json& value, const std::string& field, long long lo, long long hi,
+                            const std::string& accepted_text) {
+  const std::string accepted =
+      accepted_text.empty() ? "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]" : accepted_text;
   if (value.is_number_unsigned()) {
     const auto v = value.get<std::uint64_t>();
     if (v > static_cast<std::uint64_t>(hi)) throw InputError(field, "out of range", accepted);

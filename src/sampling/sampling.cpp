@@ -81,7 +81,7 @@ const char* Sampling::json_keys() {
 bool Sampling::set_from_json(const std::string& key, const nlohmann::json& v, const std::string& field) {
   for (const IntegerRule& rule : kIntegers)
     if (key == rule.key) {
-      assign(*this, key, integer_from_json(v, field, rule.lo, rule.hi));
+      assign(*this, key, integer_from_json(v, field, rule.lo, rule.hi, rule.accepted));  // the words validate() uses
       return true;
     }
   if (key == "seed") {
