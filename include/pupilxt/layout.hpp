@@ -26,6 +26,11 @@ struct Rational {
 
 // How many whole grid steps `value` is; throws InputError(field) when it is not a multiple.
 std::int64_t steps_of(const Rational& value, const Rational& grid_step, const std::string& field);
+// A grid step typed by the user ("1", "0.5"): InputError(field) unless an exact decimal > 0.
+Rational parse_grid_step(const std::string& text, const std::string& field);
+// A limit typed by the user (spacing, baseline, gap) in whole grid steps; "" is one step.
+// InputError(field) when it is off the grid or below one step.
+std::int64_t limit_in_steps(const std::string& text, const Rational& grid_step, const std::string& field);
 // `steps` grid steps in beam diameters as exact decimal text, e.g. 3 steps of 0.5 -> "1.5".
 std::string steps_text(std::int64_t steps, const Rational& grid_step);
 

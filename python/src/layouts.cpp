@@ -19,20 +19,14 @@ std::optional<Rational> optional_rational(const Decimal& text, const std::string
   return Rational::parse(*text, field);
 }
 
-Rational grid_step(const std::string& text) {
-  const Rational step = Rational::parse(text, "--grid");
-  if (step.numerator <= 0) throw InputError("--grid", "must be positive, got " + text, "a grid step > 0, e.g. 1 or 0.5");
-  return step;
-}
+Rational grid_step(const std::string& text) { return parse_grid_step(text, "--grid"); }
 
 std::int64_t limit_in_steps(const std::optional<std::string>& text, const Rational& step, const std::string& field) {
   if (!text) return 1;
-  const std::int64_t steps = steps_of(Rational::parse(*text, field), step, field);
-  if (steps < 1) throw InputError(field, "must be at least one grid step, got " + *text, "a multiple of the grid >= grid");
-  return steps;
+  if (text->empty()) Rational::parse(*text, field);  // None is one step; "" is a malformed limit (throws)
+  return pupilxt::limit_in_steps(*text, step, field);
 }
 
-// As the command line reads --layout for evaluate and rank: the coarsest grid that holds it.
 py::array_t<double> array_of(const std::vector<double>& values) {
   return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
 }

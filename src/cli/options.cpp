@@ -13,20 +13,7 @@ void LimitArguments::add_to(CLI::App& command) {
                      "Smallest distance between any two MTF terms, the DC term at 0 included; default: grid");
 }
 
-Rational LimitArguments::grid_step() const {
-  const Rational step = Rational::parse(grid, "--grid");
-  if (step.numerator <= 0) throw InputError("--grid", "must be positive, got " + grid, "a grid step > 0, e.g. 1 or 0.5");
-  return step;
-}
-
-namespace {
-std::int64_t limit_in_steps(const std::string& text, const Rational& step, const std::string& field) {
-  if (text.empty()) return 1;
-  const std::int64_t steps = steps_of(Rational::parse(text, field), step, field);
-  if (steps < 1) throw InputError(field, "must be at least one grid step, got " + text, "a multiple of the grid >= grid");
-  return steps;
-}
-}  // namespace
+Rational LimitArguments::grid_step() const { return parse_grid_step(grid, "--grid"); }
 
 LayoutLimits LimitArguments::limits() const {
   const Rational step = grid_step();

@@ -91,6 +91,19 @@ std::int64_t steps_of(const Rational& value, const Rational& grid_step, const st
   return static_cast<std::int64_t>(top / bottom);
 }
 
+Rational parse_grid_step(const std::string& text, const std::string& field) {
+  const Rational step = Rational::parse(text, field);
+  if (step.numerator <= 0) throw InputError(field, "must be positive, got " + text, "a grid step > 0, e.g. 1 or 0.5");
+  return step;
+}
+
+std::int64_t limit_in_steps(const std::string& text, const Rational& grid_step, const std::string& field) {
+  if (text.empty()) return 1;
+  const std::int64_t steps = steps_of(Rational::parse(text, field), grid_step, field);
+  if (steps < 1) throw InputError(field, "must be at least one grid step, got " + text, "a multiple of the grid >= grid");
+  return steps;
+}
+
 std::string steps_text(std::int64_t steps, const Rational& grid_step) {
   return Rational{steps * grid_step.numerator, grid_step.denominator}.to_string();
 }
