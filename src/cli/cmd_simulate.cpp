@@ -38,8 +38,6 @@ int run_simulate(SimulateArguments& a) {
   a.condition.apply_to(condition);
   a.sampling.apply_to(sampling);
   if (!a.separation.empty()) separation = parse_real(a.separation, "--separation", "beam diameters, 0 for the paper's default");
-  condition.validate(2, "");
-  sampling.validate();
 
   Progress progress(!a.quiet && isatty(STDERR_FILENO));
   SimulationControl control;
