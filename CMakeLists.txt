@@ -31,6 +31,25 @@ pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(FFTW3F REQUIRED IMPORTED_TARGET fftw3f)
 pkg_check_modules(CFITSIO IMPORTED_TARGET cfitsio)
 
+# MPI (docs/cluster.md): AUTO builds it in when an MPI library is found (Debian: libopenmpi-dev),
+# ON requires it, OFF leaves it out. The same binary runs without mpirun either way.
+set(PUPILXT_MPI AUTO CACHE STRING "Build MPI support: AUTO, ON or OFF")
+set_property(CACHE PUPILXT_MPI PROPERTY STRINGS AUTO ON OFF)
+set(PUPILXT_MPI_BUILT OFF)
+if(PUPILXT_MPI STREQUAL "ON")
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  set(PUPILXT_MPI_BUILT ON)
+elseif(PUPILXT_MPI STREQUAL "AUTO")
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(PUPILXT_MPI_BUILT ON)
+  else()
+    message(STATUS "pupilxt: no MPI library found, MPI support left out (apt-get install libopenmpi-dev openmpi-bin)")
+  endif()
+elseif(NOT PUPILXT_MPI STREQUAL "OFF")
+  message(FATAL_ERROR "PUPILXT_MPI must be AUTO, ON or OFF (got ${PUPILXT_MPI})")
+endif()
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 configure_file(src/version.hpp.in ${CMAKE_BINARY_DIR}/generated/pupilxt/version.hpp @ONLY)
@@ -53,6 +72,10 @@ target_link_libraries(pupilxt_core PUBLIC
 if(CFITSIO_FOUND)
   target_link_libraries(pupilxt_core PUBLIC PkgConfig::CFITSIO)
   target_compile_definitions(pupilxt_core PUBLIC PUPILXT_HAVE_CFITSIO=1)
+endif()
+if(PUPILXT_MPI_BUILT)
+  target_link_libraries(pupilxt_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(pupilxt_core PRIVATE PUPILXT_HAVE_MPI=1)
 endif()
 
 # Run-time data (the catalogue, the plot and report scripts), found by the executables relative to
@@ -159,6 +182,7 @@ install(FILES ${PUPILXT_LAYOUT_FILES} DESTINATION share/pupilxt/layouts)
 install(PROGRAMS ${PUPILXT_SCRIPT_FILES} DESTINATION share/pupilxt/scripts)
 set(PUPILXT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pupilxt)
 install(EXPORT pupilxtTargets NAMESPACE pupilxt:: DESTINATION ${PUPILXT_CMAKE_DIR})
+set(PUPILXT_CONFIG_MPI ${PUPILXT_MPI_BUILT})
 if(CFITSIO_FOUND)
   set(PUPILXT_CONFIG_CFITSIO ON)
 else()
@@ -193,6 +217,12 @@ if(EXISTS /usr/bin/python3)
   # Numbers do not move: a fixed set of commands against JSON recorded before the core refactor.
   add_test(NAME numbers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_numbers.py $<TARGET_FILE:pupilxt>)
   set_tests_properties(plots report_browser numbers PROPERTIES LABELS unit)
+endif()
+# MPI runs against one process (tests/mpi/test_mpi.py): needs mpirun (Debian: openmpi-bin).
+if(PUPILXT_MPI_BUILT AND MPIEXEC_EXECUTABLE AND EXISTS /usr/bin/python3)
+  add_test(NAME mpi COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/mpi/test_mpi.py $<TARGET_FILE:pupilxt>
+    ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi PROPERTIES LABELS unit TIMEOUT 600)
 endif()
 # The Python package against the CLI (same numbers, same errors), when the module is built and
 # /usr/bin/python3 has pytest and numpy (python3-pytest, python3-numpy).

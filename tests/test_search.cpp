@@ -198,7 +198,7 @@ TEST_CASE("search: the engine itself visits each mirror pair about once (the mid
     pupilxt::search_detail::RulerProblem problem{beams, 1, 1};
     pupilxt::search_detail::SpanBounds bounds(beams, 0);  // weak but valid bounds
     const auto raw = pupilxt::search_detail::enumerate_lengths(problem, kOptimalLength[beams - 2], 1, bounds, 1,
-                                                               counters, {});
+                                                               counters, {}, pupilxt::cluster::Communicator::single_process());
     CAPTURE(beams);
     CHECK(raw.rulers.size() == kOptimalCount[beams - 2]);
   }
@@ -418,7 +418,7 @@ TEST_CASE("search: one tree for a window of lengths finds exactly each length's 
     for (const int threads : {1, 2}) {
       pupilxt::search_detail::SearchCounters counters;
       const auto found = pupilxt::search_detail::enumerate_lengths(problem, w.first, w.count, weak, threads,
-                                                                   counters, {});
+                                                                   counters, {}, pupilxt::cluster::Communicator::single_process());
       std::set<Marks> canonical;
       for (const auto& ruler : found.rulers) canonical.insert(std::min(ruler, mirror_of(ruler)));
       CHECK(canonical == expected);

@@ -14,6 +14,7 @@ packages=(
   python3 python3-numpy python3-matplotlib   # plotting tools
   chromium                           # headless browser for the report test
   pybind11-dev python3-pybind11 python3-pytest   # the Python package (python/) and its tests
+  libopenmpi-dev openmpi-bin         # MPI runs under mpirun/srun (docs/cluster.md) and their test
 )
 
 missing=()

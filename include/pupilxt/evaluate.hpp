@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pupilxt/cluster.hpp"
 #include "pupilxt/conditions.hpp"
 #include "pupilxt/layout.hpp"
 #include "pupilxt/sampling.hpp"
@@ -101,6 +102,9 @@ struct EvaluateControl {
   const std::atomic<bool>* cancel = nullptr;
   std::string checkpoint_path;               // per condition: path + ".c<i>"; resumed when present
   bool curves = true;                        // also the measured V^2 over all spatial frequencies
+  // The processes sharing the run (mpirun): realisations and candidates are spread over them, the
+  // root alone writes checkpoints and the cache. Null: this process alone.
+  const cluster::Communicator* communicator = nullptr;
 };
 
 // Throws InputError for a layout the beams cannot take (spacing below a stop, redundant), deltas

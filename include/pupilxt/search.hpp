@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pupilxt/cluster.hpp"
 #include "pupilxt/layout.hpp"
 
 namespace pupilxt {
@@ -40,6 +41,9 @@ struct SearchOptions {
   // When it becomes true the search stops after the subtrees in flight and throws Interrupted
   // (pupilxt/io.hpp); nothing is returned.
   const std::atomic<bool>* cancel = nullptr;
+  // The processes sharing the search (mpirun): the subtrees of each large window are handed out to
+  // them as they ask; the result is the same for any count. Null: this process alone.
+  const cluster::Communicator* communicator = nullptr;
 
   // Throws InputError(field, problem, accepted range) for anything the search cannot run, including
   // a search that would obviously take hours (it then asks for --max-length).
@@ -65,7 +69,8 @@ struct SearchResult {
   bool truncated_by_limit = false;           // --limit cut the list (more layouts may exist)
   std::uint64_t nodes = 0;                   // marks placed, all threads, bounds included
   double seconds = 0;
-  int threads = 1;
+  int threads = 1;                           // per process
+  int processes = 1;                         // MPI processes that shared the search
 
   double optimal_length_in_beam_diameters() const;
   // The table of layouts (positions, length, shortest baseline, smallest gap), then a few lines:

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pupilxt/cluster.hpp"
 #include "pupilxt/conditions.hpp"
 #include "pupilxt/sampling.hpp"
 
@@ -71,6 +72,8 @@ struct SimulationControl {
   const std::atomic<bool>* cancel = nullptr;
   // Finished bins are saved here as they complete; an existing file with the same parameters is resumed.
   std::string checkpoint_path;
+  // The processes sharing the realisations (mpirun); the root alone writes the checkpoint. Null: this one.
+  const cluster::Communicator* communicator = nullptr;
 };
 
 // Two beams, beam 1 at 0 and beam 2 at `separation` beam diameters (0: the paper's 4, or beta when

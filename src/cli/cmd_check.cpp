@@ -37,7 +37,7 @@ int run_check(const CheckArguments& arguments) {
 
 }  // namespace
 
-void add_check_command(CLI::App& app, ExitStatus& status) {
+void add_check_command(CLI::App& app, CommandContext& context) {
   auto arguments = std::make_shared<CheckArguments>();
   CLI::App* command = app.add_subcommand(
       "check", "Check a proposed layout: redundancy, spacing, baseline, MTF gaps, distance from the optimum. "
@@ -50,7 +50,9 @@ void add_check_command(CLI::App& app, ExitStatus& status) {
       ->check(CLI::IsMember({"auto", "always", "never"}))
       ->capture_default_str();
   command->add_option("--json", arguments->json_path, "Write the check as JSON to this file");
-  command->callback([arguments, &status] { status.value = run_check(*arguments); });
+  command->callback([arguments, &context] {
+    if (context.is_root()) context.exit_status = run_check(*arguments);  // under mpirun: the root alone
+  });
 }
 
 }  // namespace pupilxt::cli

@@ -32,7 +32,7 @@ PhysicalConditions conditions_of(const ConditionsArguments& arguments) {
 
 }  // namespace
 
-void add_conditions_command(CLI::App& app, ExitStatus&) {
+void add_conditions_command(CLI::App& app, CommandContext& context) {
   auto arguments = std::make_shared<ConditionsArguments>();
   auto& c = arguments->conditions;
   CLI::App* command = app.add_subcommand(
@@ -63,7 +63,8 @@ void add_conditions_command(CLI::App& app, ExitStatus&) {
       ->capture_default_str();
   command->add_option("--config", arguments->config_path, "Read the conditions from a JSON file instead");
   command->add_option("--json", arguments->json_path, "Write the result as JSON");
-  command->callback([arguments] {
+  command->callback([arguments, &context] {
+    if (!context.is_root()) return;  // nothing to share: the other MPI processes do nothing
     const PhysicalConditions physical = conditions_of(*arguments);
     const DimensionlessConditions result = to_dimensionless(physical);
     std::cout << brief_report(physical, result);

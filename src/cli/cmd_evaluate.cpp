@@ -26,7 +26,7 @@ struct EvaluateCommand {
   bool quiet = false;
 };
 
-int run_evaluate(EvaluateCommand& a) {
+int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   std::string name;
   const Layout layout = resolve_layout_on_any_grid(a.layout, "--layout", &name);
   Condition base = a.conditions.preset;
@@ -34,8 +34,10 @@ int run_evaluate(EvaluateCommand& a) {
   if (!a.config_path.empty()) read_config(a.config_path, base, sampling);
   a.sampling.apply_to(sampling);
   const std::vector<Condition> envelope = a.conditions.envelope(base);
-  Progress progress(!a.quiet && isatty(STDERR_FILENO));
+  const bool root = context.is_root();
+  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
   EvaluateControl control;
+  control.communicator = &context.processes;
   control.curves = !a.no_curves;
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
   control.checkpoint_path = a.checkpoint_path;
@@ -43,8 +45,9 @@ int run_evaluate(EvaluateCommand& a) {
   const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
     control.cancel = cancel;
     result = evaluate_layout(layout, envelope, sampling, control, name);
-  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*");
+  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
   if (!finished) return 130;
+  if (!root) return 0;  // the root alone writes
   if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
   if (!a.images_path.empty()) write_evaluation_images(result, a.images_path);
   if (!a.quiet) std::cout << result.brief_report();
@@ -53,7 +56,7 @@ int run_evaluate(EvaluateCommand& a) {
 
 }  // namespace
 
-void add_evaluate_command(CLI::App& app, ExitStatus& status) {
+void add_evaluate_command(CLI::App& app, CommandContext& context) {
   auto a = std::make_shared<EvaluateCommand>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Full n-beam crosstalk simulation of one layout, per baseline");
   cmd->add_option("--layout", a->layout, "positions (0,3,9,11,16), a JSON file, or a catalogue name")->required();
@@ -65,7 +68,7 @@ void add_evaluate_command(CLI::App& app, ExitStatus& status) {
   cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");
   cmd->add_flag("--no-curves", a->no_curves, "skip the V^2 curve over all spatial frequencies");
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
-  cmd->callback([a, &status] { status.value = run_evaluate(*a); });
+  cmd->callback([a, &context] { context.exit_status = run_evaluate(*a, context); });
 }
 
 }  // namespace pupilxt::cli

@@ -39,24 +39,27 @@ std::string interpreter() { return std::filesystem::exists("/usr/bin/python3") ?
   throw InputError("python3", std::string("cannot be started: ") + std::strerror(errno), "Debian's python3 with matplotlib");
 }
 
-void add_passthrough(CLI::App& app, const std::string& name, const std::string& help, const std::string& script) {
+void add_passthrough(CLI::App& app, const std::string& name, const std::string& help, const std::string& script,
+                     const CommandContext& context) {
   CLI::App* cmd = app.add_subcommand(name, help);
   cmd->allow_extras();
   cmd->prefix_command();  // everything after the subcommand goes to the script as typed
   cmd->set_help_flag();   // --help too
-  cmd->callback([cmd, script] { run_script(script, cmd->remaining()); });
+  cmd->callback([cmd, script, &context] {
+    if (context.is_root()) run_script(script, cmd->remaining());  // under mpirun: the root alone
+  });
 }
 
 }  // namespace
 
-void add_plot_command(CLI::App& app, ExitStatus&) {
+void add_plot_command(CLI::App& app, CommandContext& context) {
   add_passthrough(app, "plot", "Plot pupilxt JSON: plot {layout,curve,evaluate,rank} IN.json... -o OUT.png|svg",
-                  "pupilxt_plot.py");
+                  "pupilxt_plot.py", context);
 }
 
-void add_report_command(CLI::App& app, ExitStatus&) {
+void add_report_command(CLI::App& app, CommandContext& context) {
   add_passthrough(app, "report", "One self-contained HTML report of a rank (or evaluate) JSON: report RANK.json -o OUT.html",
-                  "pupilxt_report.py");
+                  "pupilxt_report.py", context);
 }
 
 }  // namespace pupilxt::cli

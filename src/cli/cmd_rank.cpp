@@ -52,7 +52,7 @@ void read_candidates(const std::string& path, RankOptions& o) {
   }
 }
 
-int run_rank(RankCommand& a) {
+int run_rank(RankCommand& a, const CommandContext& context) {
   RankOptions o;
   if (!a.candidates_path.empty()) {
     read_candidates(a.candidates_path, o);
@@ -70,15 +70,18 @@ int run_rank(RankCommand& a) {
   o.top = a.top;
   o.verify = a.verify;
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
-  Progress progress(!a.quiet && isatty(STDERR_FILENO));
+  const bool root = context.is_root();
+  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
   EvaluateControl control;
+  control.communicator = &context.processes;
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
   RankResult result;
   const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
     control.cancel = cancel;
     result = rank_layouts(o, control);
-  }, "nothing written (screening curves already finished are cached)");
+  }, "nothing written (screening curves already finished are cached)", root);
   if (!finished) return 130;
+  if (!root) return 0;  // the root alone writes
   if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
   if (!a.quiet) std::cout << result.brief_report();
   return 0;
@@ -86,7 +89,7 @@ int run_rank(RankCommand& a) {
 
 }  // namespace
 
-void add_rank_command(CLI::App& app, ExitStatus& status) {
+void add_rank_command(CLI::App& app, CommandContext& context) {
   auto a = std::make_shared<RankCommand>();
   CLI::App* cmd = app.add_subcommand("rank", "Rank candidate layouts by worst crosstalk (screened, best verified)");
   cmd->add_option("--beams", a->beams, "number of beams")->capture_default_str();
@@ -105,7 +108,7 @@ void add_rank_command(CLI::App& app, ExitStatus& status) {
   cmd->add_flag("--no-cache", a->no_cache, "neither read nor write cached screening curves");
   cmd->add_option("--json", a->json_path, "write the ranking as JSON (docs/evaluate.md)");
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
-  cmd->callback([a, &status] { status.value = run_rank(*a); });
+  cmd->callback([a, &context] { context.exit_status = run_rank(*a, context); });
 }
 
 }  // namespace pupilxt::cli

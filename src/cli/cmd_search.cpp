@@ -28,7 +28,7 @@ struct SearchArguments {
   bool quiet = false;
 };
 
-SearchOptions search_options(const SearchArguments& arguments) {
+SearchOptions search_options(const SearchArguments& arguments, const CommandContext& context) {
   SearchOptions options;
   options.beams = arguments.beams;
   arguments.limits.apply_to(options);
@@ -36,7 +36,8 @@ SearchOptions search_options(const SearchArguments& arguments) {
   options.slack = optional_rational(arguments.slack, "--slack");
   if (arguments.limit_given) options.limit = arguments.limit;
   options.threads = arguments.threads;
-  if (!arguments.quiet && ::isatty(STDERR_FILENO)) {
+  options.communicator = &context.processes;
+  if (context.is_root() && !arguments.quiet && ::isatty(STDERR_FILENO)) {
     options.progress = [](const SearchProgress& progress) {
       std::fprintf(stderr, "\rsearching %d beams, lengths from %lld steps: %.3g nodes, %.3g nodes/s, %.0f s   ",
                    progress.beams, static_cast<long long>(progress.length_bound_in_steps),
@@ -49,8 +50,8 @@ SearchOptions search_options(const SearchArguments& arguments) {
   return options;
 }
 
-void run_search(const SearchArguments& arguments) {
-  const SearchOptions options = search_options(arguments);
+void run_search(const SearchArguments& arguments, const CommandContext& context) {
+  const SearchOptions options = search_options(arguments, context);
   // The progress line is rewritten in place; wipe it before the table or an error message.
   auto clear_progress = [&] {
     if (options.progress) std::fprintf(stderr, "\r%78s\r", "");
@@ -63,13 +64,14 @@ void run_search(const SearchArguments& arguments) {
     throw;
   }
   clear_progress();
+  if (!context.is_root()) return;  // the root alone writes
   std::cout << result.brief_report();
   if (!arguments.json_file.empty()) write_json_atomically(arguments.json_file, result.to_json());
 }
 
 }  // namespace
 
-void add_search_command(CLI::App& app, ExitStatus& status) {
+void add_search_command(CLI::App& app, CommandContext& context) {
   auto arguments = std::make_shared<SearchArguments>();
   CLI::App* command = app.add_subcommand(
       "search", "List the optimal (shortest) non-redundant beam layouts, or all up to a length, exactly");
@@ -85,10 +87,10 @@ void add_search_command(CLI::App& app, ExitStatus& status) {
   command->add_option("--threads", arguments->threads, "Threads (0: all cores)")->capture_default_str();
   command->add_option("--json", arguments->json_file, "Also write the result as JSON to this file");
   command->add_flag("--quiet", arguments->quiet, "No progress on stderr");
-  command->callback([arguments, &status, limit] {
+  command->callback([arguments, &context, limit] {
     arguments->limit_given = limit->count() > 0;
-    run_search(*arguments);
-    status.value = 0;
+    run_search(*arguments, context);
+    context.exit_status = 0;
   });
 }
 

@@ -25,7 +25,7 @@ struct SimulateArguments {
   bool quiet = false;
 };
 
-int run_simulate(SimulateArguments& a) {
+int run_simulate(SimulateArguments& a, const CommandContext& context) {
   Condition condition = a.condition.preset;
   Sampling sampling;
   double separation = 0;
@@ -39,16 +39,19 @@ int run_simulate(SimulateArguments& a) {
   a.sampling.apply_to(sampling);
   if (!a.separation.empty()) separation = parse_real(a.separation, "--separation", "beam diameters, 0 for the paper's default");
 
-  Progress progress(!a.quiet && isatty(STDERR_FILENO));
+  const bool root = context.is_root();
+  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
   SimulationControl control;
+  control.communicator = &context.processes;
   control.progress = [&progress](long done, long total) { progress.update("", done, total); };
   control.checkpoint_path = a.checkpoint_path;
   SimulationResult result;
   const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
     control.cancel = cancel;
     result = simulate(condition, sampling, separation, control);
-  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path);
+  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path, root);
   if (!finished) return 130;
+  if (!root) return 0;  // the root alone writes
 
   if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
   if (!a.csv_path.empty()) write_text_atomically(a.csv_path, result.to_csv());
@@ -60,7 +63,7 @@ int run_simulate(SimulateArguments& a) {
 
 }  // namespace
 
-void add_simulate_command(CLI::App& app, ExitStatus& status) {
+void add_simulate_command(CLI::App& app, CommandContext& context) {
   auto a = std::make_shared<SimulateArguments>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate two-beam crosstalk (the paper's pipeline) and estimate V^2(f)");
   a->condition.add_to(*cmd, Condition::paper_two_beam(), false);
@@ -73,7 +76,7 @@ void add_simulate_command(CLI::App& app, ExitStatus& status) {
   cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins here; rerun to resume");
   cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");
   cmd->add_flag("--quiet", a->quiet, "no progress bar or summary");
-  cmd->callback([a, &status] { status.value = run_simulate(*a); });
+  cmd->callback([a, &context] { context.exit_status = run_simulate(*a, context); });
 }
 
 }  // namespace pupilxt::cli

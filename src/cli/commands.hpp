@@ -4,20 +4,26 @@
 // cannot be written (exit 4), and return the exit status (main.cpp maps the rest).
 #include <CLI/CLI.hpp>
 
+#include "pupilxt/cluster.hpp"
+
 namespace pupilxt::cli {
 
-// The exit status the chosen subcommand asks for; set by its callback.
-struct ExitStatus {
-  int value = 0;
+// What every subcommand gets: the processes of the run (one, or K under mpirun: search, simulate,
+// evaluate and rank share their work; the others run on the root) and the exit status it asks for.
+struct CommandContext {
+  const cluster::Communicator& processes;
+  int exit_status = 0;
+  // The root alone prints, shows progress and writes files.
+  bool is_root() const { return processes.is_root(); }
 };
 
-void add_search_command(CLI::App& app, ExitStatus& status);
-void add_check_command(CLI::App& app, ExitStatus& status);
-void add_simulate_command(CLI::App& app, ExitStatus& status);
-void add_conditions_command(CLI::App& app, ExitStatus& status);
-void add_evaluate_command(CLI::App& app, ExitStatus& status);
-void add_rank_command(CLI::App& app, ExitStatus& status);
-void add_plot_command(CLI::App& app, ExitStatus& status);
-void add_report_command(CLI::App& app, ExitStatus& status);
+void add_search_command(CLI::App& app, CommandContext& context);
+void add_check_command(CLI::App& app, CommandContext& context);
+void add_simulate_command(CLI::App& app, CommandContext& context);
+void add_conditions_command(CLI::App& app, CommandContext& context);
+void add_evaluate_command(CLI::App& app, CommandContext& context);
+void add_rank_command(CLI::App& app, CommandContext& context);
+void add_plot_command(CLI::App& app, CommandContext& context);
+void add_report_command(CLI::App& app, CommandContext& context);
 
 }  // namespace pupilxt::cli

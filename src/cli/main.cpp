@@ -1,10 +1,14 @@
 // pupilxt: the command-line front end. Each subcommand lives in its own cmd_*.cpp.
+#include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <new>
 #include <string>
+#include <thread>
 
 #include "cli/commands.hpp"
+#include "pupilxt/cluster.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
 
@@ -26,31 +30,16 @@ std::string one_line_failure(const CLI::App*, const CLI::Error& error) {
 }
 
 // The one-line message of an error that is not a bug.
-int reported(const std::exception& error, int status) {
-  std::cerr << "pupilxt: error: " << error.what() << "\n";
+int reported(const std::string& message, int status) {
+  std::cerr << message << "\n";
   return status;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"pupilxt: layouts and crosstalk for image-plane beam combiners"};
-  app.set_version_flag("--version", std::string("pupilxt ") + pupilxt::kVersion);
-  app.require_subcommand(1);
-  app.failure_message(one_line_failure);
-
-  pupilxt::cli::ExitStatus status;
-  pupilxt::cli::add_search_command(app, status);
-  pupilxt::cli::add_check_command(app, status);
-  pupilxt::cli::add_simulate_command(app, status);
-  pupilxt::cli::add_conditions_command(app, status);
-  pupilxt::cli::add_evaluate_command(app, status);
-  pupilxt::cli::add_rank_command(app, status);
-  pupilxt::cli::add_plot_command(app, status);
-  pupilxt::cli::add_report_command(app, status);
-
+// The exit status and one-line message of the exception in flight (or of CLI11's help/version,
+// which print themselves and exit 0).
+int failure(CLI::App& app, std::string& message) {
   try {
-    app.parse(argc, argv);
+    throw;
   } catch (const CLI::CallForHelp& help) {
     return app.exit(help);
   } catch (const CLI::CallForAllHelp& help) {
@@ -61,20 +50,85 @@ int main(int argc, char** argv) {
     app.exit(error);
     return kBadInput;
   } catch (const pupilxt::InputError& error) {
-    return reported(error, kBadInput);
+    message = std::string("pupilxt: error: ") + error.what();
+    return kBadInput;
   } catch (const pupilxt::OutputError& error) {
-    return reported(error, kOutputFailed);
+    message = std::string("pupilxt: error: ") + error.what();
+    return kOutputFailed;
   } catch (const pupilxt::ResourceError& error) {
-    return reported(error, kOutOfMemory);
+    message = std::string("pupilxt: error: ") + error.what();
+    return kOutOfMemory;
   } catch (const pupilxt::Interrupted&) {
-    std::cerr << "pupilxt: interrupted\n";
+    message = "pupilxt: interrupted";
     return kInterrupted;
   } catch (const std::bad_alloc&) {
-    std::cerr << "pupilxt: error: not enough memory (smaller sizes or fewer threads need less)\n";
+    message = "pupilxt: error: not enough memory (smaller sizes or fewer threads need less)";
     return kOutOfMemory;
   } catch (const std::exception& error) {
-    std::cerr << "pupilxt: internal error: " << error.what() << "\n";
+    message = std::string("pupilxt: internal error: ") + error.what();
     return kInternalError;
   }
-  return status.value;
+}
+
+// Under mpirun a failed process must end the job, or the others wait for it in their next
+// collective step. The root reports and ends it; another process first gives the root (which
+// usually fails alike, bad input being the same everywhere) a moment to do so, then reports
+// its own failure and ends the job itself.
+[[noreturn]] void end_job(const pupilxt::cluster::Communicator& processes, const std::string& message, int status) {
+  if (!processes.is_root()) std::this_thread::sleep_for(std::chrono::seconds(3));
+  if (!message.empty())
+    std::cerr << (processes.is_root() ? message : message + " (MPI process " + std::to_string(processes.rank()) + ")")
+              << std::endl;
+  processes.abort(status);
+}
+
+// "pupilxt: 2 MPI processes, 1.2 MB in 340 messages": what the processes sent each other.
+void report_traffic(const pupilxt::cluster::Communicator& processes) {
+  const pupilxt::cluster::Traffic mine = processes.traffic();
+  const std::uint64_t bytes = processes.sum(mine.bytes_sent), messages = processes.sum(mine.messages);
+  if (processes.is_root())
+    std::fprintf(stderr, "pupilxt: %d MPI processes; %.3g MB sent in %llu messages\n", processes.size(),
+                 static_cast<double>(bytes) / 1e6, static_cast<unsigned long long>(messages));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::unique_ptr<pupilxt::cluster::Communicator> processes;
+  try {
+    processes = pupilxt::cluster::Communicator::Create();
+  } catch (const std::exception& error) {
+    return reported(std::string("pupilxt: error: ") + error.what(), kInternalError);
+  }
+  CLI::App app{"pupilxt: layouts and crosstalk for image-plane beam combiners"};
+  app.set_version_flag("--version", std::string("pupilxt ") + pupilxt::kVersion + ", " +
+                                        pupilxt::cluster::build_description());
+  app.require_subcommand(1);
+  app.failure_message(one_line_failure);
+
+  pupilxt::cli::CommandContext context{*processes};
+  pupilxt::cli::add_search_command(app, context);
+  pupilxt::cli::add_check_command(app, context);
+  pupilxt::cli::add_simulate_command(app, context);
+  pupilxt::cli::add_conditions_command(app, context);
+  pupilxt::cli::add_evaluate_command(app, context);
+  pupilxt::cli::add_rank_command(app, context);
+  pupilxt::cli::add_plot_command(app, context);
+  pupilxt::cli::add_report_command(app, context);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success&) {
+    if (!processes->is_root()) return 0;  // --help, --version: printed once, by the root
+    std::string ignored;
+    return failure(app, ignored);
+  } catch (...) {
+    std::string message;
+    const int status = failure(app, message);
+    if (processes->size() > 1 && status != 0) end_job(*processes, message, status);
+    return message.empty() ? status : reported(message, status);
+  }
+  if (processes->size() > 1 && context.exit_status == 130) end_job(*processes, "", 130);
+  if (processes->size() > 1) report_traffic(*processes);
+  return context.exit_status;
 }

@@ -10,9 +10,9 @@ namespace pupilxt::cli {
 namespace {
 std::atomic<bool> g_interrupted{false};
 
-extern "C" void on_sigint(int) {
+extern "C" void on_interrupt(int signal) {
   g_interrupted.store(true);
-  std::signal(SIGINT, SIG_DFL);
+  std::signal(signal, SIG_DFL);
 }
 }  // namespace
 
@@ -55,21 +55,25 @@ void Progress::finish() {
 
 InterruptGuard::InterruptGuard() {
   g_interrupted = false;
-  previous_ = std::signal(SIGINT, on_sigint);
+  previous_ = std::signal(SIGINT, on_interrupt);
+  previous_term_ = std::signal(SIGTERM, on_interrupt);
 }
 
-InterruptGuard::~InterruptGuard() { std::signal(SIGINT, previous_); }
+InterruptGuard::~InterruptGuard() {
+  std::signal(SIGINT, previous_);
+  std::signal(SIGTERM, previous_term_);
+}
 
 const std::atomic<bool>* InterruptGuard::flag() const { return &g_interrupted; }
 
 bool run_interruptible(Progress& progress, const std::function<void(const std::atomic<bool>*)>& work,
-                       const std::string& what_survives) {
+                       const std::string& what_survives, bool announce) {
   const InterruptGuard interrupt;
   try {
     work(interrupt.flag());
   } catch (const Interrupted&) {
     progress.finish();
-    std::cerr << "pupilxt: interrupted; " << what_survives << "\n";
+    if (announce) std::cerr << "pupilxt: interrupted; " << what_survives << "\n";
     return false;
   } catch (...) {
     progress.finish();

@@ -23,8 +23,9 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_{};
 };
 
-// While alive, the first Ctrl-C sets flag() (the run stops at its next chunk); a second one ends
-// the process at once (outputs are written atomically, so nothing half-written is left).
+// While alive, the first Ctrl-C or SIGTERM (what mpirun, srun and scancel send) sets flag() (the
+// run stops at its next chunk); a second one ends the process at once (outputs are written
+// atomically, so nothing half-written is left).
 class InterruptGuard {
  public:
   InterruptGuard();
@@ -35,11 +36,12 @@ class InterruptGuard {
 
  private:
   void (*previous_)(int);
+  void (*previous_term_)(int);
 };
 
 // Runs `work` with Ctrl-C as its cancel flag and `progress` finished afterwards. Returns false
-// (after printing "pupilxt: interrupted; <what_survives>") when the run was interrupted.
+// (after printing "pupilxt: interrupted; <what_survives>" when `announce`) when it was interrupted.
 bool run_interruptible(Progress& progress, const std::function<void(const std::atomic<bool>* cancel)>& work,
-                       const std::string& what_survives);
+                       const std::string& what_survives, bool announce = true);
 
 }  // namespace pupilxt::cli

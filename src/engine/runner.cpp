@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <fstream>
@@ -31,10 +32,16 @@ void write_checkpoint(const RunControl& c, std::size_t width, const std::vector<
   write_text_atomically(c.checkpoint_path, doc.dump() + "\n");
 }
 
-void read_checkpoint(const RunControl& c, std::size_t width, std::vector<BinSums>& bins) {
-  std::error_code ec;
-  if (!std::filesystem::exists(c.checkpoint_path, ec)) return;
-  const nlohmann::json doc = read_json_file(c.checkpoint_path);
+void read_checkpoint(const RunControl& c, const cluster::Communicator& processes, std::size_t width,
+                     std::vector<BinSums>& bins) {
+  // The root reads; every process parses the same text, so all resume the same bins (or all stop).
+  const std::string text = cluster::read_on_root(processes, [&]() -> std::string {
+    std::error_code ec;
+    if (!std::filesystem::exists(c.checkpoint_path, ec)) return "";
+    return read_json_file(c.checkpoint_path).dump();
+  }, "checkpoint");
+  if (text.empty()) return;
+  const nlohmann::json doc = nlohmann::json::parse(text);
   if (!doc.is_object() || doc.value("format", "") != c.checkpoint_format || doc.value("version", 0) != 2)
     throw InputError("checkpoint", "is not a checkpoint of this command", "a file written by --checkpoint");
   if (doc.at("parameters") != c.fingerprint)
@@ -52,6 +59,199 @@ void read_checkpoint(const RunControl& c, std::size_t width, std::vector<BinSums
   }
 }
 
+// Bytes of doubles, for messages between processes (bit for bit).
+void append(std::string& bytes, const void* data, std::size_t size) {
+  bytes.append(static_cast<const char*>(data), size);
+}
+
+// One run of realisations: its chunks, the bins they fill and the checkpoint they go to. A chunk
+// is `chunk` consecutive realisations of one bin; its sums are kept apart until its bin is
+// complete, then added in chunk order, so a bin's sums do not depend on who computed which chunk.
+class ChunkRun {
+ public:
+  ChunkRun(const Engine& engine, const RunPlan& plan, const std::function<Accumulate()>& make_worker,
+           const RunControl& control)
+      : engine_(engine), plan_(plan), make_worker_(make_worker), control_(control),
+        processes_(cluster::or_single(control.communicator)),
+        per_bin_(plan.realisations / plan.bins), chunk_(std::max<long>(1, (per_bin_ + 24) / 25)),
+        chunks_per_bin_((per_bin_ + chunk_ - 1) / chunk_), bins_(plan.bins), pending_(plan.bins) {
+    if (!control.checkpoint_path.empty()) read_checkpoint(control, processes_, plan.width, bins_);
+    for (int b = 0; b < plan.bins; ++b)
+      if (bins_[b].done) done_ += bins_[b].realisations;
+      else pending_[b] = {std::vector<std::vector<double>>(chunks_per_bin_), chunks_per_bin_};
+  }
+
+  std::vector<BinSums> run() {
+    std::vector<long> work;  // global chunk ids (bin * chunks_per_bin + c) still to do
+    for (int b = 0; b < plan_.bins; ++b)
+      if (!bins_[b].done)
+        for (long c = 0; c < chunks_per_bin_; ++c) work.push_back(b * chunks_per_bin_ + c);
+    report();
+    if (processes_.size() == 1) {
+      compute(work, [&](long id, std::vector<double>&& sums) { finish_chunk(id, std::move(sums)); });
+    } else {
+      run_in_rounds(work);
+    }
+    for (const auto& b : bins_)
+      if (!b.done) throw Interrupted("simulation interrupted; finished bins are in the checkpoint");
+    return std::move(bins_);
+  }
+
+ private:
+  struct Pending {
+    std::vector<std::vector<double>> sums;  // per chunk
+    long remaining = 0;
+  };
+
+  bool cancelled() const { return control_.cancel && control_.cancel->load(); }
+
+  // The chunks work[i] taken by this process's threads from `take` (a local counter or a queue
+  // shared with the other processes); finished(id, sums) is called under the lock.
+  void compute(const std::vector<long>& work, const std::function<void(long, std::vector<double>&&)>& finished) {
+    std::unique_ptr<cluster::WorkQueue> queue = processes_.share_work(static_cast<std::int64_t>(work.size()), plan_.threads);
+    const int threads = static_cast<int>(std::min<long>(plan_.threads, std::max<std::size_t>(1, work.size())));
+    std::atomic<bool> failed{false};
+    std::exception_ptr error;
+    auto fail = [&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!error) error = std::current_exception();
+      failed = true;
+    };
+#pragma omp parallel num_threads(threads)
+    {
+      Accumulate accumulate;
+      Engine::WorkspacePtr workspace;
+      try {
+        workspace = engine_.make_workspace();
+        accumulate = make_worker_();
+      } catch (...) {
+        fail();
+      }
+      // Every thread drains the queue, skipping the work once this process failed or was
+      // cancelled, so the other processes are never left waiting for an answer.
+      while (const auto item = queue->next()) {
+        if (failed || cancelled()) continue;
+        const long id = work[static_cast<std::size_t>(*item)];
+        const long b = id / chunks_per_bin_, c = id % chunks_per_bin_;
+        const long first = b * per_bin_ + c * chunk_;
+        const long last = std::min(first + chunk_, (b + 1) * per_bin_);
+        try {
+          std::vector<double> sums(plan_.width, 0.0);
+          for (long r = first; r < last; ++r) accumulate(r, *workspace, sums.data());
+          std::lock_guard<std::mutex> lock(mutex_);
+          finished(id, std::move(sums));
+        } catch (...) {
+          fail();
+        }
+      }
+    }
+    queue.reset();
+    if (error) std::rethrow_exception(error);
+  }
+
+  // Under the lock (or on the root alone): chunk `id` is in; a bin with all its chunks is summed,
+  // checkpointed and reported.
+  void finish_chunk(long id, std::vector<double>&& sums) {
+    const long b = id / chunks_per_bin_, c = id % chunks_per_bin_;
+    const long first = c * chunk_;
+    done_ += std::min(first + chunk_, per_bin_) - first;
+    pending_[b].sums[c] = std::move(sums);
+    if (--pending_[b].remaining == 0) {
+      BinSums& bin = bins_[b];
+      bin.sums.assign(plan_.width, 0.0);
+      for (const auto& s : pending_[b].sums)
+        for (std::size_t i = 0; i < plan_.width; ++i) bin.sums[i] += s[i];
+      bin.realisations = per_bin_;
+      bin.done = true;
+      pending_[b] = Pending{};
+      if (!control_.checkpoint_path.empty()) write_checkpoint(control_, plan_.width, bins_);
+    }
+    report();
+  }
+
+  void report() const {
+    if (control_.progress && processes_.is_root()) control_.progress(std::min(done_, plan_.realisations), plan_.realisations);
+  }
+
+  // Several processes: rounds of whole bins. In a round the chunks go out through a shared queue;
+  // then the root collects every chunk, completes and checkpoints the bins, and sends the bins'
+  // sums back to all. A round is big enough that the wait for its last chunk costs ~1 %.
+  void run_in_rounds(const std::vector<long>& work) {
+    const int workers = processes_.size() * processes_.max(plan_.threads);
+    const long bins_per_round = std::max<long>(1, 2L * workers);
+    for (std::size_t start = 0; start < work.size();) {
+      const long first_bin = work[start] / chunks_per_bin_;
+      std::size_t end = start;
+      while (end < work.size() && work[end] / chunks_per_bin_ < first_bin + bins_per_round) ++end;
+      const std::vector<long> round(work.begin() + static_cast<long>(start), work.begin() + static_cast<long>(end));
+      std::string mine;
+      const long before = done_;
+      compute(round, [&](long id, std::vector<double>&& sums) {
+        append(mine, &id, sizeof id);
+        append(mine, sums.data(), sums.size() * sizeof(double));
+        if (processes_.is_root()) {  // an estimate until the round is in
+          done_ += chunk_ * processes_.size();
+          report();
+        }
+      });
+      done_ = before;
+      collect(processes_.gather(mine));
+      share_bins(first_bin, work[end - 1] / chunks_per_bin_);
+      if (processes_.any(cancelled())) return;
+      start = end;
+    }
+  }
+
+  // On the root: every process's chunks of the round, in rank order.
+  void collect(const std::vector<std::string>& parts) {
+    const std::size_t record = sizeof(long) + plan_.width * sizeof(double);
+    for (const std::string& part : parts)
+      for (std::size_t at = 0; at + record <= part.size(); at += record) {
+        long id = 0;
+        std::memcpy(&id, part.data() + at, sizeof id);
+        std::vector<double> sums(plan_.width);
+        std::memcpy(sums.data(), part.data() + at + sizeof id, plan_.width * sizeof(double));
+        finish_chunk(id, std::move(sums));
+      }
+  }
+
+  // The root's finished bins first_bin .. last_bin to every process.
+  void share_bins(long first_bin, long last_bin) {
+    std::string bytes;
+    if (processes_.is_root())
+      for (long b = first_bin; b <= last_bin; ++b)
+        if (bins_[b].done && !bins_[b].resumed) {
+          append(bytes, &b, sizeof b);
+          append(bytes, bins_[b].sums.data(), plan_.width * sizeof(double));
+        }
+    processes_.broadcast(bytes);
+    if (processes_.is_root()) return;
+    const std::size_t record = sizeof(long) + plan_.width * sizeof(double);
+    for (std::size_t at = 0; at + record <= bytes.size(); at += record) {
+      long b = 0;
+      std::memcpy(&b, bytes.data() + at, sizeof b);
+      BinSums& bin = bins_[b];
+      bin.sums.resize(plan_.width);
+      std::memcpy(bin.sums.data(), bytes.data() + at + sizeof b, plan_.width * sizeof(double));
+      bin.realisations = per_bin_;
+      bin.done = true;
+      done_ += per_bin_;
+      pending_[b] = Pending{};
+    }
+  }
+
+  const Engine& engine_;
+  const RunPlan& plan_;
+  const std::function<Accumulate()>& make_worker_;
+  const RunControl& control_;
+  const cluster::Communicator& processes_;
+  const long per_bin_, chunk_, chunks_per_bin_;
+  std::vector<BinSums> bins_;
+  std::vector<Pending> pending_;
+  long done_ = 0;
+  std::mutex mutex_;
+};
+
 }  // namespace
 
 RunPlan RunPlan::of(const Sampling& s, bool random, std::size_t width, double scratch_bytes_per_thread) {
@@ -68,86 +268,7 @@ RunPlan RunPlan::of(const Sampling& s, bool random, std::size_t width, double sc
 
 std::vector<BinSums> run_realisations(const Engine& engine, const RunPlan& plan,
                                       const std::function<Accumulate()>& make_worker, const RunControl& control) {
-  const long per_bin = plan.realisations / plan.bins;
-  const long chunk = std::max<long>(1, (per_bin + 24) / 25);
-  const long chunks_per_bin = (per_bin + chunk - 1) / chunk;
-  const std::size_t width = plan.width;
-  std::vector<BinSums> bins(plan.bins);
-  if (!control.checkpoint_path.empty()) read_checkpoint(control, width, bins);
-  std::vector<long> work;  // global chunk ids (bin * chunks_per_bin + c) still to do
-  for (int b = 0; b < plan.bins; ++b)
-    if (!bins[b].done)
-      for (long c = 0; c < chunks_per_bin; ++c) work.push_back(b * chunks_per_bin + c);
-  struct Pending {
-    std::vector<std::vector<double>> sums;  // per chunk
-    long remaining = 0;
-  };
-  std::vector<Pending> pending(plan.bins);
-  for (int b = 0; b < plan.bins; ++b)
-    if (!bins[b].done) pending[b] = {std::vector<std::vector<double>>(chunks_per_bin), chunks_per_bin};
-  long done = 0;
-  for (const auto& b : bins)
-    if (b.done) done += b.realisations;
-  std::atomic<long> next{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex mutex;
-  const int threads = static_cast<int>(std::min<long>(plan.threads, std::max<std::size_t>(1, work.size())));
-  if (control.progress) control.progress(done, plan.realisations);
-
-  auto fail = [&] {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!error) error = std::current_exception();
-    failed = true;
-  };
-  auto finish_chunk = [&](int b, long c, std::vector<double>&& sums, long count) {
-    std::lock_guard<std::mutex> lock(mutex);
-    pending[b].sums[c] = std::move(sums);
-    done += count;
-    if (--pending[b].remaining == 0) {
-      BinSums& bin = bins[b];
-      bin.sums.assign(width, 0.0);
-      for (const auto& s : pending[b].sums)
-        for (std::size_t i = 0; i < width; ++i) bin.sums[i] += s[i];
-      bin.realisations = per_bin;
-      bin.done = true;
-      pending[b] = Pending{};
-      if (!control.checkpoint_path.empty()) write_checkpoint(control, width, bins);
-    }
-    if (control.progress) control.progress(done, plan.realisations);
-  };
-
-#pragma omp parallel num_threads(threads)
-  {
-    Accumulate accumulate;
-    Engine::WorkspacePtr workspace;
-    try {
-      workspace = engine.make_workspace();
-      accumulate = make_worker();
-    } catch (...) {
-      fail();
-    }
-    while (!failed) {
-      if (control.cancel && control.cancel->load()) break;
-      const long w = next.fetch_add(1);
-      if (w >= static_cast<long>(work.size())) break;
-      const int b = static_cast<int>(work[w] / chunks_per_bin);
-      const long c = work[w] % chunks_per_bin;
-      const long first = b * per_bin + c * chunk;
-      const long last = std::min(first + chunk, (b + 1) * per_bin);
-      try {
-        std::vector<double> sums(width, 0.0);
-        for (long r = first; r < last; ++r) accumulate(r, *workspace, sums.data());
-        finish_chunk(b, c, std::move(sums), last - first);
-      } catch (...) {
-        fail();
-      }
-    }
-  }
-  if (error) std::rethrow_exception(error);
-  for (const auto& b : bins)
-    if (!b.done) throw Interrupted("simulation interrupted; finished bins are in the checkpoint");
-  return bins;
+  return ChunkRun(engine, plan, make_worker, control).run();
 }
 
 namespace {

@@ -1,7 +1,8 @@
 #pragma once
-// Runs realisations 0..N-1 over OpenMP threads in fixed chunks and sums each bin's per-realisation
-// values in realisation order, chunks in chunk order: every bit of the sums is independent of the
-// thread count. Finished bins go to an optional checkpoint (JSON) and are read back on resume.
+// Runs realisations 0..N-1 over OpenMP threads (and MPI processes) in fixed chunks and sums each
+// bin's per-realisation values in realisation order, chunks in chunk order: every bit of the sums
+// is independent of the thread and process counts. Finished bins go to an optional checkpoint
+// (JSON, written by the root process) and are read back on resume, whatever the process count.
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -11,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "engine/engine.hpp"
+#include "pupilxt/cluster.hpp"
 #include "pupilxt/sampling.hpp"
 
 namespace pupilxt::engine {
@@ -35,6 +37,7 @@ struct RunControl {
   std::string checkpoint_path;                // empty: none
   std::string checkpoint_format;              // e.g. "pupilxt-simulate-checkpoint"
   nlohmann::json fingerprint;                 // parameters a checkpoint must match
+  const cluster::Communicator* communicator = nullptr;  // the processes sharing the run; null: this one
 };
 
 struct BinSums {

@@ -197,6 +197,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   rc.cancel = control.cancel;
   rc.checkpoint_path = checkpoint;
   rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
+  rc.communicator = control.communicator;
   rc.fingerprint = fingerprint(layout, px, condition, s, config->image_grid, control.curves);
   const bool need_mtf = random && control.curves;
   auto make_worker = [&]() -> engine::Accumulate {

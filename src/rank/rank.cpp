@@ -41,9 +41,10 @@ struct Candidates {
   double seconds = 0;
 };
 
-Candidates searched_candidates(const RankOptions& o) {
+Candidates searched_candidates(const RankOptions& o, const EvaluateControl& control) {
   const auto t0 = std::chrono::steady_clock::now();
   SearchOptions s = o.search;
+  s.communicator = control.communicator;
   const Rational step = s.grid_step;
   const double beta = largest_stop(o.envelope);
   const std::int64_t spacing = steps_at_least(beta, step);
@@ -140,10 +141,12 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
   options.seed = eval.seed + 1;
   EvaluateControl c = control;
   if (!o.cache_directory.empty()) {
-    std::error_code error;
-    std::filesystem::create_directories(o.cache_directory, error);
-    if (error || !std::filesystem::is_directory(o.cache_directory))
-      throw OutputError(o.cache_directory, "cannot create the cache folder" + (error ? ": " + error.message() : ""));
+    if (cluster::or_single(control.communicator).is_root()) {  // the root alone writes the cache
+      std::error_code error;
+      std::filesystem::create_directories(o.cache_directory, error);
+      if (error || !std::filesystem::is_directory(o.cache_directory))
+        throw OutputError(o.cache_directory, "cannot create the cache folder" + (error ? ": " + error.message() : ""));
+    }
     nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"sampling", options.numbers_key()}};
     for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
     c.checkpoint_path = rank::cache_file_name(o.cache_directory, "verify", key);
@@ -162,7 +165,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   const int beams = o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count();
   for (std::size_t c = 0; c < o.envelope.size(); ++c)
     o.envelope[c].validate(beams, o.envelope.size() == 1 ? "condition." : "conditions[" + std::to_string(c) + "].");
-  const Candidates candidates = o.candidates.empty() ? searched_candidates(o) : given_candidates(o);
+  const Candidates candidates = o.candidates.empty() ? searched_candidates(o, control) : given_candidates(o);
   const std::vector<Layout>& layouts = candidates.layouts;
   if (layouts.empty()) throw InputError("candidates", "none satisfy the constraints", "a wider search");
   r.query = candidates.query;
@@ -184,12 +187,12 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& condition : o.envelope)
     r.curves.push_back(screening_curves(condition, eval, {beams, eval.image_grid, 2 * longest, o.cache_directory}, control));
-  std::vector<LayoutEvaluation::Worst> screened;  // kept: the per-term detail is redone for the top only
+  // Kept: the per-term detail is redone for the top only. Candidates are dealt to the processes.
+  const std::vector<LayoutEvaluation::Worst> screened = cluster::map_items<LayoutEvaluation::Worst>(
+      cluster::or_single(control.communicator), layouts.size(),
+      [&](std::size_t i) { return screen_layout(layouts[i], r.curves, eval, false).worst; });
   std::vector<double> screened_worst, worst;
-  for (const auto& l : layouts) {
-    screened.push_back(screen_layout(l, r.curves, eval, false).worst);
-    screened_worst.push_back(screened.back().delta_v2);
-  }
+  for (const auto& s : screened) screened_worst.push_back(s.delta_v2);
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();

@@ -62,11 +62,21 @@ nlohmann::json cache_key(const Condition& condition, const Sampling& o, const Sc
           {"version", kVersion}};
 }
 
-bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCurves& c) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) return false;
+// The root reads the entry and every process checks the same text, so all agree on a hit.
+bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCurves& c,
+                const cluster::Communicator& processes) {
+  const std::string text = cluster::read_on_root(processes, [&]() -> std::string {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return "";
+    try {
+      return read_json_file(path).dump();
+    } catch (const std::exception&) {
+      return "";  // a damaged entry is simulated again and overwritten
+    }
+  }, "cache");
+  if (text.empty()) return false;
   try {
-    const nlohmann::json doc = read_json_file(path);
+    const nlohmann::json doc = nlohmann::json::parse(text);
     if (doc.value("format", "") != "pupilxt-screening-curves" || doc.at("key") != key) return false;
     c.pair_v2 = doc.at("pair_v2").get<std::vector<std::vector<double>>>();
     c.pair_v2_stderr = doc.at("pair_v2_stderr").get<std::vector<std::vector<double>>>();
@@ -76,6 +86,15 @@ bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCur
   } catch (const std::exception&) {
     return false;  // a damaged entry is simulated again and overwritten
   }
+  // Valid JSON of the wrong shape is damaged too: every curve has one value per lag, one per pair.
+  const int n = key.at("beams").get<int>();
+  const std::size_t lags = key.at("lags").get<std::size_t>(), pairs = static_cast<std::size_t>(n) * (n - 1) / 2;
+  auto shaped = [&](const std::vector<double>& curve) { return curve.size() == lags; };
+  bool intact = c.pair_v2.size() == pairs && c.pair_v2_stderr.size() == pairs && shaped(c.dc_v2) &&
+                shaped(c.dc_v2_stderr) && c.realisations >= 1 &&
+                c.realisations <= key.at("realisations").get<long>();  // 1 for a condition without randomness
+  for (std::size_t p = 0; intact && p < pairs; ++p) intact = shaped(c.pair_v2[p]) && shaped(c.pair_v2_stderr[p]);
+  if (!intact) return false;
   c.from_cache = true;
   c.cache_file = path;
   return true;
@@ -107,6 +126,7 @@ void simulate_curves(ScreeningCurves& c, const Sampling& o, const ScreeningReque
   engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
   rc.cancel = control.cancel;
+  rc.communicator = control.communicator;
   auto make_worker = [&]() -> engine::Accumulate {
     auto terms = std::make_shared<std::vector<cdouble>>(static_cast<std::size_t>(n) * n * lags);
     return [&, terms, n, pairs, lags](long realisation, engine::Engine::Workspace& work, double* s) {
@@ -170,9 +190,10 @@ ScreeningCurves screening_curves(const Condition& condition, const Sampling& o, 
   const int lags = curve_lags(condition, o, r);
   const nlohmann::json key = cache_key(condition, o, r, lags);
   const std::string path = r.cache_directory.empty() ? "" : rank::cache_file_name(r.cache_directory, "curves", key);
-  if (!path.empty() && read_cache(path, key, c)) return c;
+  const cluster::Communicator& processes = cluster::or_single(control.communicator);
+  if (!path.empty() && read_cache(path, key, c, processes)) return c;
   simulate_curves(c, o, r, lags, control);
-  if (!path.empty()) {
+  if (!path.empty() && processes.is_root()) {
     try {
       write_cache(path, key, c);
       c.cache_file = path;

@@ -28,6 +28,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cstring>
+#include <memory>
+#include <string>
 #include <type_traits>
 #include <stdexcept>
 
@@ -445,10 +448,29 @@ std::vector<Stub<W>> make_stubs(WindowSearch<W>& search, const Node<W>& root, in
   return stubs;
 }
 
+// Every process's rulers, merged on the root and sent back to all (marks in steps, `marks` each).
+std::vector<std::vector<std::int64_t>> rulers_of_all(std::vector<std::vector<std::int64_t>> mine, int marks,
+                                                     const cluster::Communicator& processes) {
+  if (processes.size() == 1) return mine;
+  const std::size_t record = sizeof(std::int64_t) * marks;
+  auto pack = [&](const std::vector<std::vector<std::int64_t>>& rulers) {
+    std::string bytes;
+    for (const auto& ruler : rulers) bytes.append(reinterpret_cast<const char*>(ruler.data()), record);
+    return bytes;
+  };
+  std::string all;
+  const std::vector<std::string> parts = processes.gather(pack(mine));
+  for (const auto& part : parts) all += part;
+  processes.broadcast(all);
+  std::vector<std::vector<std::int64_t>> rulers(all.size() / record, std::vector<std::int64_t>(marks));
+  for (std::size_t i = 0; i < rulers.size(); ++i) std::memcpy(rulers[i].data(), all.data() + i * record, record);
+  return rulers;
+}
+
 template <int W>
 WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, int count,
                         const SpanBounds& bounds, int threads, SearchCounters& counters,
-                        const ProgressHook& progress) {
+                        const ProgressHook& progress, const cluster::Communicator& processes) {
   WindowSearch<W> master(problem, first_length, count, bounds);
   const Node<W> root = master.root();
   WindowResult result;
@@ -461,13 +483,13 @@ WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, 
 
   std::vector<std::vector<std::vector<std::int64_t>>> per_thread(threads);
   std::uint64_t worker_nodes = 0;
+  std::unique_ptr<cluster::WorkQueue> queue = processes.share_work(static_cast<std::int64_t>(stubs.size()), threads);
 #pragma omp parallel num_threads(threads) reduction(+ : worker_nodes)
   {
     WindowSearch<W> worker(problem, first_length, count, bounds);
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t i = 0; i < stubs.size(); ++i) {
-      if (progress.cancel && progress.cancel->load()) continue;  // an OpenMP loop cannot break
-      worker.start_from(stubs[i], stub_depth);
+    while (const auto i = queue->next()) {
+      if (progress.cancel && progress.cancel->load()) continue;  // drained, so no process waits on this one
+      worker.start_from(stubs[static_cast<std::size_t>(*i)], stub_depth);
       const std::uint64_t n = worker.take_nodes();
       worker_nodes += n;
       counters.nodes += n;
@@ -476,10 +498,15 @@ WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, 
     }
     per_thread[omp_get_thread_num()] = std::move(worker.solutions());
   }
-  if (progress.cancel && progress.cancel->load()) throw Interrupted("search interrupted");
-  result.nodes += worker_nodes;
+  queue.reset();
+  if (processes.any(progress.cancel && progress.cancel->load())) throw Interrupted("search interrupted");
+  const std::uint64_t all_nodes = processes.sum(worker_nodes);
+  counters.nodes += all_nodes - worker_nodes;  // the other processes' share
+  result.nodes += all_nodes;
+  std::vector<std::vector<std::int64_t>> found;
   for (auto& list : per_thread)
-    for (auto& ruler : list) result.rulers.push_back(std::move(ruler));
+    for (auto& ruler : list) found.push_back(std::move(ruler));
+  for (auto& ruler : rulers_of_all(std::move(found), problem.marks, processes)) result.rulers.push_back(std::move(ruler));
   std::sort(result.rulers.begin(), result.rulers.end());
   return result;
 }
@@ -488,7 +515,7 @@ WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, 
 
 WindowResult enumerate_lengths(const RulerProblem& problem, std::int64_t first_length_in_steps, int count,
                                const SpanBounds& span_bounds, int threads, SearchCounters& counters,
-                               const ProgressHook& progress) {
+                               const ProgressHook& progress, const cluster::Communicator& processes) {
   if (problem.marks < 2 || problem.marks > kMaxMarks || static_cast<int>(span_bounds.size()) < problem.marks)
     throw std::logic_error("enumerate_lengths: bad problem");
   if (count < 1 || count > kMaxWindowLengths || first_length_in_steps < 1)
@@ -500,7 +527,7 @@ WindowResult enumerate_lengths(const RulerProblem& problem, std::int64_t first_l
   threads = std::max(threads, 1);
   auto run = [&](auto words_tag) {
     return run_window<decltype(words_tag)::value>(problem, first_length_in_steps, count, span_bounds, threads,
-                                                  counters, progress);
+                                                  counters, progress, processes);
   };
   switch (words) {
     case 1: return run(std::integral_constant<int, 1>{});

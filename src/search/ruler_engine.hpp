@@ -8,6 +8,8 @@
 #include <functional>
 #include <vector>
 
+#include "pupilxt/cluster.hpp"
+
 namespace pupilxt::search_detail {
 
 // The largest ruler length, in grid steps, that the bitmaps hold (8 words of 64 bits).
@@ -47,10 +49,12 @@ struct WindowResult {
 
 // Every ruler of length first_length_in_steps .. first_length_in_steps + count - 1 (count <= 64)
 // satisfying `problem`, at least one of each mirror pair. `span_bounds` must hold marks entries.
-// Results are sorted; identical, and found with the same node count, for any thread count.
+// The subtrees go to `threads` threads of every process of `processes` as they ask for them.
+// Results are sorted; identical, and found with the same node count, for any thread and process
+// count, on every process.
 WindowResult enumerate_lengths(const RulerProblem& problem, std::int64_t first_length_in_steps, int count,
                                const SpanBounds& span_bounds, int threads, SearchCounters& counters,
-                               const ProgressHook& progress);
+                               const ProgressHook& progress, const cluster::Communicator& processes);
 
 // A cheap valid lower bound on the length of a `marks`-mark ruler: the n-1 adjacent spacings are
 // distinct differences >= min_spacing and pairwise >= gap apart, and all n(n-1)/2 differences are

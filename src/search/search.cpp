@@ -81,7 +81,7 @@ class SearchRun {
  public:
   SearchRun(const SearchOptions& options, int threads)
       : options_(options), problem_(ruler_problem(options)), threads_(threads),
-        start_(std::chrono::steady_clock::now()) {
+        processes_(cluster::or_single(options.communicator)), start_(std::chrono::steady_clock::now()) {
     hook_.cancel = options.cancel;
     if (options.progress)
       hook_.report = [this](int marks, std::int64_t length, std::uint64_t nodes) {
@@ -132,12 +132,14 @@ class SearchRun {
                                       const SpanBounds& bounds) {
     count = std::min(count, kMaxLengthInSteps - first + 1);
     // Small searches run on one thread: a parallel region costs more than they do, and much more
-    // when another process holds a core. The search tree grows with the length, so the previous
-    // window's node count predicts this one. Results do not depend on the thread count.
+    // when another process holds a core; every MPI process runs them alike, without messages. The
+    // search tree grows with the length, so the previous window's node count predicts this one.
+    // Results do not depend on the thread or process count.
     std::uint64_t& previous = previous_nodes_[problem.marks];
-    const int threads = previous < kParallelNodes ? 1 : threads_;
-    auto result = search_detail::enumerate_lengths(problem, first, static_cast<int>(count), bounds, threads,
-                                                   counters_, hook_);
+    const bool small = previous < kParallelNodes;
+    auto result = search_detail::enumerate_lengths(problem, first, static_cast<int>(count), bounds,
+                                                   small ? 1 : threads_, counters_, hook_,
+                                                   small ? cluster::Communicator::single_process() : processes_);
     previous = result.nodes;
     return result;
   }
@@ -146,6 +148,7 @@ class SearchRun {
   const SearchOptions& options_;
   RulerProblem problem_;
   int threads_;
+  const cluster::Communicator& processes_;
   std::chrono::steady_clock::time_point start_;
   search_detail::SearchCounters counters_;
   search_detail::ProgressHook hook_;
@@ -249,10 +252,10 @@ std::string SearchResult::brief_report() const {
   out << layouts.size() << " layout" << (layouts.size() == 1 ? "" : "s") << " (one per mirror pair)"
       << (truncated_by_limit ? ", cut by --limit: more may exist" : "") << "\n";
   char timing[160];
-  std::snprintf(timing, sizeof timing, "%llu nodes in %.3f s (%.3g nodes/s) on %d thread%s\n",
+  std::snprintf(timing, sizeof timing, "%llu nodes in %.3f s (%.3g nodes/s) on %d thread%s",
                 static_cast<unsigned long long>(nodes), seconds,
                 seconds > 0 ? static_cast<double>(nodes) / seconds : 0.0, threads, threads == 1 ? "" : "s");
-  out << timing;
+  out << timing << (processes > 1 ? " x " + std::to_string(processes) + " processes" : "") << "\n";
   return out.str();
 }
 
@@ -264,7 +267,7 @@ nlohmann::json SearchResult::to_json() const {
   document["proven"] = proven;
   document["truncated_by_limit"] = truncated_by_limit;
   document["layouts"] = listed;
-  document["stats"] = {{"nodes", nodes}, {"seconds", seconds}, {"threads", threads}};
+  document["stats"] = {{"nodes", nodes}, {"seconds", seconds}, {"threads", threads}, {"processes", processes}};
   return document;
 }
 
@@ -333,6 +336,7 @@ SearchResult search_layouts(const SearchOptions& options) {
   result.beams = options.beams;
   result.grid_step = options.grid_step;
   result.threads = threads;
+  result.processes = cluster::or_single(options.communicator).size();
   result.optimal_length_in_steps = *listing.optimal_length;
   result.proven = true;  // every length from a valid lower bound up to the optimum was exhausted
   result.layouts = canonical_layouts(listing.rulers, options.grid_step);

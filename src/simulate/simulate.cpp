@@ -52,7 +52,8 @@ SimulationResult simulate(const Condition& condition, const Sampling& sampling, 
   const engine::RunPlan plan = engine::RunPlan::of(sampling, engine::is_random(condition), k_count + 1, 8.0 * k_count);
   const std::unique_ptr<engine::Engine> engine = engine::make_engine(*config, plan);
   engine::RunControl run_control{control.progress, control.cancel, control.checkpoint_path,
-                                 "pupilxt-simulate-checkpoint", fingerprint(condition, sampling, separation)};
+                                 "pupilxt-simulate-checkpoint", fingerprint(condition, sampling, separation),
+                                 control.communicator};
   std::vector<engine::StageTimes> times(plan.threads);
   auto make_worker = [&]() -> engine::Accumulate {
     auto mtf2 = std::make_shared<std::vector<double>>(k_count);

@@ -1,0 +1,103 @@
+#pragma once
+// The processes of one run (one, or K under mpirun/srun) and the few collective steps pupilxt
+// needs to share work among them: root-decides broadcasts, gathers in rank order, agreement flags
+// and a dynamic work queue. Every process runs the same program; results are reduced in a fixed
+// order, so every number is the same for any process count. Null pointers mean "this process alone".
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace pupilxt::cluster {
+
+// Hands out items 0 .. count-1, each exactly once over all processes and threads, in blocks that
+// shrink as the queue empties (guided self-scheduling). Thread-safe. Every process creates it at
+// the same point and drains it: each of its threads calls next() until it returns nothing.
+class WorkQueue {
+ public:
+  virtual ~WorkQueue() = default;
+  virtual std::optional<std::int64_t> next() = 0;
+};
+
+// Bytes and messages this process has sent to others (payload only; what MPI adds is not counted).
+struct Traffic {
+  std::uint64_t bytes_sent = 0;
+  std::uint64_t messages = 0;
+};
+
+class Communicator {
+ public:
+  virtual ~Communicator() = default;
+
+  // MPI when this build has it and the process was started by a launcher (mpirun, mpiexec, srun);
+  // otherwise one process, without touching MPI. Owns MPI_Init/MPI_Finalize: create it once, in main.
+  static std::unique_ptr<Communicator> Create();
+  // One process, no MPI: what library callers get when they pass no communicator.
+  static const Communicator& single_process();
+
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  bool is_root() const { return rank() == 0; }
+
+  // The root's `bytes` on every process.
+  virtual void broadcast(std::string& bytes) const = 0;
+  // Every process's `bytes` at the root, in rank order (root's own first); empty elsewhere.
+  virtual std::vector<std::string> gather(const std::string& bytes) const = 0;
+  // True everywhere when `value` is true on any process.
+  virtual bool any(bool value) const = 0;
+  // The sum (integers: order-free) and the largest value over processes, everywhere.
+  virtual std::uint64_t sum(std::uint64_t value) const = 0;
+  virtual int max(int value) const = 0;
+  // A work queue over `count` items for processes of `threads` threads each (collective).
+  virtual std::unique_ptr<WorkQueue> share_work(std::int64_t count, int threads) const = 0;
+
+  virtual Traffic traffic() const = 0;
+  // Ends every process of the run at once with `status` (another may wait in a collective).
+  [[noreturn]] virtual void abort(int status) const = 0;
+};
+
+// Runs `read` on the root only (a file every process must see alike: a checkpoint, a cache entry)
+// and returns its text everywhere. An exception there is rethrown on the root and is an
+// InputError(field, its message) on the others, so every process leaves at the same point.
+std::string read_on_root(const Communicator& communicator, const std::function<std::string()>& read,
+                         const std::string& field);
+
+// compute(i) for i = 0 .. count-1, the items dealt round-robin to the processes, every result on
+// every process in item order (bit for bit: T is trivially copyable and travels as bytes).
+template <class T, class Compute>
+std::vector<T> map_items(const Communicator& processes, std::size_t count, Compute compute) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  std::vector<T> results(count);
+  const std::size_t k = static_cast<std::size_t>(processes.size()), me = static_cast<std::size_t>(processes.rank());
+  if (k == 1) {
+    for (std::size_t i = 0; i < count; ++i) results[i] = compute(i);
+    return results;
+  }
+  std::string mine;
+  for (std::size_t i = me; i < count; i += k) {
+    const T value = compute(i);
+    mine.append(reinterpret_cast<const char*>(&value), sizeof value);
+  }
+  std::string all;
+  const std::vector<std::string> parts = processes.gather(mine);
+  for (const auto& part : parts) all += part;  // rank r's items r, r + k, ... in turn
+  processes.broadcast(all);
+  std::size_t at = 0;
+  for (std::size_t r = 0; r < k; ++r)
+    for (std::size_t i = r; i < count; i += k, at += sizeof(T)) std::memcpy(&results[i], all.data() + at, sizeof(T));
+  return results;
+}
+
+// "MPI (Open MPI v4.1.4, ...)" when MPI is compiled in, "no MPI" otherwise: for --version.
+std::string build_description();
+
+// The communicator to use: `given`, or the single process when null.
+inline const Communicator& or_single(const Communicator* given) {
+  return given ? *given : Communicator::single_process();
+}
+
+}  // namespace pupilxt::cluster
