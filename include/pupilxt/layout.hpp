@@ -24,7 +24,16 @@ struct Rational {
   bool operator==(const Rational&) const = default;
 };
 
-// How many whole grid steps `value` is; throws InputError(field) when it is not a multiple.
+// The largest |position|, limit or grid step accepted, in beam diameters (a real combiner spans
+// tens to hundreds): within it every mark, difference and pixel position fits its integer type.
+inline constexpr std::int64_t kMaxBeamDiameters = 1'000'000;
+// The most beams a layout may have. Real image-plane combiners have 2 to ~10 beams and the search
+// stops at 24; 256 beams (32,640 baselines) still checks in well under a second, while the
+// pairwise checks grow as n^2 (5000 beams: 12.5 million baselines, minutes and gigabytes).
+inline constexpr int kMaxLayoutBeams = 256;
+
+// How many whole grid steps `value` is; throws InputError(field) when it is not a multiple, or
+// when the value (or InputError("grid") when the step) is beyond kMaxBeamDiameters.
 std::int64_t steps_of(const Rational& value, const Rational& grid_step, const std::string& field);
 // A grid step typed by the user ("1", "0.5"): InputError(field) unless an exact decimal > 0.
 Rational parse_grid_step(const std::string& text, const std::string& field);

@@ -21,6 +21,10 @@ Rational reduced(std::int64_t numerator, std::int64_t denominator) {
   return {numerator / common, denominator / common};
 }
 
+std::string beam_diameters_range() {
+  return "positions and limits within +-" + std::to_string(kMaxBeamDiameters) + " beam diameters";
+}
+
 std::string trimmed(const std::string& text) {
   const auto first = text.find_first_not_of(" \t");
   if (first == std::string::npos) return "";
@@ -61,11 +65,18 @@ Rational Rational::parse(const std::string& raw, const std::string& field) {
 }
 
 Rational Rational::from_double(double value, const std::string& field) {
-  if (!std::isfinite(value)) throw InputError(field, "is not finite", "a finite decimal number");
+  const std::string accepted = "a decimal number with at most 9 decimals, below 1e17 in magnitude";
+  if (!std::isfinite(value)) throw InputError(field, "is not finite", accepted);
   char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed);
-  std::string text(buffer, result.ptr);
-  return parse(text, field);
+  // The shortest text of the value, for the message: "1e+300", "1e-300".
+  const auto shortest = std::to_chars(buffer, buffer + sizeof buffer, value);
+  const std::string shown = shortest.ec == std::errc() ? std::string(buffer, shortest.ptr) : "the value";
+  // Beyond these the fixed decimal text would not fit the buffer (and parse() would refuse it).
+  if (std::fabs(value) >= 1e17) throw InputError(field, shown + " is too large", accepted);
+  if (value != 0 && std::fabs(value) < 1e-9) throw InputError(field, shown + " has too many decimals", accepted);
+  const auto fixed = std::to_chars(buffer, buffer + sizeof buffer, value, std::chars_format::fixed);
+  if (fixed.ec != std::errc()) throw InputError(field, shown + " cannot be written as a decimal", accepted);
+  return parse(std::string(buffer, fixed.ptr), field);
 }
 
 std::string Rational::to_string() const {
@@ -81,6 +92,13 @@ std::string Rational::to_string() const {
 }
 
 std::int64_t steps_of(const Rational& value, const Rational& grid_step, const std::string& field) {
+  // Within the bound every product below (marks, differences, steps x grid, pixels) fits 64 bits.
+  const auto beyond = [](const Rational& r) {
+    const __int128 magnitude = r.numerator < 0 ? -static_cast<__int128>(r.numerator) : r.numerator;
+    return magnitude > static_cast<__int128>(kMaxBeamDiameters) * r.denominator;
+  };
+  if (beyond(grid_step)) throw InputError("grid", grid_step.to_string() + " is out of range", beam_diameters_range());
+  if (beyond(value)) throw InputError(field, value.to_string() + " is out of range", beam_diameters_range());
   // value / step = (a/b) / (c/d) = a*d / (b*c): exact in 128-bit arithmetic.
   const __int128 top = static_cast<__int128>(value.numerator) * grid_step.denominator;
   const __int128 bottom = static_cast<__int128>(value.denominator) * grid_step.numerator;
@@ -122,8 +140,12 @@ Layout::Layout(std::vector<std::int64_t> marks_in_steps, Rational grid_step_in_b
 
 namespace {
 // Sorts, checks distinctness and shifts the first beam to 0: shared by the text and JSON readers.
+// The beam count is bounded first: the pairwise checks that follow cost n^2.
 Layout layout_of(const std::vector<Rational>& positions, const Rational& grid_step, const std::string& field,
                  const std::string& shown) {
+  if (positions.size() > static_cast<std::size_t>(kMaxLayoutBeams))
+    throw InputError(field, "has " + std::to_string(positions.size()) + " beams",
+                     "at most " + std::to_string(kMaxLayoutBeams) + " beams");
   if (positions.size() < 2) throw InputError(field, "'" + shown + "' has fewer than 2 beams", "e.g. 0,2,6");
   std::vector<std::int64_t> marks;
   for (const auto& position : positions) marks.push_back(steps_of(position, grid_step, field));

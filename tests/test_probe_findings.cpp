@@ -1,0 +1,90 @@
+// Regression tests of the hostile probe's findings (issue #13): every bad input is a one-line
+// InputError (exit status 2) naming the field and what it accepts, never a wrong answer, a hang,
+// garbage in the message or an internal error.
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <doctest/doctest.h>
+
+#include "cli_runner.hpp"
+#include "pupilxt/catalogue.hpp"
+#include "pupilxt/conditions.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/layout.hpp"
+
+namespace {
+
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+// Exit 2 with one line that names `field` (and, when given, says `says`).
+void check_one_line_error(const CliResult& r, const std::string& field, const std::string& says = "") {
+  CHECK(r.status == 2);
+  CHECK(count_lines(r.output) == 1);
+  CHECK(has(r.output, field));
+  if (!says.empty()) CHECK(has(r.output, says));
+  // Printable text only: no bytes of an unwritten buffer.
+  CHECK(std::all_of(r.output.begin(), r.output.end(),
+                    [](char c) { return c == '\n' || (static_cast<unsigned char>(c) >= 32 && c != 127); }));
+}
+
+std::filesystem::path write_file(const std::filesystem::path& folder, const std::string& name, const std::string& text) {
+  const auto path = folder / name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// `beams` positions 2pk + (k^2 mod p), k = 0, 1, ...: a Sidon set (Erdos-Turan), so non-redundant,
+// for a prime p >= beams; as a comma list.
+std::string sidon_list(int beams, long long p) {
+  std::string list;
+  for (long long k = 0; k < beams; ++k) list += (k ? "," : "") + std::to_string(2 * p * k + k * k % p);
+  return list;
+}
+
+}  // namespace
+
+TEST_CASE("probe 1: a position beyond the accepted range is an InputError, not an overflowed answer") {
+  const auto r = run_pupilxt("check --layout 0,900000000000000000 --grid 0.01");
+  check_one_line_error(r, "--layout", "out of range");
+  CHECK(has(r.output, std::to_string(pupilxt::kMaxBeamDiameters)));
+  CHECK_THROWS_AS(pupilxt::steps_of(pupilxt::Rational{900'000'000'000'000'000, 1}, pupilxt::Rational{1, 100}, "x"),
+                  pupilxt::InputError);
+  // The bound itself is accepted; one grid step beyond it is not.
+  CHECK(pupilxt::steps_of(pupilxt::Rational{pupilxt::kMaxBeamDiameters, 1}, pupilxt::Rational{1, 100}, "x") ==
+        pupilxt::kMaxBeamDiameters * 100);
+  CHECK_THROWS_AS(pupilxt::steps_of(pupilxt::Rational{pupilxt::kMaxBeamDiameters * 100 + 1, 100},
+                                    pupilxt::Rational{1, 100}, "x"),
+                  pupilxt::InputError);
+  check_one_line_error(run_pupilxt("check --layout 0,2,6 --grid 2000000"), "grid", "out of range");
+}
+
+TEST_CASE("probe 2: 1e300 positions and a 1e-300 grid in a layout file are clean InputErrors") {
+  const auto folder = fresh_temp_folder("probe_from_double");
+  const auto huge = write_file(folder, "huge.json", R"({"positions": [0, 1e300]})");
+  const auto r = run_pupilxt("check --layout " + huge.string());
+  check_one_line_error(r, "positions", "1e+300 is too large");
+  const auto tiny = write_file(folder, "tiny.json", R"({"positions": [0, 1, 3], "grid": 1e-300})");
+  check_one_line_error(run_pupilxt("check --layout " + tiny.string()), "grid", "1e-300 has too many decimals");
+  CHECK_THROWS_AS(pupilxt::Rational::from_double(-1e300, "x"), pupilxt::InputError);
+  CHECK_THROWS_AS(pupilxt::Rational::from_double(5e-324, "x"), pupilxt::InputError);
+  CHECK(pupilxt::Rational::from_double(0.25, "x") == pupilxt::Rational{1, 4});
+  CHECK(pupilxt::Rational::from_double(0, "x") == pupilxt::Rational{0, 1});
+}
+
+TEST_CASE("probe 4: a layout of more than kMaxLayoutBeams beams is refused at once") {
+  const auto folder = fresh_temp_folder("probe_beams");
+  std::string positions;
+  for (int k = 0; k < 5000; ++k) positions += (k ? "," : "") + std::to_string(k);
+  const auto file = write_file(folder, "many.json", "{\"positions\": [" + positions + "]}");
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = run_pupilxt("check --layout " + file.string());
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
+  check_one_line_error(r, "positions", "at most " + std::to_string(pupilxt::kMaxLayoutBeams) + " beams");
+  check_one_line_error(run_pupilxt("check --layout " + positions), "--layout", "has 5000 beams");
+  // The bound itself is accepted.
+  const auto largest = run_pupilxt("check --layout " + sidon_list(pupilxt::kMaxLayoutBeams, 257) + " --optimum never");
+  CHECK(largest.status == 0);
+}
