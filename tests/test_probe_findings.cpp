@@ -74,6 +74,24 @@ TEST_CASE("probe 2: 1e300 positions and a 1e-300 grid in a layout file are clean
   CHECK(pupilxt::Rational::from_double(0, "x") == pupilxt::Rational{0, 1});
 }
 
+TEST_CASE("probe 3: a position list longer than a file name is read as a list") {
+  const std::string list = sidon_list(60, 61);  // > 255 characters
+  REQUIRE(list.size() > 255);
+  const auto r = run_pupilxt("check --layout " + list + " --optimum never");
+  CHECK(r.status == 0);  // read as 60 beams: a verdict, not "File name too long"
+  CHECK(has(r.output, "60 beams"));
+  std::string key = "unset";
+  const pupilxt::Layout layout = pupilxt::resolve_layout_on_any_grid(list, "--layout", &key);
+  CHECK(layout.beam_count() == 60);
+  CHECK(key.empty());
+  // A long name that is not a list is "neither a list, a file nor a catalogue name", not exit 3.
+  check_one_line_error(run_pupilxt("check --layout " + std::string(300, 'a')), "--layout", "neither");
+  // A layout too long for its image: exit 2 naming --layout, not an overflowed pixel count.
+  check_one_line_error(run_pupilxt("evaluate --layout 0,70000000 --quiet"), "--layout", "out of range");
+  const auto wide = run_pupilxt("evaluate --layout 0,100000 --quiet");
+  check_one_line_error(wide, "--layout", "a length of at most 8291 beam diameters at pupil_px 120");
+}
+
 TEST_CASE("probe 4: a layout of more than kMaxLayoutBeams beams is refused at once") {
   const auto folder = fresh_temp_folder("probe_beams");
   std::string positions;
@@ -87,4 +105,12 @@ TEST_CASE("probe 4: a layout of more than kMaxLayoutBeams beams is refused at on
   // The bound itself is accepted.
   const auto largest = run_pupilxt("check --layout " + sidon_list(pupilxt::kMaxLayoutBeams, 257) + " --optimum never");
   CHECK(largest.status == 0);
+}
+
+TEST_CASE("probe 8: an explicit image grid smaller than the layout needs is refused") {
+  const std::string run = "evaluate --layout 0,2,6 --no-atmosphere --pinhole --pupil-px 16 --quiet --image-grid ";
+  const auto r = run_pupilxt(run + "64");
+  check_one_line_error(r, "image_grid", "px is smaller than this layout needs");
+  CHECK(has(r.output, ">= 386 px"));
+  CHECK(run_pupilxt(run + "386").status == 0);
 }

@@ -21,6 +21,12 @@ bool looks_like_comma_list(const std::string& argument) {
   return !argument.empty() && argument.find_first_not_of("0123456789.,+- \t") == std::string::npos;
 }
 
+// Whether `path` names a regular file; a name the system refuses (too long, a bad folder) is not one.
+bool is_file(const std::filesystem::path& path) {
+  std::error_code ignored;
+  return std::filesystem::is_regular_file(path, ignored);
+}
+
 }  // namespace
 
 std::filesystem::path catalogue_directory() { return resources::directory("layouts", "PUPILXT_LAYOUTS"); }
@@ -49,10 +55,11 @@ std::vector<CatalogueEntry> read_catalogue(const std::filesystem::path& director
 }
 
 Layout resolve_layout(const std::string& argument, const Rational& grid_step, const std::string& field) {
+  // A position list is read as one whatever its length: it is never taken for a file name.
   if (looks_like_comma_list(argument)) return Layout::parse(argument, grid_step, field);
   std::filesystem::path file = argument;
-  if (!std::filesystem::is_regular_file(file)) file = catalogue_directory() / (argument + ".json");
-  if (!std::filesystem::is_regular_file(file))
+  if (!is_file(file)) file = catalogue_directory() / (argument + ".json");
+  if (!is_file(file))
     throw InputError(field, "'" + argument + "' is neither a comma list, a JSON file nor a catalogue name",
                      "e.g. 0,2,6 or layouts/mroi-fourier.json or mroi-fourier");
   return layout_from_json(read_json_file(file), grid_step, file.string());
@@ -61,8 +68,9 @@ Layout resolve_layout(const std::string& argument, const Rational& grid_step, co
 Layout resolve_layout_on_any_grid(const std::string& argument, const std::string& field, std::string* catalogue_key) {
   if (catalogue_key) {
     catalogue_key->clear();
-    const bool is_file = std::filesystem::exists(argument);
-    if (!is_file && argument.find(',') == std::string::npos) *catalogue_key = argument;
+    std::error_code ignored;
+    const bool exists = std::filesystem::exists(argument, ignored);
+    if (!exists && argument.find(',') == std::string::npos) *catalogue_key = argument;
   }
   for (const char* g : {"1", "0.5", "0.25", "0.1", "0.05", "0.01"}) {
     try {

@@ -29,6 +29,22 @@ int frequencies_for(const Condition& c, int span_px, int image_grid, int pupil_p
   return std::max(image_grid / 2, span_px + static_cast<int>(std::ceil(reach * pupil_px)) + 1);
 }
 
+// The image grid N must hold what the layout needs: its terms are read at frequencies k/N, so the
+// MTF out to its reach (`frequencies` px) fits one period only when N >= 2 * frequencies; a smaller
+// --image-grid folds the far terms onto the near ones. The automatic grid 5000 + L d must stay
+// within the image grid's range.
+void check_image_grid(const Sampling& s, int grid, int frequencies, int span_px, int pupil_px) {
+  constexpr long long kMaxImageGrid = 1'000'000;  // Sampling's range for image_grid
+  if (s.image_grid > 0 && grid < 2LL * frequencies)
+    throw InputError("image_grid", std::to_string(grid) + " px is smaller than this layout needs",
+                     ">= " + std::to_string(2LL * frequencies) + " px (twice the MTF reach), or 0 (5000 + L d)");
+  if (s.image_grid == 0 && grid > kMaxImageGrid)
+    throw InputError("--layout", "is " + std::to_string(span_px / pupil_px) + " beam diameters long: its image grid 5000 + L d = " +
+                                     std::to_string(grid) + " px is above " + std::to_string(kMaxImageGrid),
+                     "a length of at most " + std::to_string((kMaxImageGrid - 5000) / pupil_px) +
+                         " beam diameters at pupil_px " + std::to_string(pupil_px));
+}
+
 }  // namespace
 
 bool is_random(const Condition& c) { return c.mode == BeamModel::atmosphere && c.alpha > 0; }
@@ -57,6 +73,7 @@ EngineConfig engine_config(const std::vector<int>& positions_px, const Condition
   for (int j = 0; j < beams; ++j) e.beams.push_back({positions_px[j], propagation::lambda_z_px2(deltas[j], d)});
   e.image_grid = image_grid(s, span);
   e.frequencies = r.frequencies > 0 ? r.frequencies : frequencies_for(c, span, e.image_grid, d);
+  if (r.frequencies == 0) check_image_grid(s, e.image_grid, e.frequencies, span, d);
   e.term_lags = r.term_lags;
   e.pinhole = c.pinhole;
   e.pinhole_radius_px = c.pinhole_radius * e.image_grid / static_cast<double>(d);
