@@ -107,6 +107,20 @@ TEST_CASE("probe 4: a layout of more than kMaxLayoutBeams beams is refused at on
   CHECK(largest.status == 0);
 }
 
+TEST_CASE("probe 5: an empty conditions file is an InputError, not the defaults") {
+  const auto folder = fresh_temp_folder("probe_conditions");
+  const std::string run = "evaluate --layout 0,2,6 --pupil-px 16 --realisations 1 --bins 1 --quiet --conditions ";
+  for (const std::string text : {"{}", "[]", "[{}]", R"({"conditions": []})", R"({"conditions": [{}]})"}) {
+    CAPTURE(text);
+    const auto file = write_file(folder, "c.json", text);
+    const auto r = run_pupilxt(run + file.string());
+    check_one_line_error(r, file.string());
+  }
+  CHECK_THROWS_WITH_AS(pupilxt::conditions_from_json(nlohmann::json::object(), "env.json"),
+                       doctest::Contains("env.json: is an empty object"), pupilxt::InputError);
+  CHECK(pupilxt::conditions_from_json(nlohmann::json::parse(R"([{"alpha": 3}])"), "env.json").size() == 1);
+}
+
 TEST_CASE("probe 8: an explicit image grid smaller than the layout needs is refused") {
   const std::string run = "evaluate --layout 0,2,6 --no-atmosphere --pinhole --pupil-px 16 --quiet --image-grid ";
   const auto r = run_pupilxt(run + "64");

@@ -198,14 +198,20 @@ std::vector<Condition> conditions_from_json(const nlohmann::json& doc, const std
   if (doc.is_object() && doc.contains("conditions")) list = &doc.at("conditions");
   std::vector<Condition> out;
   if (list->is_object() && list != &doc) throw InputError(field, "\"conditions\" must be a list", "[{...}, ...]");
+  // An empty object would silently be the default condition: an envelope names what it sets.
+  const auto one = [&](const nlohmann::json& entry, const std::string& name) {
+    if (entry.is_object() && entry.empty())
+      throw InputError(name, "is an empty object", std::string("a condition with at least one key: ") + Condition::json_keys());
+    return Condition::from_json(entry, name);
+  };
   if (list->is_object()) {
-    out.push_back(Condition::from_json(*list, field));
+    out.push_back(one(*list, field));
     return out;
   }
   if (!list->is_array() || list->empty())
-    throw InputError(field, "must be a non-empty list of conditions", "[{\"alpha\": 3.14, \"beta\": 2, ...}, ...]");
-  for (std::size_t i = 0; i < list->size(); ++i)
-    out.push_back(Condition::from_json((*list)[i], field + "[" + std::to_string(i) + "]"));
+    throw InputError(field + (list != &doc ? ".conditions" : ""), "must be a non-empty list of conditions",
+                     "[{\"alpha\": 3.14, \"beta\": 2, ...}, ...]");
+  for (std::size_t i = 0; i < list->size(); ++i) out.push_back(one((*list)[i], field + "[" + std::to_string(i) + "]"));
   return out;
 }
 
