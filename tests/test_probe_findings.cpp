@@ -121,6 +121,16 @@ TEST_CASE("probe 5: an empty conditions file is an InputError, not the defaults"
   CHECK(pupilxt::conditions_from_json(nlohmann::json::parse(R"([{"alpha": 3}])"), "env.json").size() == 1);
 }
 
+TEST_CASE("probe 6: --threads -1 and a directory as --config say what is accepted") {
+  const std::string run = "simulate --realisations 2 --bins 1 --pupil-px 16 --quiet ";
+  check_one_line_error(run_pupilxt(run + "--threads -1"), "--threads", "must be >= 0 (0 = all cores)");
+  check_one_line_error(run_pupilxt(run + "--threads=-1"), "--threads", "must be >= 0 (0 = all cores)");
+  const auto folder = fresh_temp_folder("probe_config_dir");
+  check_one_line_error(run_pupilxt(run + "--config " + folder.string()), "--config", "is a directory, not a file");
+  CHECK_THROWS_WITH_AS(pupilxt::read_json_file(folder), doctest::Contains("is a directory, not a file"),
+                       pupilxt::InputError);
+}
+
 TEST_CASE("probe 8: an explicit image grid smaller than the layout needs is refused") {
   const std::string run = "evaluate --layout 0,2,6 --no-atmosphere --pinhole --pupil-px 16 --quiet --image-grid ";
   const auto r = run_pupilxt(run + "64");

@@ -31,6 +31,9 @@ struct Sampling {
   // JSON integers within their field's range.
   bool set_from_json(const std::string& key, const nlohmann::json& value, const std::string& field);
   static const char* json_keys();
+  // InputError(field, "must be >= lo" or "must be <= hi", the key's accepted range) unless `value`
+  // is within the range of the integer key `key` (e.g. a flag: "--threads: must be >= 0").
+  static void check_integer(const std::string& key, long long value, const std::string& field);
 };
 
 }  // namespace pupilxt

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 #include <tuple>
+#include <type_traits>
 
 #include "pupilxt/catalogue.hpp"
 #include "pupilxt/io.hpp"
@@ -125,17 +126,22 @@ std::vector<Condition> ConditionArguments::envelope(const Condition& base) const
 
 void SamplingArguments::add_to(CLI::App& cmd) {
   Sampling& v = values;
-  auto bind = [&](const std::string& flag, auto member, const std::string& help) {
+  // A flag's value is checked against its key's range under the flag's own name (--threads -1).
+  auto bind = [&](const std::string& flag, const std::string& key, auto member, const std::string& help) {
     CLI::Option* option = cmd.add_option(flag, v.*member, help)->capture_default_str();
-    given.push_back({option, [this, member](Sampling& s) { s.*member = values.*member; }});
+    given.push_back({option, [this, member, flag, key](Sampling& s) {
+                       if constexpr (std::is_integral_v<std::remove_reference_t<decltype(values.*member)>>)
+                         Sampling::check_integer(key, values.*member, flag);
+                       s.*member = values.*member;
+                     }});
   };
-  bind("--pupil-px", &Sampling::pupil_px, "pixels across a beam, [8, 1024]");
-  bind("--propagation-grid", &Sampling::propagation_grid, "force the propagation grid G, px (0 = automatic)");
-  bind("--image-grid", &Sampling::image_grid, "image sampling N px (0 = 5000 + length x pupil px)");
-  bind("--realisations", &Sampling::realisations, "atmospheric realisations per condition");
-  bind("--bins", &Sampling::bins, "bins of realisations, must divide --realisations");
-  bind("--threads", &Sampling::threads, "threads, 0 = all cores (results do not depend on it)");
-  bind("--memory-limit", &Sampling::memory_limit_gib, "GiB the run may use (0 = 90 % of what is available)");
+  bind("--pupil-px", "pupil_px", &Sampling::pupil_px, "pixels across a beam, [8, 1024]");
+  bind("--propagation-grid", "propagation_grid", &Sampling::propagation_grid, "force the propagation grid G, px (0 = automatic)");
+  bind("--image-grid", "image_grid", &Sampling::image_grid, "image sampling N px (0 = 5000 + length x pupil px)");
+  bind("--realisations", "realisations", &Sampling::realisations, "atmospheric realisations per condition");
+  bind("--bins", "bins", &Sampling::bins, "bins of realisations, must divide --realisations");
+  bind("--threads", "threads", &Sampling::threads, "threads, 0 = all cores (results do not depend on it)");
+  bind("--memory-limit", "memory_limit_gib", &Sampling::memory_limit_gib, "GiB the run may use (0 = 90 % of what is available)");
   CLI::Option* seed_option = cmd.add_option("--seed", seed, "random seed, [0, 2^64) (default 1)");
   given.push_back({seed_option, [this](Sampling& s) {
                      std::uint64_t value = 0;
@@ -153,6 +159,9 @@ void SamplingArguments::apply_to(Sampling& s) const {
 
 void read_config(const std::string& path, Condition& condition, Sampling& sampling, const std::string& extra_keys,
                  const std::function<bool(const std::string&, const nlohmann::json&)>& extra) {
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored))
+    throw InputError("--config", path + " is a directory, not a file", "a JSON file with condition and sampling keys");
   const nlohmann::json doc = read_json_file(path);
   if (!doc.is_object()) throw InputError(path, "must be a JSON object", "{\"alpha\": 9, \"pupil_px\": 120, ...}");
   Condition read = condition;

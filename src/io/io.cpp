@@ -72,6 +72,10 @@ void write_json_atomically(const std::filesystem::path& path, const nlohmann::js
 }
 
 nlohmann::json read_json_file(const std::filesystem::path& path) {
+  std::error_code ignored;
+  // A folder opens as a stream on Linux and then reads as nothing: say what it is instead.
+  if (std::filesystem::is_directory(path, ignored))
+    throw InputError(path.string(), "is a directory, not a file", "an existing readable JSON file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string(), "cannot be opened", "an existing readable JSON file");
   std::stringstream buffer;

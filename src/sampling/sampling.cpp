@@ -60,6 +60,17 @@ void Sampling::validate(const std::string& prefix) const {
   if (!(memory_limit_gib >= 0)) throw InputError(prefix + "memory_limit_gib", "out of range", ">= 0 GiB (0 = what is available)");
 }
 
+void Sampling::check_integer(const std::string& key, long long value, const std::string& field) {
+  for (const IntegerRule& rule : kIntegers) {
+    if (key != rule.key) continue;
+    if (value < rule.lo)
+      throw InputError(field, "must be >= " + std::to_string(rule.lo) + (key == "threads" ? " (0 = all cores)" : "") +
+                                  ", got " + std::to_string(value), rule.accepted);
+    if (value > rule.hi)
+      throw InputError(field, "must be <= " + std::to_string(rule.hi) + ", got " + std::to_string(value), rule.accepted);
+  }
+}
+
 int Sampling::thread_count() const { return threads > 0 ? threads : std::max(1, omp_get_num_procs()); }
 
 nlohmann::json Sampling::to_json() const {
