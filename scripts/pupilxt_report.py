@@ -238,8 +238,12 @@ def main(argv=None):
     args = parse_args(argv)
     try:
         plot.check_output_folder(args.output)
-        doc = plot.load_json(args.input)
-        page = plot.with_file(args.input, build_page, doc, args.input, args.top)
+        try:
+            doc = plot.load_json(args.input)
+            page = plot.with_file(args.input, build_page, doc, args.input, args.top)
+        except RecursionError:
+            # json.load (and the table builders) recurse once per level of nesting.
+            raise plot.InputError(args.input, "nested too deeply (a pupilxt JSON is a few levels deep)") from None
         plot.write_atomic(args.output, page.encode("utf-8"))
     except plot.InputError as exc:
         print(exc.line(PROGRAM), file=sys.stderr)

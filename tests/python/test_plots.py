@@ -7,6 +7,7 @@ the executables to pin the command line, the exit status and the one-line error.
 """
 import contextlib
 import copy
+import html
 import html.parser
 import io
 import json
@@ -280,6 +281,18 @@ class Errors(TempDirCase):
         nowhere = os.path.join(self.tmp, "no", "r.html")
         self.assert_error([RANK_FIXTURE, "-o", nowhere], nowhere, "cannot write", report)
 
+    def test_report_deep_nesting(self):
+        # Issue #13: 100,000 nested lists gave a RecursionError traceback; now one line, status 2.
+        path = self.path("deep.json")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write("[" * 100000 + "]" * 100000)
+        out = self.path("r.html")
+        proc = subprocess.run([PYTHON, REPORT, path, "-o", out], capture_output=True, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 2)
+        self.assertEqual(proc.stderr, f"pupilxt report: error: {path}: nested too deeply"
+                                      " (a pupilxt JSON is a few levels deep)\n")
+        self.assertFalse(os.path.exists(out))
+
 
 class HtmlChecker(html.parser.HTMLParser):
     """Balanced tags (void elements aside) and every src/href attribute."""
@@ -332,6 +345,24 @@ class Report(TempDirCase):
         self.assertEqual(page.count('src="data:image/svg+xml;base64,'), 9)
         self.assertEqual(page.count("screened only"), 1)
         self.assertEqual(self.leftovers(), [])
+
+    def test_input_text_is_escaped(self):
+        # Issue #13: every string from the input (condition, layout and file names) is text.
+        doc = copy.deepcopy(load("rank-small.json"))
+        attack = "<img src=x onerror=alert(1)>"
+        for condition in doc.get("conditions", []):
+            condition["name"] = attack
+        for entry in doc["ranking"]:
+            entry["layout"]["name"] = attack
+            if entry.get("worst"):
+                entry["worst"]["condition_name"] = attack
+        source = self.write_json("<b>name.json", doc)
+        page = self.make(source)
+        self.check_page(page, rows=5, sections=3)
+        self.assertNotIn(attack, page)
+        self.assertNotIn("<b>name", page)
+        self.assertIn(html.escape(attack), page)
+        self.assertIn(html.escape("<b>name.json"), page)
 
     def test_top_option(self):
         page = self.make(fixture("rank-small.json"), "--top", "0")
