@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(pupilxt VERSION 0.3.0 LANGUAGES CXX)
+project(pupilxt VERSION 0.4.0 LANGUAGES CXX)
 
 # Design aid for image-plane beam combiners: layout search, crosstalk simulation, ranking.
 set(CMAKE_CXX_STANDARD 20)

@@ -35,6 +35,7 @@ class Communicator {
 
   // MPI when this build has it and the process was started by a launcher (mpirun, mpiexec, srun);
   // otherwise one process, without touching MPI. Owns MPI_Init/MPI_Finalize: create it once, in main.
+  // InputError("srun") for several Slurm tasks that MPI does not connect (srun without --mpi).
   static std::unique_ptr<Communicator> Create();
   // One process, no MPI: what library callers get when they pass no communicator.
   static const Communicator& single_process();

@@ -101,6 +101,7 @@ struct EvaluateControl {
   std::function<void(const std::string&, long, long)> progress;
   const std::atomic<bool>* cancel = nullptr;
   std::string checkpoint_path;               // per condition: path + ".c<i>"; resumed when present
+  bool checkpoint_is_cache = false;          // a damaged or foreign checkpoint: recomputed, not an InputError
   bool curves = true;                        // also the measured V^2 over all spatial frequencies
   // The processes sharing the run (mpirun): realisations and candidates are spread over them, the
   // root alone writes checkpoints and the cache. Null: this process alone.

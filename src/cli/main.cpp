@@ -97,6 +97,8 @@ int main(int argc, char** argv) {
   std::unique_ptr<pupilxt::cluster::Communicator> processes;
   try {
     processes = pupilxt::cluster::Communicator::Create();
+  } catch (const pupilxt::InputError& error) {
+    return reported(std::string("pupilxt: error: ") + error.what(), kBadInput);
   } catch (const std::exception& error) {
     return reported(std::string("pupilxt: error: ") + error.what(), kInternalError);
   }

@@ -255,12 +255,27 @@ bool started_by_launcher() {
 
 #endif  // PUPILXT_HAVE_MPI
 
+// srun without an MPI plug-in starts N copies that do not know of each other: each would run the
+// whole job and write the same outputs.
+void refuse_unconnected_tasks() {
+  const char* tasks = std::getenv("SLURM_STEP_NUM_TASKS");
+  if (!tasks || std::atoi(tasks) <= 1) return;
+#ifdef PUPILXT_HAVE_MPI
+  throw InputError("srun", std::string("started ") + tasks + " tasks without an MPI plug-in (each would run the whole job)",
+                   "srun --mpi=pmix or --mpi=pmi2 (see srun --mpi=list), or mpirun");
+#else
+  throw InputError("srun", std::string("started ") + tasks + " tasks, but this pupilxt is built without MPI",
+                   "one task (--ntasks=1), or a build with -DPUPILXT_MPI=ON");
+#endif
+}
+
 }  // namespace
 
 std::unique_ptr<Communicator> Communicator::Create() {
 #ifdef PUPILXT_HAVE_MPI
   if (started_by_launcher()) return std::make_unique<Mpi>();
 #endif
+  refuse_unconnected_tasks();
   return std::make_unique<SingleProcess>();
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <filesystem>
@@ -19,43 +20,88 @@ namespace pupilxt::engine {
 
 namespace {
 
+constexpr int kCheckpointVersion = 3;  // 3: a checksum over the bins
+
+}  // namespace
+
+std::string checkpoint_checksum(const nlohmann::json& bins) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char ch : bins.dump()) h = (h ^ ch) * 1099511628211ULL;
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+namespace {
+
 void write_checkpoint(const RunControl& c, std::size_t width, const std::vector<BinSums>& bins) {
   nlohmann::json doc;
   doc["format"] = c.checkpoint_format;
-  doc["version"] = 2;
+  doc["version"] = kCheckpointVersion;
   doc["parameters"] = c.fingerprint;
   doc["width"] = width;
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t b = 0; b < bins.size(); ++b)
     if (bins[b].done) list.push_back({{"index", b}, {"realisations", bins[b].realisations}, {"sums", bins[b].sums}});
+  doc["checksum"] = checkpoint_checksum(list);
   doc["bins"] = list;
   write_text_atomically(c.checkpoint_path, doc.dump() + "\n");
 }
 
-void read_checkpoint(const RunControl& c, const cluster::Communicator& processes, std::size_t width,
+// The bins of a checkpoint document for this run, each checked; InputError("checkpoint") for
+// anything that is not an intact checkpoint of exactly these parameters.
+void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::size_t width, long per_bin,
+                          std::vector<BinSums>& bins) {
+  auto damaged = [](const std::string& what) {
+    return InputError("checkpoint", "is damaged (" + what + ")", "an intact checkpoint, or a new file");
+  };
+  if (!doc.is_object() || !doc.contains("format") || doc.at("format") != c.checkpoint_format)
+    throw InputError("checkpoint", "is not a checkpoint of this command", "a file written by --checkpoint");
+  if (!doc.contains("version") || doc.at("version") != kCheckpointVersion)
+    throw InputError("checkpoint", "was written by another pupilxt version", "a checkpoint of this version, or a new file");
+  if (!doc.contains("parameters") || doc.at("parameters") != c.fingerprint)
+    throw InputError("checkpoint", "was written for different parameters",
+                     "the parameters of the run that wrote it, or a new file");
+  if (!doc.contains("width") || doc.at("width") != width) throw damaged("a different layout of sums");
+  if (!doc.contains("bins") || !doc.at("bins").is_array() || !doc.contains("checksum") ||
+      doc.at("checksum") != checkpoint_checksum(doc.at("bins")))
+    throw damaged("its checksum does not match its bins");
+  std::vector<BinSums> read(bins.size());
+  try {
+    for (const auto& entry : doc.at("bins")) {
+      const std::size_t b = entry.at("index").get<std::size_t>();
+      if (b >= read.size() || read[b].done) throw damaged("a bin that does not exist or appears twice");
+      read[b].realisations = entry.at("realisations").get<long>();
+      read[b].sums = entry.at("sums").get<std::vector<double>>();
+      if (read[b].realisations != per_bin) throw damaged("a bin of the wrong size");
+      if (read[b].sums.size() != width) throw damaged("a bin of the wrong length");
+      read[b].done = read[b].resumed = true;
+    }
+  } catch (const nlohmann::json::exception&) {
+    throw damaged("a bin that is not {index, realisations, sums}");
+  }
+  bins = std::move(read);
+}
+
+void read_checkpoint(const RunControl& c, const cluster::Communicator& processes, std::size_t width, long per_bin,
                      std::vector<BinSums>& bins) {
   // The root reads; every process parses the same text, so all resume the same bins (or all stop).
   const std::string text = cluster::read_on_root(processes, [&]() -> std::string {
     std::error_code ec;
     if (!std::filesystem::exists(c.checkpoint_path, ec)) return "";
-    return read_json_file(c.checkpoint_path).dump();
+    try {
+      return read_json_file(c.checkpoint_path).dump();
+    } catch (const InputError&) {
+      if (c.recompute_damaged) return "";
+      throw InputError("checkpoint", c.checkpoint_path + " is damaged (not JSON)", "an intact checkpoint, or a new file");
+    }
   }, "checkpoint");
   if (text.empty()) return;
-  const nlohmann::json doc = nlohmann::json::parse(text);
-  if (!doc.is_object() || doc.value("format", "") != c.checkpoint_format || doc.value("version", 0) != 2)
-    throw InputError("checkpoint", "is not a checkpoint of this command", "a file written by --checkpoint");
-  if (doc.at("parameters") != c.fingerprint)
-    throw InputError("checkpoint", "was written for different parameters",
-                     "the parameters of the run that wrote it, or a new file");
-  if (doc.at("width").get<std::size_t>() != width)
-    throw InputError("checkpoint", "has a different layout of sums", "a checkpoint of this pupilxt version");
-  for (const auto& entry : doc.at("bins")) {
-    const std::size_t b = entry.at("index").get<std::size_t>();
-    if (b >= bins.size()) throw InputError("checkpoint", "names a bin that does not exist", "bins of this run");
-    bins[b].realisations = entry.at("realisations").get<long>();
-    bins[b].sums = entry.at("sums").get<std::vector<double>>();
-    if (bins[b].sums.size() != width) throw InputError("checkpoint", "is damaged (wrong length)", "an intact checkpoint");
-    bins[b].done = bins[b].resumed = true;
+  try {
+    bins_from_checkpoint(nlohmann::json::parse(text), c, width, per_bin, bins);
+  } catch (const InputError&) {
+    if (!c.recompute_damaged) throw;
+    bins.assign(bins.size(), BinSums{});  // a cache entry: computed again and overwritten
   }
 }
 
@@ -75,7 +121,7 @@ class ChunkRun {
         processes_(cluster::or_single(control.communicator)),
         per_bin_(plan.realisations / plan.bins), chunk_(std::max<long>(1, (per_bin_ + 24) / 25)),
         chunks_per_bin_((per_bin_ + chunk_ - 1) / chunk_), bins_(plan.bins), pending_(plan.bins) {
-    if (!control.checkpoint_path.empty()) read_checkpoint(control, processes_, plan.width, bins_);
+    if (!control.checkpoint_path.empty()) read_checkpoint(control, processes_, plan.width, per_bin_, bins_);
     for (int b = 0; b < plan.bins; ++b)
       if (bins_[b].done) done_ += bins_[b].realisations;
       else pending_[b] = {std::vector<std::vector<double>>(chunks_per_bin_), chunks_per_bin_};

@@ -37,6 +37,9 @@ struct RunControl {
   std::string checkpoint_path;                // empty: none
   std::string checkpoint_format;              // e.g. "pupilxt-simulate-checkpoint"
   nlohmann::json fingerprint;                 // parameters a checkpoint must match
+  // A checkpoint that is damaged, foreign or of another version: false, an InputError (the
+  // user's --checkpoint); true, ignored and overwritten (a cache entry, e.g. rank's verifications).
+  bool recompute_damaged = false;
   const cluster::Communicator* communicator = nullptr;  // the processes sharing the run; null: this one
 };
 
@@ -59,6 +62,10 @@ std::unique_ptr<Engine> make_engine(const EngineConfig& config, const RunPlan& p
 // a checkpoint that does not match.
 std::vector<BinSums> run_realisations(const Engine& engine, const RunPlan& plan,
                                       const std::function<Accumulate()>& make_worker, const RunControl& control);
+
+// A checkpoint's checksum: FNV-1a (64 bits, hex) of its bins' JSON text, so a changed digit, a
+// truncated list or another run's bins pasted in no longer match the checksum written beside them.
+std::string checkpoint_checksum(const nlohmann::json& bins);
 
 // Mean and standard error of the mean over bins of per-bin estimates est[bin].
 struct MeanError {

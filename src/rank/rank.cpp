@@ -150,6 +150,7 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
     nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"sampling", options.numbers_key()}};
     for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
     c.checkpoint_path = rank::cache_file_name(o.cache_directory, "verify", key);
+    c.checkpoint_is_cache = true;  // a damaged entry is simulated again (docs/evaluate.md)
   }
   if (control.progress)
     c.progress = [&](const std::string& what, long done, long total) { control.progress(stage + " " + what, done, total); };

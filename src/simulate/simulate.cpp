@@ -51,9 +51,13 @@ SimulationResult simulate(const Condition& condition, const Sampling& sampling, 
   // Sums per realisation: |MTF(k)|^2 for every lag, then F.
   const engine::RunPlan plan = engine::RunPlan::of(sampling, engine::is_random(condition), k_count + 1, 8.0 * k_count);
   const std::unique_ptr<engine::Engine> engine = engine::make_engine(*config, plan);
-  engine::RunControl run_control{control.progress, control.cancel, control.checkpoint_path,
-                                 "pupilxt-simulate-checkpoint", fingerprint(condition, sampling, separation),
-                                 control.communicator};
+  engine::RunControl run_control;
+  run_control.progress = control.progress;
+  run_control.cancel = control.cancel;
+  run_control.checkpoint_path = control.checkpoint_path;
+  run_control.checkpoint_format = "pupilxt-simulate-checkpoint";
+  run_control.fingerprint = fingerprint(condition, sampling, separation);
+  run_control.communicator = control.communicator;
   std::vector<engine::StageTimes> times(plan.threads);
   auto make_worker = [&]() -> engine::Accumulate {
     auto mtf2 = std::make_shared<std::vector<double>>(k_count);

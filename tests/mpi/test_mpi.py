@@ -7,7 +7,8 @@ Run: /usr/bin/python3 tests/mpi/test_mpi.py BINARY MPIRUN
    pinhole, simulate, rank and search --beams 11 write JSON whose every number is bit-identical to
    a run without mpirun (compared as exact decimal text, timings and thread/process counts left
    out, as in tests/python/test_numbers.py).
-2. A 3-process evaluate with a checkpoint, one process killed with SIGKILL once the first bins are
+2. --version says MPI is compiled in; srun tasks that no MPI plug-in connects are refused (exit 2).
+3. A 3-process evaluate with a checkpoint, one process killed with SIGKILL once the first bins are
    in: the job ends within 30 s, non-zero, with a message; resumed with 2 processes from the same
    checkpoint it gives the uninterrupted numbers.
 """
@@ -119,6 +120,18 @@ def kill_and_resume(binary, mpirun, scratch, env):
     return problems + found
 
 
+def version_and_srun(binary, env):
+    problems = []
+    version = subprocess.run([binary, "--version"], capture_output=True, text=True, env=env).stdout
+    if "MPI compiled in" not in version:
+        problems.append("--version does not say MPI is compiled in: %r" % version)
+    alone = subprocess.run([binary, "search", "--beams", "4"], capture_output=True, text=True,
+                           env=dict(env, SLURM_STEP_NUM_TASKS="2"))
+    if alone.returncode != 2 or "srun" not in alone.stderr or len(alone.stderr.strip().splitlines()) != 1:
+        problems.append("srun without MPI plug-in: exit %d, %r" % (alone.returncode, alone.stderr))
+    return problems
+
+
 def main():
     if len(sys.argv) != 3:
         raise SystemExit("usage: test_mpi.py BINARY MPIRUN")
@@ -126,6 +139,7 @@ def main():
     env = dict(os.environ, OMP_NUM_THREADS="1", OMPI_MCA_rmaps_base_oversubscribe="1")
     with tempfile.TemporaryDirectory() as scratch:
         compared, problems = identical_results(binary, mpirun, scratch, env)
+        problems += version_and_srun(binary, env)
         problems += kill_and_resume(binary, mpirun, scratch, env)
     for line in problems[:40]:
         print(line)

@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
 project(pupilxt_downstream LANGUAGES CXX)
-find_package(pupilxt 0.3 REQUIRED)
+find_package(pupilxt 0.4 REQUIRED)
 file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)  # main.cpp (+ the test's all_headers.cpp)
 add_executable(app ${app_sources})
 target_compile_features(app PRIVATE cxx_std_20)
