@@ -4,8 +4,11 @@
 // written to a temporary file in the same folder and renamed, so a reader never sees half a file.
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -81,6 +84,35 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
 
 // Pretty JSON (2-space indent, trailing newline) written atomically; OutputError as above.
 void write_json_atomically(const std::filesystem::path& path, const nlohmann::json& document);
+
+// The outputs of one run, all or none. stage() writes a file to a temporary file beside it and
+// stage_folder() a folder's files (FITS pictures) to a temporary folder beside it; commit() moves
+// them all into place once every one is written. A failed stage (no such folder, permission, full
+// disk) throws OutputError; then, as when the batch is destroyed before commit(), no temporary
+// file is left and none of the outputs is touched.
+class OutputBatch {
+ public:
+  OutputBatch() = default;
+  OutputBatch(const OutputBatch&) = delete;
+  OutputBatch& operator=(const OutputBatch&) = delete;
+  ~OutputBatch();
+  void stage(const std::filesystem::path& path, const std::string& text);
+  void stage_json(const std::filesystem::path& path, const nlohmann::json& document);
+  // write(temporary folder) puts the files; `folder` gets them on commit (sub-folders merged).
+  void stage_folder(const std::filesystem::path& folder, const std::function<void(const std::string&)>& write);
+  void commit();
+
+ private:
+  void discard() noexcept;
+  std::vector<std::pair<std::filesystem::path, std::filesystem::path>> files_;    // temporary, final
+  std::vector<std::pair<std::filesystem::path, std::filesystem::path>> folders_;  // temporary, final
+};
+
+// An output that is also an input, or two outputs that are one file, would clobber each other:
+// InputError naming the output's flag ("--json: is the same file as --config"). Paths that are
+// empty are not given; names are compared after resolving links and "..".
+void check_distinct_files(const std::vector<std::pair<std::string, std::string>>& inputs,
+                          const std::vector<std::pair<std::string, std::string>>& outputs);
 
 // Reads a whole JSON file; InputError names the file and what is wrong with it.
 nlohmann::json read_json_file(const std::filesystem::path& path);

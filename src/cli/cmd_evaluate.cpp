@@ -27,6 +27,8 @@ struct EvaluateCommand {
 };
 
 int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
+  check_distinct_files({{"--layout", a.layout}, {"--config", a.config_path}, {"--conditions", a.conditions.conditions_path}},
+                       {{"--json", a.json_path}, {"--checkpoint", a.checkpoint_path}, {"--save-images", a.images_path}});
   std::string name;
   const Layout layout = resolve_layout_on_any_grid(a.layout, "--layout", &name);
   Condition base = a.conditions.preset;
@@ -48,8 +50,11 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
   if (!finished) return 130;
   if (!root) return 0;  // the root alone writes
-  if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
-  if (!a.images_path.empty()) write_evaluation_images(result, a.images_path);
+  OutputBatch outputs;  // all or none
+  if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+  if (!a.images_path.empty())
+    outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_evaluation_images(result, folder); });
+  outputs.commit();
   if (!a.quiet) std::cout << result.brief_report();
   return 0;
 }

@@ -53,6 +53,9 @@ void read_candidates(const std::string& path, RankOptions& o) {
 }
 
 int run_rank(RankCommand& a, const CommandContext& context) {
+  check_distinct_files({{"--candidates", a.candidates_path}, {"--config", a.config_path},
+                        {"--conditions", a.conditions.conditions_path}, {"--cache", a.cache}},
+                       {{"--json", a.json_path}});
   RankOptions o;
   if (!a.candidates_path.empty()) {
     read_candidates(a.candidates_path, o);

@@ -26,6 +26,9 @@ struct SimulateArguments {
 };
 
 int run_simulate(SimulateArguments& a, const CommandContext& context) {
+  check_distinct_files({{"--config", a.config_path}, {"--checkpoint", a.checkpoint_path}},
+                       {{"--json", a.json_path}, {"--csv", a.csv_path}, {"--paper-csv", a.paper_csv_path},
+                        {"--save-images", a.images_path}});
   Condition condition = a.condition.preset;
   Sampling sampling;
   double separation = 0;
@@ -53,10 +56,13 @@ int run_simulate(SimulateArguments& a, const CommandContext& context) {
   if (!finished) return 130;
   if (!root) return 0;  // the root alone writes
 
-  if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
-  if (!a.csv_path.empty()) write_text_atomically(a.csv_path, result.to_csv());
-  if (!a.paper_csv_path.empty()) write_text_atomically(a.paper_csv_path, result.to_paper_csv());
-  if (!a.images_path.empty()) write_simulation_images(result, a.images_path);
+  OutputBatch outputs;  // all or none
+  if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+  if (!a.csv_path.empty()) outputs.stage(a.csv_path, result.to_csv());
+  if (!a.paper_csv_path.empty()) outputs.stage(a.paper_csv_path, result.to_paper_csv());
+  if (!a.images_path.empty())
+    outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_simulation_images(result, folder); });
+  outputs.commit();
   if (!a.quiet) std::cout << result.brief_report();
   return 0;
 }

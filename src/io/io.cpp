@@ -41,10 +41,17 @@ nlohmann::json document_head(const std::string& command, const nlohmann::json& q
           {"query", query}};
 }
 
-void write_text_atomically(const std::filesystem::path& path, const std::string& text) {
+namespace {
+// A name beside `path` that no other writer (thread or process) uses.
+std::filesystem::path temporary_beside(const std::filesystem::path& path) {
   static std::atomic<unsigned> counter{0};
   std::filesystem::path temporary = path;
   temporary += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+  return temporary;
+}
+
+// `text` in a new file `temporary`; OutputError (naming `path`) and nothing left when it fails.
+void write_temporary(const std::filesystem::path& temporary, const std::filesystem::path& path, const std::string& text) {
   // errno after a failed open or write says why (no such folder, permission, disk full).
   auto reason = [] { return std::string(errno != 0 ? std::strerror(errno) : "unknown reason"); };
   errno = 0;
@@ -58,12 +65,106 @@ void write_text_atomically(const std::filesystem::path& path, const std::string&
     std::filesystem::remove(temporary, ignored);
     throw OutputError(path.string(), "write failed: " + why);
   }
+}
+
+void move_into_place(const std::filesystem::path& temporary, const std::filesystem::path& path) {
   std::error_code error;
   std::filesystem::rename(temporary, path, error);
   if (error) {
     std::error_code ignored;
     std::filesystem::remove(temporary, ignored);
     throw OutputError(path.string(), "cannot be replaced: " + error.message());
+  }
+}
+
+// Every file under `from` moved to the same place under `to` (folders created, files replaced).
+void merge_folder(const std::filesystem::path& from, const std::filesystem::path& to) {
+  std::error_code error;
+  std::filesystem::create_directories(to, error);
+  if (error) throw OutputError(to.string(), "cannot be created: " + error.message());
+  for (const auto& entry : std::filesystem::directory_iterator(from)) {
+    const std::filesystem::path target = to / entry.path().filename();
+    if (entry.is_directory()) merge_folder(entry.path(), target);
+    else move_into_place(entry.path(), target);
+  }
+}
+}  // namespace
+
+void write_text_atomically(const std::filesystem::path& path, const std::string& text) {
+  OutputBatch batch;
+  batch.stage(path, text);
+  batch.commit();
+}
+
+OutputBatch::~OutputBatch() { discard(); }
+
+void OutputBatch::discard() noexcept {
+  std::error_code ignored;
+  for (const auto& file : files_) std::filesystem::remove(file.first, ignored);
+  for (const auto& folder : folders_) std::filesystem::remove_all(folder.first, ignored);
+  files_.clear();
+  folders_.clear();
+}
+
+void OutputBatch::stage(const std::filesystem::path& path, const std::string& text) {
+  const std::filesystem::path temporary = temporary_beside(path);
+  try {
+    write_temporary(temporary, path, text);
+  } catch (...) {
+    discard();
+    throw;
+  }
+  files_.emplace_back(temporary, path);
+}
+
+void OutputBatch::stage_json(const std::filesystem::path& path, const nlohmann::json& document) {
+  stage(path, document.dump(2) + "\n");
+}
+
+void OutputBatch::stage_folder(const std::filesystem::path& folder, const std::function<void(const std::string&)>& write) {
+  std::filesystem::path absolute = std::filesystem::absolute(folder).lexically_normal();
+  if (!absolute.has_filename()) absolute = absolute.parent_path();
+  const std::filesystem::path temporary = temporary_beside(absolute);
+  folders_.emplace_back(temporary, folder);
+  try {
+    write(temporary.string());
+  } catch (...) {
+    discard();
+    throw;
+  }
+}
+
+void OutputBatch::commit() {
+  try {
+    for (const auto& [temporary, path] : files_) move_into_place(temporary, path);
+    for (const auto& [temporary, folder] : folders_) merge_folder(temporary, folder);
+  } catch (...) {
+    discard();
+    throw;
+  }
+  std::error_code ignored;
+  for (const auto& folder : folders_) std::filesystem::remove_all(folder.first, ignored);
+  files_.clear();
+  folders_.clear();
+}
+
+void check_distinct_files(const std::vector<std::pair<std::string, std::string>>& inputs,
+                          const std::vector<std::pair<std::string, std::string>>& outputs) {
+  auto resolved = [](const std::string& path) {
+    std::error_code ignored;
+    return std::filesystem::weakly_canonical(std::filesystem::absolute(path, ignored), ignored);
+  };
+  for (std::size_t o = 0; o < outputs.size(); ++o) {
+    const auto& [flag, path] = outputs[o];
+    if (path.empty()) continue;
+    const std::filesystem::path mine = resolved(path);
+    for (const auto& [input_flag, input] : inputs)
+      if (!input.empty() && resolved(input) == mine)
+        throw InputError(flag, "is the same file as " + input_flag + " (writing it would destroy the input)",
+                         "another file");
+    for (std::size_t p = 0; p < o; ++p)
+      if (!outputs[p].second.empty() && resolved(outputs[p].second) == mine)
+        throw InputError(flag, "is the same file as " + outputs[p].first, "another file");
   }
 }
 

@@ -124,6 +124,18 @@ void RankOptions::validate() const {
 
 namespace {
 
+// The cache folder, created if need be, before any work (the root alone writes the cache):
+// InputError when it names a file, OutputError when it cannot be created.
+void open_cache_folder(const std::string& folder, const cluster::Communicator& processes) {
+  if (folder.empty() || !processes.is_root()) return;
+  std::error_code error;
+  if (std::filesystem::exists(folder, error) && !std::filesystem::is_directory(folder, error))
+    throw InputError("cache_directory", folder + " is a file, not a folder", "a folder (created if missing)");
+  std::filesystem::create_directories(folder, error);
+  if (error || !std::filesystem::is_directory(folder))
+    throw OutputError(folder, "cannot create the cache folder" + (error ? ": " + error.message() : ""));
+}
+
 // Indices of the candidates, best first by `worst` (ties: shorter, then by marks).
 std::vector<int> ranked_order(const std::vector<double>& worst, const std::vector<Layout>& layouts) {
   std::vector<int> order(worst.size());
@@ -141,12 +153,6 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
   options.seed = eval.seed + 1;
   EvaluateControl c = control;
   if (!o.cache_directory.empty()) {
-    if (cluster::or_single(control.communicator).is_root()) {  // the root alone writes the cache
-      std::error_code error;
-      std::filesystem::create_directories(o.cache_directory, error);
-      if (error || !std::filesystem::is_directory(o.cache_directory))
-        throw OutputError(o.cache_directory, "cannot create the cache folder" + (error ? ": " + error.message() : ""));
-    }
     nlohmann::json key{{"positions", layout.positions_in_beam_diameters()}, {"sampling", options.numbers_key()}};
     for (const auto& condition : o.envelope) key["conditions"].push_back(condition.to_json(layout.beam_count()));
     c.checkpoint_path = rank::cache_file_name(o.cache_directory, "verify", key);
@@ -161,6 +167,7 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
 
 RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   o.validate();
+  open_cache_folder(o.cache_directory, cluster::or_single(control.communicator));
   RankResult r;
   r.options = o;
   const int beams = o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count();
