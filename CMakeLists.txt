@@ -20,6 +20,13 @@ else()
   endif()
 endif()
 add_compile_options(-Wall -Wextra)
+# AddressSanitizer, UndefinedBehaviorSanitizer and LeakSanitizer over the whole tree (.ci/run
+# builds such a tree and runs the unit and CLI tests in it; any report fails).
+option(PUPILXT_SANITIZE "Build with -fsanitize=address,undefined (and LeakSanitizer)" OFF)
+if(PUPILXT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

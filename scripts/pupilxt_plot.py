@@ -63,6 +63,8 @@ def load_json(path):
         raise InputError(path, f"cannot read ({exc.__class__.__name__})") from None
     except json.JSONDecodeError as exc:
         raise InputError(path, f"not JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise InputError(path, "nested too deeply (a pupilxt JSON is a few levels deep)") from None
     if not isinstance(doc, dict):
         raise InputError(path, "not a JSON object")
     return doc

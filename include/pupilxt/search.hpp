@@ -69,6 +69,7 @@ struct SearchResult {
   bool truncated_by_limit = false;           // --limit cut the list (more layouts may exist)
   std::uint64_t nodes = 0;                   // marks placed, all threads, bounds included
   double seconds = 0;
+  double serial_seconds = 0;                 // of which on one thread: small windows, stub generation
   int threads = 1;                           // per process
   int processes = 1;                         // MPI processes that shared the search
 

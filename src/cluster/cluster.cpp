@@ -187,7 +187,9 @@ class RootQueue final : public WorkQueue {
       MPI_Status status;
       MPI_Iprobe(MPI_ANY_SOURCE, kRequestTag, mpi_.queue_comm(), &waiting, &status);
       if (!waiting) {
-        std::this_thread::sleep_for(std::chrono::microseconds(50));  // polling, not spinning: the cores compute
+        // Polling, not spinning: the root's cores compute. The others ask ahead (RemoteQueue), so
+        // the wait hides behind their work; a faster poll cost the root ~10 % of a core.
+        std::this_thread::sleep_for(std::chrono::microseconds(500));
         continue;
       }
       int ignored = 0;
@@ -213,31 +215,46 @@ class RootQueue final : public WorkQueue {
   std::thread service_;
 };
 
-// Another process: asks the root for a block when its own is used up; its threads take turns.
+// Another process: takes items from its block and asks the root for the next block as soon as it
+// takes the last item of this one, so the answer arrives while that item is computed. Its
+// threads take turns (MPI_THREAD_SERIALIZED).
 class RemoteQueue final : public WorkQueue {
  public:
   explicit RemoteQueue(const Mpi& mpi) : mpi_(mpi) {}
+  ~RemoteQueue() override {
+    if (asked_) MPI_Wait(&answer_, MPI_STATUS_IGNORE);  // drained queues have no question open
+  }
   std::optional<std::int64_t> next() override {
     std::lock_guard<std::mutex> lock(mutex_);
     if (first_ == last_ && !empty_) {
-      int request = 0;
-      long long grant[2];
-      MPI_Send(&request, 1, MPI_INT, 0, kRequestTag, mpi_.queue_comm());
-      MPI_Recv(grant, 2, MPI_LONG_LONG, 0, kGrantTag, mpi_.queue_comm(), MPI_STATUS_IGNORE);
-      mpi_.sent(4, 1);
-      first_ = grant[0];
-      last_ = grant[1];
+      if (!asked_) ask();
+      MPI_Wait(&answer_, MPI_STATUS_IGNORE);
+      asked_ = false;
+      first_ = grant_[0];
+      last_ = grant_[1];
       empty_ = first_ == last_;
     }
     if (first_ == last_) return std::nullopt;
-    return first_++;
+    const std::int64_t item = first_++;
+    if (first_ == last_ && !empty_) ask();
+    return item;
   }
 
  private:
+  void ask() {
+    int request = 0;
+    MPI_Irecv(grant_, 2, MPI_LONG_LONG, 0, kGrantTag, mpi_.queue_comm(), &answer_);
+    MPI_Send(&request, 1, MPI_INT, 0, kRequestTag, mpi_.queue_comm());
+    mpi_.sent(4, 1);
+    asked_ = true;
+  }
+
   const Mpi& mpi_;
   std::mutex mutex_;
   std::int64_t first_ = 0, last_ = 0;
-  bool empty_ = false;
+  long long grant_[2] = {0, 0};
+  MPI_Request answer_ = MPI_REQUEST_NULL;
+  bool asked_ = false, empty_ = false;
 };
 
 std::unique_ptr<WorkQueue> Mpi::share_work(std::int64_t count, int threads) const {

@@ -134,7 +134,7 @@ class ChunkRun {
         for (long c = 0; c < chunks_per_bin_; ++c) work.push_back(b * chunks_per_bin_ + c);
     report();
     if (processes_.size() == 1) {
-      compute(work, [&](long id, std::vector<double>&& sums) { finish_chunk(id, std::move(sums)); });
+      compute(work, processes_, [&](long id, std::vector<double>&& sums) { finish_chunk(id, std::move(sums)); });
     } else {
       run_in_rounds(work);
     }
@@ -151,10 +151,11 @@ class ChunkRun {
 
   bool cancelled() const { return control_.cancel && control_.cancel->load(); }
 
-  // The chunks work[i] taken by this process's threads from `take` (a local counter or a queue
-  // shared with the other processes); finished(id, sums) is called under the lock.
-  void compute(const std::vector<long>& work, const std::function<void(long, std::vector<double>&&)>& finished) {
-    std::unique_ptr<cluster::WorkQueue> queue = processes_.share_work(static_cast<std::int64_t>(work.size()), plan_.threads);
+  // The chunks work[i], taken by this process's threads from a queue shared with `sharing`;
+  // finished(id, sums) is called under the lock.
+  void compute(const std::vector<long>& work, const cluster::Communicator& sharing,
+               const std::function<void(long, std::vector<double>&&)>& finished) {
+    std::unique_ptr<cluster::WorkQueue> queue = sharing.share_work(static_cast<std::int64_t>(work.size()), plan_.threads);
     const int threads = static_cast<int>(std::min<long>(plan_.threads, std::max<std::size_t>(1, work.size())));
     std::atomic<bool> failed{false};
     std::exception_ptr error;
@@ -219,9 +220,11 @@ class ChunkRun {
     if (control_.progress && processes_.is_root()) control_.progress(std::min(done_, plan_.realisations), plan_.realisations);
   }
 
-  // Several processes: rounds of whole bins. In a round the chunks go out through a shared queue;
-  // then the root collects every chunk, completes and checkpoints the bins, and sends the bins'
-  // sums back to all. A round is big enough that the wait for its last chunk costs ~1 %.
+  // Several processes: rounds of whole bins. A round's chunks go out through the root's queue as
+  // the processes ask (a core slowed for a while by its node takes fewer: dealt in turn instead,
+  // a round waited for the slowest process, +6-12 % at 2 processes here); then the root collects
+  // every chunk, completes and checkpoints the bins, and sends the bins' sums back to all. A
+  // round is big enough that the wait for its last chunk costs ~1 %.
   void run_in_rounds(const std::vector<long>& work) {
     const int workers = processes_.size() * processes_.max(plan_.threads);
     const long bins_per_round = std::max<long>(1, 2L * workers);
@@ -232,7 +235,7 @@ class ChunkRun {
       const std::vector<long> round(work.begin() + static_cast<long>(start), work.begin() + static_cast<long>(end));
       std::string mine;
       const long before = done_;
-      compute(round, [&](long id, std::vector<double>&& sums) {
+      compute(round, processes_, [&](long id, std::vector<double>&& sums) {
         append(mine, &id, sizeof id);
         append(mine, sums.data(), sums.size() * sizeof(double));
         if (processes_.is_root()) {  // an estimate until the round is in

@@ -28,6 +28,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstring>
 #include <memory>
 #include <string>
@@ -471,12 +472,14 @@ template <int W>
 WindowResult run_window(const RulerProblem& problem, std::int64_t first_length, int count,
                         const SpanBounds& bounds, int threads, SearchCounters& counters,
                         const ProgressHook& progress, const cluster::Communicator& processes) {
+  const auto t0 = std::chrono::steady_clock::now();
   WindowSearch<W> master(problem, first_length, count, bounds);
   const Node<W> root = master.root();
   WindowResult result;
   int stub_depth = 0;
   std::uint64_t stub_nodes = 0;
   std::vector<Stub<W>> stubs = make_stubs(master, root, problem.marks, stub_depth, stub_nodes);
+  result.serial_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.rulers = std::move(master.solutions());  // rulers shorter than the stub depth
   result.nodes = stub_nodes;
   counters.nodes += stub_nodes;

@@ -45,6 +45,7 @@ struct ProgressHook {
 struct WindowResult {
   std::vector<std::vector<std::int64_t>> rulers;  // marks in steps, first 0, last = length; sorted
   std::uint64_t nodes = 0;                        // marks placed, summed over threads
+  double serial_seconds = 0;  // the stub generation: what no thread or process count shortens
 };
 
 // Every ruler of length first_length_in_steps .. first_length_in_steps + count - 1 (count <= 64)

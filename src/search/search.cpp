@@ -97,6 +97,7 @@ class SearchRun {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
   std::uint64_t nodes() const { return counters_.nodes.load(); }
+  double serial_seconds() const { return serial_seconds_; }
 
   // bounds[k] = least span of k marks, k = 0..marks-1: exact optima while they are affordable.
   SpanBounds span_bounds(int marks) {
@@ -137,10 +138,12 @@ class SearchRun {
     // Results do not depend on the thread or process count.
     std::uint64_t& previous = previous_nodes_[problem.marks];
     const bool small = previous < kParallelNodes;
+    const double t0 = seconds();
     auto result = search_detail::enumerate_lengths(problem, first, static_cast<int>(count), bounds,
                                                    small ? 1 : threads_, counters_, hook_,
                                                    small ? cluster::Communicator::single_process() : processes_);
     previous = result.nodes;
+    serial_seconds_ += small ? seconds() - t0 : result.serial_seconds;
     return result;
   }
 
@@ -153,6 +156,7 @@ class SearchRun {
   search_detail::SearchCounters counters_;
   search_detail::ProgressHook hook_;
   double last_report_seconds_ = 0;
+  double serial_seconds_ = 0;  // small windows (one thread) and stub generation
   std::vector<std::uint64_t> previous_nodes_ = std::vector<std::uint64_t>(kMaxSearchBeams + 1, 0);
 };
 
@@ -267,7 +271,8 @@ nlohmann::json SearchResult::to_json() const {
   document["proven"] = proven;
   document["truncated_by_limit"] = truncated_by_limit;
   document["layouts"] = listed;
-  document["stats"] = {{"nodes", nodes}, {"seconds", seconds}, {"threads", threads}, {"processes", processes}};
+  document["stats"] = {{"nodes", nodes}, {"seconds", seconds}, {"serial_seconds", serial_seconds},
+                       {"threads", threads}, {"processes", processes}};
   return document;
 }
 
@@ -350,6 +355,7 @@ SearchResult search_layouts(const SearchOptions& options) {
   }
   result.nodes = run.nodes();
   result.seconds = run.seconds();
+  result.serial_seconds = run.serial_seconds();
   return result;
 }
 

@@ -39,7 +39,7 @@ COMMANDS = {
 
 # Keys that describe the run, not its results (at any depth). "parameters" is simulate's echo of its
 # options before the one envelope moved it into "query".
-IGNORED_KEYS = {"schema_version", "program", "pupilxt_version", "query", "options", "parameters", "seconds", "timing",
+IGNORED_KEYS = {"schema_version", "program", "pupilxt_version", "query", "options", "parameters", "seconds", "serial_seconds", "timing",
                 "threads", "processes", "cache_file", "from_cache", "search_seconds", "screening_seconds",
                 "verification_seconds", "total_wall", "timing_s", "version", "command"}
 

@@ -293,6 +293,18 @@ class Errors(TempDirCase):
                                       " (a pupilxt JSON is a few levels deep)\n")
         self.assertFalse(os.path.exists(out))
 
+    def test_plot_deep_nesting(self):
+        # The plot script reads JSON the same way: one line, status 2, no picture.
+        path = self.path("deep.json")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write("{\"a\":" * 100000 + "1" + "}" * 100000)
+        out = self.path("p.png")
+        proc = subprocess.run([PYTHON, PLOT, "rank", path, "-o", out], capture_output=True, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 2)
+        self.assertIn("nested too deeply", proc.stderr)
+        self.assertEqual(len(proc.stderr.strip().splitlines()), 1)
+        self.assertFalse(os.path.exists(out))
+
 
 class HtmlChecker(html.parser.HTMLParser):
     """Balanced tags (void elements aside) and every src/href attribute."""
