@@ -6,7 +6,7 @@ Run: /usr/bin/python3 tests/mpi/test_mpi.py BINARY MPIRUN
 1. For K = 1, 2, 3 processes (mpirun --oversubscribe: this machine has 2 cores), evaluate with a
    pinhole, simulate, rank and search --beams 11 write JSON whose every number is bit-identical to
    a run without mpirun (compared as exact decimal text, timings and thread/process counts left
-   out, as in tests/python/test_numbers.py).
+   out, as in tests/python/test_numbers.py); rank's cache holds the same entries as alone.
 2. --version says MPI is compiled in; srun tasks that no MPI plug-in connects are refused (exit 2).
 3. A 3-process evaluate with a checkpoint, one process killed with SIGKILL once the first bins are
    in: the job ends within 30 s, non-zero, with a message; resumed with 2 processes from the same
@@ -66,6 +66,10 @@ def identical_results(binary, mpirun, scratch, env):
             count, found = compare("%s at %d processes" % (name, k), reference, out)
             compared += count
             problems += found
+            if arguments[0] == "rank":  # the root alone wrote the cache: the same entries, nothing else
+                solo = sorted(os.listdir(os.path.join(scratch, name + "-cache")))
+                if sorted(os.listdir(cache)) != solo:
+                    problems.append("rank at %d processes: cache holds %s, alone %s" % (k, sorted(os.listdir(cache)), solo))
     return compared, problems
 
 

@@ -283,7 +283,7 @@ def test_more_bad_values():
         pupilxt.evaluate(redundant, sampling=small_sampling(16))
     with pytest.raises(ValueError, match="delta"):
         pupilxt.Condition(delta=2)
-    # The CLI says "pupil_px: out of range (accepted: [8, 1024])"; the binding adds "an integer in".
+    # Python names the key (config files too); the CLI names its flag ("--pupil-px: must be >= 8").
     with pytest.raises(ValueError, match="^pupil_px: out of range"):
         pupilxt.Sampling(pupil_px=4)
     # The CLI's own parser words a bad --optimum choice differently ("sometimes not in
