@@ -1,6 +1,7 @@
 // The outputs of one run are all or none, and never one of its inputs: an output naming an input
 // (or another output) is refused before the run; one output that cannot be written leaves none of
-// the others and no temporary file.
+// the others and no temporary file. A catalogue name stays inside the catalogue folder.
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -80,5 +81,21 @@ TEST_CASE("rank checks its cache folder before any work") {
   const std::string rank = "rank --beams 3 --max-length 8" + kSmall + " --cache ";
   expect_error(run_pupilxt(rank + (folder / "a-file").string()), 2, "is a file, not a folder");
   expect_error(run_pupilxt(rank + (folder / "a-file" / "cache").string()), 4, "cannot create the cache folder");
+  std::filesystem::remove_all(folder);
+}
+
+TEST_CASE("a catalogue name cannot reach outside the catalogue folder") {
+  const auto folder = fresh_temp_folder("catalogue_escape");
+  std::filesystem::create_directories(folder / "catalogue");
+  std::ofstream(folder / "catalogue" / "inside.json") << R"({"name": "inside", "positions": [0, 1, 3]})";
+  std::ofstream(folder / "outside.json") << R"({"name": "outside", "positions": [0, 1, 3]})";
+  const char* previous = std::getenv("PUPILXT_LAYOUTS");
+  const std::string saved = previous ? previous : "";
+  setenv("PUPILXT_LAYOUTS", (folder / "catalogue").c_str(), 1);
+  CHECK(run_pupilxt("check --layout inside").status == 0);
+  expect_error(run_pupilxt("check --layout ../outside"), 2, "neither a comma list, a JSON file nor a catalogue name");
+  CHECK(run_pupilxt("check --layout " + (folder / "outside.json").string()).status == 0);  // a path the user named
+  if (previous) setenv("PUPILXT_LAYOUTS", saved.c_str(), 1);
+  else unsetenv("PUPILXT_LAYOUTS");
   std::filesystem::remove_all(folder);
 }
