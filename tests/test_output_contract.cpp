@@ -95,8 +95,10 @@ TEST_CASE("search JSON: the envelope, and SearchResult::to_json() is what the CL
   const pupilxt::SearchResult result = pupilxt::search_layouts(options);
   nlohmann::json library = result.to_json();
   // Everything but the wall time is the same (node counts do not depend on timing or threads).
-  written["stats"].erase("seconds");
-  library["stats"].erase("seconds");
+  for (const char* timing : {"seconds", "serial_seconds"}) {
+    written["stats"].erase(timing);
+    library["stats"].erase(timing);
+  }
   CHECK(library == written);
   // The text the CLI prints is the library's report, but for the last line (the timing).
   auto without_timing = [](const std::string& text) { return text.substr(0, text.rfind('\n', text.size() - 2) + 1); };
