@@ -223,7 +223,8 @@ if(EXISTS /usr/bin/python3)
   add_test(NAME report_browser COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_report_browser.py)
   # Numbers do not move: a fixed set of commands against JSON recorded before the core refactor.
   add_test(NAME numbers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_numbers.py $<TARGET_FILE:pupilxt>)
-  set_tests_properties(plots report_browser numbers PROPERTIES LABELS unit)
+  add_test(NAME faults COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/faults/test_faults.py $<TARGET_FILE:pupilxt>)
+  set_tests_properties(plots report_browser numbers faults PROPERTIES LABELS unit)
 endif()
 # MPI runs against one process (tests/mpi/test_mpi.py): needs mpirun (Debian: openmpi-bin).
 if(PUPILXT_MPI_BUILT AND MPIEXEC_EXECUTABLE AND EXISTS /usr/bin/python3)

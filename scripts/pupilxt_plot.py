@@ -44,8 +44,17 @@ class InputError(Exception):
         self.path = path
         self.message = message
 
+    status = 2  # the exit status: bad input (README, "Errors and exit status")
+
     def line(self, program="pupilxt plot"):
         return f"{program}: error: {self.path}: {self.message}"
+
+
+class OutputError(InputError):
+    """The output could not be written (full disk, no permission, failed rename): exit 4, as the
+    pupilxt commands do, not 2 (bad input)."""
+
+    status = 4
 
 
 class Missing(Exception):
@@ -599,15 +608,18 @@ def write_atomic(path, data):
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))
     except OSError as exc:
-        raise InputError(path, f"cannot write ({exc.strerror})") from None
+        raise OutputError(path, f"cannot write ({exc.strerror})") from None
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except OSError as exc:
-        os.unlink(tmp)
-        raise InputError(path, f"cannot write ({exc.strerror})") from None
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise OutputError(path, f"cannot write ({exc.strerror})") from None
 
 
 # ---------------------------------------------------------------- command line
@@ -655,7 +667,7 @@ def main(argv=None):
         write_atomic(args.output, figure_bytes(build_figure(args), fmt_))
     except InputError as exc:
         print(exc.line(), file=sys.stderr)
-        return 2
+        return exc.status
     return 0
 
 

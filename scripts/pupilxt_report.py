@@ -247,7 +247,7 @@ def main(argv=None):
         plot.write_atomic(args.output, page.encode("utf-8"))
     except plot.InputError as exc:
         print(exc.line(PROGRAM), file=sys.stderr)
-        return 2
+        return exc.status
     return 0
 
 
