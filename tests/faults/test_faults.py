@@ -23,7 +23,7 @@ Run: /usr/bin/python3 tests/faults/test_faults.py BINARY
    taken: exit 5 (or 2 for a value out of range), one line naming the option, within a second,
    the process never resident above 200 MiB.
 
-Small sizes (16-24 px pupils): the whole test takes about a minute on two cores.
+Small sizes (16-48 px pupils): the whole test takes about 75 s on two cores.
 """
 import glob
 import json
@@ -44,15 +44,16 @@ from test_numbers import compare  # noqa: E402
 # simulate's bins_resumed counts the bins read from the checkpoint (bookkeeping of the resume).
 test_numbers.IGNORED_KEYS.update({"cache", "cached", "bins_resumed"})
 
-# Runs long enough to be killed between two checkpoint writes (each bin a few tenths of a second
-# at two threads), short enough to rerun several times.
-SIMULATE = ["simulate", "--quiet", "--pupil-px", "24", "--realisations", "96", "--bins", "6", "--seed", "5"]
+# Runs long enough to be killed between two checkpoint writes (each bin 0.1-0.5 s at two threads
+# here: simulate about 2 s, evaluate 3 s, rank 1 s), short enough to rerun several times. A run
+# that ends before its signal is reported, never passed silently.
+SIMULATE = ["simulate", "--quiet", "--pupil-px", "48", "--realisations", "1800", "--bins", "6", "--seed", "5"]
 SIMULATE_BINS = 6
 EVALUATE = ["evaluate", "--layout", "0,2,5", "--pinhole", "--quiet", "--pupil-px", "16",
             "--realisations", "96", "--bins", "6", "--seed", "5"]
 EVALUATE_BINS = 6
-RANK = ["rank", "--beams", "3", "--max-length", "7", "--verify", "2", "--quiet", "--pupil-px", "16",
-        "--realisations", "48", "--bins", "4", "--seed", "5"]
+RANK = ["rank", "--beams", "3", "--max-length", "7", "--verify", "2", "--quiet", "--pupil-px", "24",
+        "--realisations", "768", "--bins", "4", "--seed", "5"]
 RANK_VERIFY, RANK_BINS = 2, 4
 
 PROBLEMS = []
