@@ -27,6 +27,10 @@ if(PUPILXT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer builds (PUPILXT_FUZZ, the block at the end): every object is instrumented for coverage.
+if(PUPILXT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -264,4 +268,31 @@ set_tests_properties(install PROPERTIES LABELS unit TIMEOUT 300 ENVIRONMENT CMAK
 if(PUPILXT_LONG_TESTS)
   add_test(NAME long COMMAND pupilxt_tests --test-case=*[long]*)
   set_tests_properties(long PROPERTIES LABELS long)
+endif()
+
+# libFuzzer harnesses, one per input surface (tests/fuzz/fuzz_<surface>.cpp; tools/fuzz.sh runs
+# them): clang only, with the whole tree under ASan + UBSan + LSan (PUPILXT_SANITIZE=ON) and
+# coverage-instrumented. `cmake --build B --target pupilxt_fuzz` builds the harnesses alone.
+option(PUPILXT_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang, needs PUPILXT_SANITIZE=ON)" OFF)
+if(PUPILXT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PUPILXT_FUZZ=ON needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "CC=clang CXX=clang++ cmake -S . -B build-fuzz -DPUPILXT_FUZZ=ON -DPUPILXT_SANITIZE=ON "
+                        "(Debian: apt-get install clang libclang-rt-14-dev libomp-14-dev)")
+  endif()
+  if(NOT PUPILXT_SANITIZE)
+    message(FATAL_ERROR "PUPILXT_FUZZ=ON needs -DPUPILXT_SANITIZE=ON (the harnesses report ASan/UBSan/LSan findings)")
+  endif()
+  file(GLOB PUPILXT_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  add_custom_target(pupilxt_fuzz)
+  foreach(fuzz_source ${PUPILXT_FUZZ_SOURCES})
+    get_filename_component(fuzz_name ${fuzz_source} NAME_WE)
+    add_executable(${fuzz_name} ${fuzz_source})
+    target_include_directories(${fuzz_name} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+    target_link_libraries(${fuzz_name} PRIVATE pupilxt_core)
+    target_compile_definitions(${fuzz_name} PRIVATE PUPILXT_FUZZ_LAYOUTS="${CMAKE_SOURCE_DIR}/layouts")
+    target_link_options(${fuzz_name} PRIVATE -fsanitize=fuzzer)
+    set_target_properties(${fuzz_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+    add_dependencies(pupilxt_fuzz ${fuzz_name})
+  endforeach()
 endif()

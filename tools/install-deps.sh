@@ -15,6 +15,7 @@ packages=(
   chromium                           # headless browser for the report test
   pybind11-dev python3-pybind11 python3-pytest   # the Python package (python/) and its tests
   libopenmpi-dev openmpi-bin         # MPI runs under mpirun/srun (docs/cluster.md) and their test
+  clang libclang-rt-14-dev libomp-14-dev   # the libFuzzer build (-DPUPILXT_FUZZ=ON, tests/fuzz, tools/fuzz.sh): clang, its fuzzer/sanitizer runtimes, OpenMP for clang
 )
 
 missing=()

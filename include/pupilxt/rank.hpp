@@ -74,6 +74,12 @@ struct RankOptions {
   void validate() const;
 };
 
+// A --candidates document: a JSON list of layouts (objects with "positions", comma lists or
+// catalogue names as strings), or the output of search/rank ({"layouts": [...]} or a list of
+// {"layout": ...}). Appends every layout and its name ("" when it has none) to
+// options.candidates and options.candidate_names; InputError names `field` or `field`[i].
+void candidates_from_json(const nlohmann::json& document, const std::string& field, RankOptions& options);
+
 struct RankedLayout {
   LayoutEvaluation evaluation;            // verified, or screened
   double screened_worst_delta_v2 = 0;

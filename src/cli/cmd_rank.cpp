@@ -29,36 +29,13 @@ struct RankCommand {
   std::string json_path;
 };
 
-// A JSON list of layouts: objects with "positions", comma lists or catalogue names as strings; or
-// the output of search/rank ({"layouts": [...]} or {"ranking": [{"layout": ...}]}).
-void read_candidates(const std::string& path, RankOptions& o) {
-  const nlohmann::json doc = read_json_file(path);
-  const nlohmann::json* list = &doc;
-  if (doc.is_object() && doc.contains("layouts")) list = &doc.at("layouts");
-  if (!list->is_array() || list->empty())
-    throw InputError(path, "must be a non-empty list of layouts", "[{\"positions\": [0, 3, 9, 11, 16]}, \"mroi-fourier\", ...]");
-  for (std::size_t i = 0; i < list->size(); ++i) {
-    const std::string field = path + "[" + std::to_string(i) + "]";
-    const nlohmann::json& item = (*list)[i];
-    std::string name;
-    if (item.is_string()) {
-      o.candidates.push_back(resolve_layout_on_any_grid(item.get<std::string>(), field, &name));
-    } else {
-      const nlohmann::json& layout = item.contains("layout") ? item.at("layout") : item;
-      o.candidates.push_back(layout_from_json(layout, Rational{1, 2}, field));
-      if (layout.contains("name") && layout.at("name").is_string()) name = layout.at("name").get<std::string>();
-    }
-    o.candidate_names.push_back(name);
-  }
-}
-
 int run_rank(RankCommand& a, const CommandContext& context) {
   check_distinct_files({{"--candidates", a.candidates_path}, {"--config", a.config_path},
                         {"--conditions", a.conditions.conditions_path}, {"--cache", a.cache}},
                        {{"--json", a.json_path}});
   RankOptions o;
   if (!a.candidates_path.empty()) {
-    read_candidates(a.candidates_path, o);
+    candidates_from_json(read_json_file(a.candidates_path), a.candidates_path, o);
   } else {
     o.search.beams = a.beams;
     a.limits.apply_to(o.search);

@@ -48,8 +48,8 @@ void write_checkpoint(const RunControl& c, std::size_t width, const std::vector<
   write_text_atomically(c.checkpoint_path, doc.dump() + "\n");
 }
 
-// The bins of a checkpoint document for this run, each checked; InputError("checkpoint") for
-// anything that is not an intact checkpoint of exactly these parameters.
+}  // namespace
+
 void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::size_t width, long per_bin,
                           std::vector<BinSums>& bins) {
   auto damaged = [](const std::string& what) {
@@ -69,6 +69,9 @@ void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::s
   std::vector<BinSums> read(bins.size());
   try {
     for (const auto& entry : doc.at("bins")) {
+      // Counts are JSON integers: a real such as 1e30 does not fit the integer it would be cast to.
+      if (entry.at("index").is_number_float() || entry.at("realisations").is_number_float())
+        throw damaged("a bin that is not {index, realisations, sums}");
       const std::size_t b = entry.at("index").get<std::size_t>();
       if (b >= read.size() || read[b].done) throw damaged("a bin that does not exist or appears twice");
       read[b].realisations = entry.at("realisations").get<long>();
@@ -82,6 +85,8 @@ void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::s
   }
   bins = std::move(read);
 }
+
+namespace {
 
 void read_checkpoint(const RunControl& c, const cluster::Communicator& processes, std::size_t width, long per_bin,
                      std::vector<BinSums>& bins) {

@@ -67,6 +67,13 @@ std::vector<BinSums> run_realisations(const Engine& engine, const RunPlan& plan,
 // truncated list or another run's bins pasted in no longer match the checksum written beside them.
 std::string checkpoint_checksum(const nlohmann::json& bins);
 
+// The bins of a checkpoint document for this run (c's format and fingerprint, `width` sums per
+// realisation, `per_bin` realisations per bin), each checked, into `bins` (sized to the run's bin
+// count); InputError("checkpoint") for anything that is not an intact checkpoint of exactly these
+// parameters. The check run_realisations applies to a --checkpoint file (exposed for the fuzzer).
+void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::size_t width, long per_bin,
+                          std::vector<BinSums>& bins);
+
 // Mean and standard error of the mean over bins of per-bin estimates est[bin].
 struct MeanError {
   double mean = 0;

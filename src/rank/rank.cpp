@@ -8,6 +8,7 @@
 #include <numeric>
 
 #include "engine/lowering.hpp"
+#include "pupilxt/catalogue.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
 #include "rank/cache.hpp"
@@ -113,6 +114,26 @@ std::vector<int> pareto_front(const std::vector<CandidateSummary>& all) {
 }
 
 }  // namespace
+
+void candidates_from_json(const nlohmann::json& doc, const std::string& path, RankOptions& o) {
+  const nlohmann::json* list = &doc;
+  if (doc.is_object() && doc.contains("layouts")) list = &doc.at("layouts");
+  if (!list->is_array() || list->empty())
+    throw InputError(path, "must be a non-empty list of layouts", "[{\"positions\": [0, 3, 9, 11, 16]}, \"mroi-fourier\", ...]");
+  for (std::size_t i = 0; i < list->size(); ++i) {
+    const std::string field = path + "[" + std::to_string(i) + "]";
+    const nlohmann::json& item = (*list)[i];
+    std::string name;
+    if (item.is_string()) {
+      o.candidates.push_back(resolve_layout_on_any_grid(item.get<std::string>(), field, &name));
+    } else {
+      const nlohmann::json& layout = item.contains("layout") ? item.at("layout") : item;
+      o.candidates.push_back(layout_from_json(layout, Rational{1, 2}, field));
+      if (layout.contains("name") && layout.at("name").is_string()) name = layout.at("name").get<std::string>();
+    }
+    o.candidate_names.push_back(name);
+  }
+}
 
 void RankOptions::validate() const {
   if (top < 1 || top > 100000) throw InputError("--top", "out of range", "[1, 100000]");

@@ -19,6 +19,34 @@
 #include "pupilxt/version.hpp"
 #include "engine/runner.hpp"
 
+namespace pupilxt::rank {
+
+bool curves_from_cache_document(const nlohmann::json& doc, const nlohmann::json& key, ScreeningCurves& c) {
+  try {
+    if (doc.value("format", "") != "pupilxt-screening-curves" || doc.at("key") != key) return false;
+    c.pair_v2 = doc.at("pair_v2").get<std::vector<std::vector<double>>>();
+    c.pair_v2_stderr = doc.at("pair_v2_stderr").get<std::vector<std::vector<double>>>();
+    c.dc_v2 = doc.at("dc_v2").get<std::vector<double>>();
+    c.dc_v2_stderr = doc.at("dc_v2_stderr").get<std::vector<double>>();
+    // A count is a JSON integer: a real such as 1e300 would not fit the long it is read into.
+    if (!doc.at("realisations").is_number_integer()) return false;
+    c.realisations = doc.at("realisations").get<long>();
+  } catch (const std::exception&) {
+    return false;  // a damaged entry is simulated again and overwritten
+  }
+  // Valid JSON of the wrong shape is damaged too: every curve has one value per lag, one per pair.
+  const int n = key.at("beams").get<int>();
+  const std::size_t lags = key.at("lags").get<std::size_t>(), pairs = static_cast<std::size_t>(n) * (n - 1) / 2;
+  auto shaped = [&](const std::vector<double>& curve) { return curve.size() == lags; };
+  bool intact = c.pair_v2.size() == pairs && c.pair_v2_stderr.size() == pairs && shaped(c.dc_v2) &&
+                shaped(c.dc_v2_stderr) && c.realisations >= 1 &&
+                c.realisations <= key.at("realisations").get<long>();  // 1 for a condition without randomness
+  for (std::size_t p = 0; intact && p < pairs; ++p) intact = shaped(c.pair_v2[p]) && shaped(c.pair_v2_stderr[p]);
+  return intact;
+}
+
+}  // namespace pupilxt::rank
+
 namespace pupilxt {
 
 namespace {
@@ -75,26 +103,13 @@ bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCur
     }
   }, "cache");
   if (text.empty()) return false;
+  nlohmann::json doc;
   try {
-    const nlohmann::json doc = nlohmann::json::parse(text);
-    if (doc.value("format", "") != "pupilxt-screening-curves" || doc.at("key") != key) return false;
-    c.pair_v2 = doc.at("pair_v2").get<std::vector<std::vector<double>>>();
-    c.pair_v2_stderr = doc.at("pair_v2_stderr").get<std::vector<std::vector<double>>>();
-    c.dc_v2 = doc.at("dc_v2").get<std::vector<double>>();
-    c.dc_v2_stderr = doc.at("dc_v2_stderr").get<std::vector<double>>();
-    c.realisations = doc.at("realisations").get<long>();
+    doc = nlohmann::json::parse(text);
   } catch (const std::exception&) {
     return false;  // a damaged entry is simulated again and overwritten
   }
-  // Valid JSON of the wrong shape is damaged too: every curve has one value per lag, one per pair.
-  const int n = key.at("beams").get<int>();
-  const std::size_t lags = key.at("lags").get<std::size_t>(), pairs = static_cast<std::size_t>(n) * (n - 1) / 2;
-  auto shaped = [&](const std::vector<double>& curve) { return curve.size() == lags; };
-  bool intact = c.pair_v2.size() == pairs && c.pair_v2_stderr.size() == pairs && shaped(c.dc_v2) &&
-                shaped(c.dc_v2_stderr) && c.realisations >= 1 &&
-                c.realisations <= key.at("realisations").get<long>();  // 1 for a condition without randomness
-  for (std::size_t p = 0; intact && p < pairs; ++p) intact = shaped(c.pair_v2[p]) && shaped(c.pair_v2_stderr[p]);
-  if (!intact) return false;
+  if (!rank::curves_from_cache_document(doc, key, c)) return false;
   c.from_cache = true;
   c.cache_file = path;
   return true;
