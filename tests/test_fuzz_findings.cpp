@@ -1,12 +1,14 @@
 // Findings of the libFuzzer harnesses (tests/fuzz, tools/fuzz.sh; issue #13), one case each, with
 // the reproducer kept in tests/fuzz/regressions/<surface>/. Each input was a sanitizer report or
 // an internal error; the answer now is an InputError (or, for a cache entry, "recompute").
+#include <filesystem>
 #include <string>
 
 #include <doctest/doctest.h>
 
 #include <nlohmann/json.hpp>
 
+#include "cli_runner.hpp"
 #include "engine/runner.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
@@ -63,4 +65,23 @@ TEST_CASE("fuzz cache: a screening-cache entry whose realisations is a real (1e3
     ScreeningCurves damaged;
     CHECK_FALSE(rank::curves_from_cache_document(entry, key, damaged));
   }
+}
+
+TEST_CASE("fuzz checkpoint: a checkpoint or cache file nested 200,000 deep is damaged, not a stack overflow") {
+  // Found beside the harness (its inputs stop at 4 KB, some 2,000 levels, which dump() survives):
+  // read_checkpoint and read_cache dump() the document they read, recursing once per level, and
+  // `simulate --checkpoint` on such a file died of SIGSEGV (exit 139). The 400 KB reproducer is
+  // made here, not kept in tests/fuzz/regressions.
+  const int levels = 200000;
+  CHECK_FALSE(engine::nested_within(nlohmann::json::parse(std::string(levels, '[') + std::string(levels, ']')),
+                                    engine::kMaxCheckpointNesting));
+  CHECK(engine::nested_within(forged_checkpoint(nlohmann::json::array()), engine::kMaxCheckpointNesting));
+  const auto folder = std::filesystem::temp_directory_path() / "pupilxt-test-fuzz-nesting";
+  std::filesystem::create_directories(folder);
+  const std::string file = (folder / "deep.json").string();
+  write_text_atomically(file, "{\"format\": " + std::string(levels, '[') + std::string(levels, ']') + "}");
+  const auto result = run_pupilxt("simulate --pupil-px 16 --realisations 40 --bins 4 --quiet --checkpoint " + file);
+  CHECK(result.status == 2);
+  CHECK(result.output.find("is damaged (nested too deeply)") != std::string::npos);
+  std::filesystem::remove_all(folder);
 }

@@ -24,6 +24,18 @@ constexpr int kCheckpointVersion = 3;  // 3: a checksum over the bins
 
 }  // namespace
 
+bool nested_within(const nlohmann::json& doc, int levels) {
+  std::vector<std::pair<const nlohmann::json*, int>> stack{{&doc, 0}};
+  while (!stack.empty()) {
+    const auto [value, depth] = stack.back();
+    stack.pop_back();
+    if (!value->is_structured()) continue;
+    if (depth >= levels) return false;
+    for (const auto& item : *value) stack.push_back({&item, depth + 1});
+  }
+  return true;
+}
+
 std::string checkpoint_checksum(const nlohmann::json& bins) {
   std::uint64_t h = 1469598103934665603ULL;
   for (unsigned char ch : bins.dump()) h = (h ^ ch) * 1099511628211ULL;
@@ -94,12 +106,17 @@ void read_checkpoint(const RunControl& c, const cluster::Communicator& processes
   const std::string text = cluster::read_on_root(processes, [&]() -> std::string {
     std::error_code ec;
     if (!std::filesystem::exists(c.checkpoint_path, ec)) return "";
+    nlohmann::json doc;
     try {
-      return read_json_file(c.checkpoint_path).dump();
+      doc = read_json_file(c.checkpoint_path);
     } catch (const InputError&) {
       if (c.recompute_damaged) return "";
       throw InputError("checkpoint", c.checkpoint_path + " is damaged (not JSON)", "an intact checkpoint, or a new file");
     }
+    // dump() recurses: a file nested far deeper than any checkpoint would overflow the stack.
+    if (nested_within(doc, kMaxCheckpointNesting)) return doc.dump();
+    if (c.recompute_damaged) return "";
+    throw InputError("checkpoint", c.checkpoint_path + " is damaged (nested too deeply)", "an intact checkpoint, or a new file");
   }, "checkpoint");
   if (text.empty()) return;
   try {

@@ -74,6 +74,12 @@ std::string checkpoint_checksum(const nlohmann::json& bins);
 void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::size_t width, long per_bin,
                           std::vector<BinSums>& bins);
 
+// Whether no array or object in `doc` lies more than `levels` deep (checked without recursion).
+// Checkpoints and cache entries are a few levels deep; dump() and comparisons recurse, so a file
+// nested 200,000 deep would overflow the stack: such a file is damaged.
+bool nested_within(const nlohmann::json& doc, int levels);
+inline constexpr int kMaxCheckpointNesting = 64;
+
 // Mean and standard error of the mean over bins of per-bin estimates est[bin].
 struct MeanError {
   double mean = 0;

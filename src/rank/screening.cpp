@@ -97,7 +97,8 @@ bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCur
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) return "";
     try {
-      return read_json_file(path).dump();
+      const nlohmann::json doc = read_json_file(path);
+      return engine::nested_within(doc, engine::kMaxCheckpointNesting) ? doc.dump() : "";
     } catch (const std::exception&) {
       return "";  // a damaged entry is simulated again and overwritten
     }
