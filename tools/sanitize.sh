@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# The sanitizer tree (issue #13): AddressSanitizer + UndefinedBehaviorSanitizer + LeakSanitizer
+# over the library, the command line and the tests; any report fails the run.
+#
+#   bash tools/sanitize.sh BUILD [--no-soak]
+#
+# Configures BUILD with -DPUPILXT_SANITIZE=ON (no Python module, no MPI), builds pupilxt,
+# pupilxt_tests and soak_evaluate (-j2), then runs
+#   1. the unit and CLI doctest suite, less the long validations ('*[long]*'); the CLI tests run
+#      this tree's pupilxt (PUPILXT_BINARY), so the sanitizers watch every command they start;
+#   2. soak_evaluate --runs 100 --warmup 10 (LeakSanitizer over 100 evaluations in one process;
+#      the resident-memory limit is not applied here: ASan's quarantine of freed memory grows it
+#      by design, 87 MB -> 337 MB over 100 runs; the Release tree's soak_evaluate checks that).
+# Every sanitizer aborts at its first report (abort_on_error, halt_on_error), so a report is a
+# non-zero exit and fails this script (a CLI test sees the child's abort as a wrong exit status).
+# Wall times of the build and each step are printed. On this 2-core machine, shared with other
+# builds: build 1865 s, tests 136 s, soak 5 s (the tests alone: 103 cases, 224,705 assertions).
+set -euo pipefail
+if [[ $# -lt 1 ]]; then
+  echo "usage: tools/sanitize.sh BUILD [--no-soak]" >&2
+  exit 2
+fi
+build=$1
+soak=1
+[[ "${2:-}" == "--no-soak" ]] && soak=0
+cd "$(dirname "$0")/.."
+
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+# No suppressions: FFTW's plan cache and OpenMP's thread pool live until exit and are not reported.
+export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
+
+start=$(date +%s)
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPUPILXT_SANITIZE=ON -DPUPILXT_PYTHON=OFF -DPUPILXT_MPI=OFF >/dev/null
+targets=(pupilxt pupilxt_tests)
+[[ $soak == 1 ]] && targets+=(soak_evaluate)
+cmake --build "$build" -j2 --target "${targets[@]}"
+built=$(date +%s)
+echo "sanitize: build ${targets[*]}: $((built - start)) s"
+
+"$build/pupilxt_tests" --test-case-exclude='*[long]*'
+tested=$(date +%s)
+echo "sanitize: unit and CLI tests: $((tested - built)) s"
+
+if [[ $soak == 1 ]]; then
+  "$build/soak_evaluate" --runs 100 --warmup 10 --tolerance 1000
+  echo "sanitize: soak (LeakSanitizer): $(($(date +%s) - tested)) s"
+fi
+echo "sanitize: ok, no sanitizer report ($(($(date +%s) - start)) s in all)"
