@@ -25,10 +25,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)sampling.to_json();
       (void)sampling.numbers_key();
       (void)sampling.thread_count();
-      if (condition.deltas.size() <= 2) {
-        const int separation = 3 * sampling.pupil_px;
-        (void)engine::engine_config({0, separation}, condition, sampling);
-      }
+      // As simulate: the condition validated for its two beams, then lowered (engine_config
+      // assumes a validated condition with one delta per position).
+      condition.validate(2, "");
+      (void)engine::engine_config({0, 3 * sampling.pupil_px}, condition, sampling);
     }
   });
   return 0;
