@@ -6,6 +6,8 @@
 #include <fstream>
 #include <string>
 
+#include <sys/stat.h>
+
 #include <doctest/doctest.h>
 
 #include "cli_runner.hpp"
@@ -97,5 +99,24 @@ TEST_CASE("a catalogue name cannot reach outside the catalogue folder") {
   CHECK(run_pupilxt("check --layout " + (folder / "outside.json").string()).status == 0);  // a path the user named
   if (previous) setenv("PUPILXT_LAYOUTS", saved.c_str(), 1);
   else unsetenv("PUPILXT_LAYOUTS");
+  std::filesystem::remove_all(folder);
+}
+
+TEST_CASE("outputs and cache entries follow the umask and are never world-writable") {
+  const auto folder = fresh_temp_folder("outputs_umask");
+  const mode_t previous = ::umask(0);  // the most permissive umask: 0666 would be world-writable
+  const CliResult r = run_pupilxt("rank --beams 3 --max-length 8 --verify 1 --pupil-px 16 --realisations 8 --bins 2 --quiet --cache " +
+                                  (folder / "cache").string() + " --json " + (folder / "rank.json").string());
+  ::umask(previous);
+  REQUIRE(r.status == 0);
+  int files = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(folder)) {
+    if (!entry.is_regular_file()) continue;
+    ++files;
+    CAPTURE(entry.path().string());
+    CHECK((entry.status().permissions() & std::filesystem::perms::others_write) == std::filesystem::perms::none);
+    CHECK((entry.status().permissions() & std::filesystem::perms::owner_write) != std::filesystem::perms::none);
+  }
+  CHECK(files >= 3);  // the JSON, a curves entry, a verification entry
   std::filesystem::remove_all(folder);
 }

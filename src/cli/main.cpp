@@ -1,6 +1,7 @@
 // pupilxt: the command-line front end. Each subcommand lives in its own cmd_*.cpp.
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <new>
@@ -80,6 +81,7 @@ int failure(CLI::App& app, std::string& message) {
     std::cerr << (processes.is_root() ? message : message + " (MPI process " + std::to_string(processes.rank()) + ")")
               << std::endl;
   processes.abort(status);
+  std::_Exit(status);  // abort() does not return; this tells the compiler so
 }
 
 // "pupilxt: 2 MPI processes, 1.2 MB in 340 messages": what the processes sent each other.

@@ -20,12 +20,6 @@ namespace pupilxt::cluster {
 
 namespace {
 
-// Guided self-scheduling: a block is a share of what is left, so the first blocks are large (few
-// messages) and the last ones single items (no process idles while another holds a long tail).
-std::int64_t block_size(std::int64_t left, int workers) {
-  return std::max<std::int64_t>(1, left / (4 * std::max(1, workers)));
-}
-
 class LocalQueue final : public WorkQueue {
  public:
   explicit LocalQueue(std::int64_t count) : count_(count) {}
@@ -60,6 +54,12 @@ class SingleProcess final : public Communicator {
 
 void check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI: ") + what + " failed");
+}
+
+// Guided self-scheduling: a block is a share of what is left, so the first blocks are large (few
+// messages) and the last ones single items (no process idles while another holds a long tail).
+std::int64_t block_size(std::int64_t left, int workers) {
+  return std::max<std::int64_t>(1, left / (4 * std::max(1, workers)));
 }
 
 constexpr int kRequestTag = 1;

@@ -65,6 +65,11 @@ void write_temporary(const std::filesystem::path& temporary, const std::filesyst
     std::filesystem::remove(temporary, ignored);
     throw OutputError(path.string(), "write failed: " + why);
   }
+  // Created with the user's umask (0666 & ~umask), less the others' write bit even under umask 0:
+  // a cache shared on a cluster must not be writable by every account.
+  std::error_code ignored;
+  std::filesystem::permissions(temporary, std::filesystem::perms::others_write, std::filesystem::perm_options::remove,
+                               ignored);
 }
 
 void move_into_place(const std::filesystem::path& temporary, const std::filesystem::path& path) {
