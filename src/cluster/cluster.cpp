@@ -13,6 +13,8 @@
 #include <thread>
 
 #ifdef PUPILXT_HAVE_MPI
+#define OMPI_SKIP_MPICXX 1  // the C API only: MPI's deprecated C++ bindings are not used
+#define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 #endif
 
