@@ -14,19 +14,6 @@ namespace pupilxt::cli {
 
 namespace {
 
-// A comma list of reals: no empty items (a trailing comma is a typo, not "no more values").
-std::vector<double> parse_list(const std::string& text, const std::string& field, const std::string& accepted) {
-  std::vector<double> out;
-  std::size_t from = 0;
-  while (true) {
-    const std::size_t comma = text.find(',', from);
-    const std::string item = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
-    if (item.empty()) throw InputError(field, "'" + text + "' has an empty item", accepted);
-    out.push_back(parse_real(item, field, accepted));
-    if (comma == std::string::npos) return out;
-    from = comma + 1;
-  }
-}
 
 int parse_noll(const std::string& text, const std::string& field) {
   int value = 0;
@@ -175,6 +162,19 @@ void read_config(const std::string& path, Condition& condition, Sampling& sampli
   // A preset's name no longer describes it once a physics key changed it.
   if (read.to_json(2) != condition.to_json(2) && !doc.contains("name")) read.name.clear();
   condition = read;
+}
+
+std::vector<double> parse_list(const std::string& text, const std::string& field, const std::string& accepted) {
+  std::vector<double> out;
+  std::size_t from = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', from);
+    const std::string item = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    if (item.empty()) throw InputError(field, "'" + text + "' has an empty item", accepted);
+    out.push_back(parse_real(item, field, accepted));
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
+  }
 }
 
 }  // namespace pupilxt::cli

@@ -43,6 +43,10 @@ struct SamplingArguments {
 
 // --config FILE: one JSON object with condition keys, sampling keys and the command's own keys
 // `extra_keys` (e.g. simulate's "separation"), which `extra` reads. Unknown keys are an InputError.
+// A comma list of reals: no empty items (a trailing comma is a typo, not "no more values");
+// InputError(field, ..., accepted) otherwise.
+std::vector<double> parse_list(const std::string& text, const std::string& field, const std::string& accepted);
+
 void read_config(const std::string& path, Condition& condition, Sampling& sampling, const std::string& extra_keys = "",
                  const std::function<bool(const std::string&, const nlohmann::json&)>& extra = {});
 

@@ -93,6 +93,16 @@ void report_traffic(const pupilxt::cluster::Communicator& processes) {
                  static_cast<double>(bytes) / 1e6, static_cast<unsigned long long>(messages));
 }
 
+// No option of any subcommand takes an empty value ("--json ''", a trailing comma in a list): an
+// empty text is never meaningful, and taken as "not given" it would silently skip an output.
+void refuse_empty_values(CLI::App& app) {
+  const CLI::Validator non_empty(
+      [](std::string& value) { return value.empty() ? std::string("must not be empty") : std::string(); }, "");
+  for (CLI::App* command : app.get_subcommands([](CLI::App*) { return true; }))
+    for (CLI::Option* option : command->get_options([](CLI::Option* o) { return o->get_type_size() != 0; }))
+      option->check(non_empty);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,6 +129,7 @@ int main(int argc, char** argv) {
   pupilxt::cli::add_rank_command(app, context);
   pupilxt::cli::add_plot_command(app, context);
   pupilxt::cli::add_report_command(app, context);
+  refuse_empty_values(app);
 
   try {
     app.parse(argc, argv);
