@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Opens the report in headless Chromium: it renders (screenshot not blank), its script runs to
 the end without console errors (data-ready="1" in the DOM after scripts ran), the ranking has its
-rows, its figures decode, and clicking a column header sorts it.
+rows, its figures decode, and clicking a column header sorts it. Every name in the input (layouts,
+conditions) is a script injection, which must show as text and never run.
 
 One Chromium run (a few seconds each) serves every check: the page loaded is the report with one
 extra script appended after the report's own, which clicks headers and records what it saw.
@@ -20,6 +21,17 @@ REPORT = os.path.join(ROOT, "scripts", "pupilxt_report.py")
 RANK = os.path.join(ROOT, "tests", "fixtures", "rank-small.json")
 CHROMIUM = "/usr/bin/chromium"
 WINDOW = (1280, 2000)
+# A name that runs script if the report pasted it into the page unescaped.
+ATTACK = '<img src=x onerror="document.body.dataset.injected=1">'
+
+
+def with_hostile_names(value):
+    """The document with every "name" string replaced by ATTACK."""
+    if isinstance(value, dict):
+        return {k: ATTACK if k == "name" and isinstance(v, str) else with_hostile_names(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [with_hostile_names(v) for v in value]
+    return value
 TIMEOUT_S = 90
 
 # Appended to a copy of the report: clicks the ΔV² header twice (descending) and the positions
@@ -80,7 +92,13 @@ class ReportInBrowser(unittest.TestCase):
         cls._tmp = tempfile.TemporaryDirectory(prefix="pupilxt-browser-")
         tmp = cls._tmp.name
         page = os.path.join(tmp, "report.html")
-        subprocess.run(["/usr/bin/python3", REPORT, RANK, "-o", page, "--top", "1"], check=True,
+        hostile = os.path.join(tmp, "rank-hostile.json")
+        with open(RANK, encoding="utf-8") as f:
+            document = with_hostile_names(json.load(f))
+        cls.names = json.dumps(document).count(json.dumps(ATTACK))
+        with open(hostile, "w", encoding="utf-8") as f:
+            json.dump(document, f)
+        subprocess.run(["/usr/bin/python3", REPORT, hostile, "-o", page, "--top", "1"], check=True,
                        timeout=120)
         with open(page, encoding="utf-8") as f:
             html = f.read()
@@ -114,6 +132,11 @@ class ReportInBrowser(unittest.TestCase):
     def test_script_ran_without_console_errors(self):
         self.assertRegex(self.dom, r'<body[^>]*data-ready="1"')
         self.assertEqual(console_errors(self.stderr), [])
+
+    def test_input_names_show_as_text_and_never_run(self):
+        self.assertGreater(self.names, 0)  # the fixture has names to attack with
+        self.assertNotIn("data-injected", self.dom)
+        self.assertIn("&lt;img src=x onerror=", self.dom)
 
     def test_table_rows_rendered(self):
         self.assertEqual(self.dom.count('id="ranking"'), 1)
