@@ -94,9 +94,10 @@ endif()
 # them in <prefix>/share/pupilxt beside <prefix>/bin.
 set(PUPILXT_STAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/share/pupilxt)
 file(GLOB PUPILXT_LAYOUT_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/layouts/*.json)
+file(GLOB PUPILXT_ARRAY_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/arrays/*.json)
 file(GLOB PUPILXT_SCRIPT_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/scripts/*.py)
 set(PUPILXT_STAGED_FILES)
-foreach(data_source ${PUPILXT_LAYOUT_FILES} ${PUPILXT_SCRIPT_FILES})
+foreach(data_source ${PUPILXT_LAYOUT_FILES} ${PUPILXT_ARRAY_FILES} ${PUPILXT_SCRIPT_FILES})
   file(RELATIVE_PATH data_relative ${CMAKE_SOURCE_DIR} ${data_source})
   get_filename_component(data_folder ${PUPILXT_STAGE_DIR}/${data_relative} DIRECTORY)
   add_custom_command(OUTPUT ${PUPILXT_STAGE_DIR}/${data_relative}
@@ -107,7 +108,7 @@ foreach(data_source ${PUPILXT_LAYOUT_FILES} ${PUPILXT_SCRIPT_FILES})
   list(APPEND PUPILXT_STAGED_FILES ${PUPILXT_STAGE_DIR}/${data_relative})
 endforeach()
 # A file deleted from the source tree leaves the stage too (the globs re-run cmake when one goes).
-file(GLOB PUPILXT_STAGE_LEFTOVERS ${PUPILXT_STAGE_DIR}/layouts/* ${PUPILXT_STAGE_DIR}/scripts/*)
+file(GLOB PUPILXT_STAGE_LEFTOVERS ${PUPILXT_STAGE_DIR}/layouts/* ${PUPILXT_STAGE_DIR}/arrays/* ${PUPILXT_STAGE_DIR}/scripts/*)
 foreach(staged ${PUPILXT_STAGE_LEFTOVERS})
   if(NOT staged IN_LIST PUPILXT_STAGED_FILES)
     file(REMOVE ${staged})
@@ -182,7 +183,7 @@ if(PUPILXT_PYTHON_BUILT)
 endif()
 
 # Install: bin/pupilxt, lib/libpupilxt.a, include/pupilxt/*.hpp (version.hpp included),
-# share/pupilxt/{layouts,scripts} and the CMake package lib/cmake/pupilxt (find_package(pupilxt)).
+# share/pupilxt/{layouts,arrays,scripts} and the CMake package lib/cmake/pupilxt (find_package(pupilxt)).
 # bin/ and share/pupilxt are fixed: the executable looks for ../share/pupilxt from its own folder.
 install(TARGETS pupilxt RUNTIME DESTINATION bin)
 install(TARGETS pupilxt_core EXPORT pupilxtTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -190,6 +191,7 @@ install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/pupilxt DESTINATION ${CMAKE_INSTAL
   FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${CMAKE_BINARY_DIR}/generated/pupilxt/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/pupilxt)
 install(FILES ${PUPILXT_LAYOUT_FILES} DESTINATION share/pupilxt/layouts)
+install(FILES ${PUPILXT_ARRAY_FILES} DESTINATION share/pupilxt/arrays)
 install(PROGRAMS ${PUPILXT_SCRIPT_FILES} DESTINATION share/pupilxt/scripts)
 set(PUPILXT_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/pupilxt)
 install(EXPORT pupilxtTargets NAMESPACE pupilxt:: DESTINATION ${PUPILXT_CMAKE_DIR})
@@ -229,6 +231,13 @@ if(EXISTS /usr/bin/python3)
   add_test(NAME numbers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_numbers.py $<TARGET_FILE:pupilxt>)
   add_test(NAME faults COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/faults/test_faults.py $<TARGET_FILE:pupilxt>)
   set_tests_properties(plots report_browser numbers faults PROPERTIES LABELS unit)
+  # The OIFITS writer against astropy (tests/oifits/check_oifits.py, python3-astropy): a synthetic
+  # file written by the unit tests is valid OIFITS 2 and holds the numbers; skipped without astropy.
+  if(CFITSIO_FOUND)
+    add_test(NAME oifits_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/oifits/test_oifits_file.py
+      $<TARGET_FILE:pupilxt_tests>)
+    set_tests_properties(oifits_check PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "skipped: python3-astropy missing")
+  endif()
 endif()
 # MPI runs against one process (tests/mpi/test_mpi.py): needs mpirun (Debian: openmpi-bin).
 if(PUPILXT_MPI_BUILT AND MPIEXEC_EXECUTABLE AND EXISTS /usr/bin/python3)

@@ -10,7 +10,7 @@ packages=(
   nlohmann-json3-dev                 # JSON in and out
   doctest-dev                        # unit tests
   libcli11-dev                       # command line
-  libcfitsio-dev                     # FITS images
+  libcfitsio-dev python3-astropy     # FITS images; astropy reads the OIFITS files back (tests/oifits)
   python3 python3-numpy python3-matplotlib   # plotting tools
   chromium                           # headless browser for the report test
   pybind11-dev python3-pybind11 python3-pytest   # the Python package (python/) and its tests

@@ -98,6 +98,8 @@ class OutputBatch {
   ~OutputBatch();
   void stage(const std::filesystem::path& path, const std::string& text);
   void stage_json(const std::filesystem::path& path, const nlohmann::json& document);
+  // write(temporary file) writes the file (e.g. FITS through cfitsio); `path` gets it on commit.
+  void stage_file(const std::filesystem::path& path, const std::function<void(const std::string&)>& write);
   // write(temporary folder) puts the files; `folder` gets them on commit (sub-folders merged).
   void stage_folder(const std::filesystem::path& folder, const std::function<void(const std::string&)>& write);
   void commit();

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "pupilxt/assign.hpp"
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/layout.hpp"
 #include "pupilxt/search.hpp"
@@ -70,6 +71,10 @@ struct RankOptions {
   int top = 20;                           // layouts listed in full
   int verify = 3;                         // best screened layouts verified by the full simulation
   std::string cache_directory = default_cache_directory();
+  // With an observation (array, telescopes, target; docs/assign.md): every candidate is scored by
+  // its best telescope-to-position assignment (options.metric, smaller is better) instead of its
+  // point-source worst delta V^2; screened from the term curves, verified for the best.
+  std::optional<AssignOptions> assignment;
 
   void validate() const;
 };
@@ -85,11 +90,13 @@ struct RankedLayout {
   double screened_worst_delta_v2 = 0;
   int rank = 0;
   bool verified = false;
+  std::optional<AssignResult> assignment;   // with RankOptions::assignment
 };
 
 struct CandidateSummary {
   Layout layout{{0, 1}, Rational{1, 1}};
   double worst_delta_v2 = 0;              // verified when verified, else screened
+  double assignment_score = 0;            // the best assignment's score, with RankOptions::assignment
   int worst_beam_i = 0, worst_beam_j = 0;
   int rank = 0;
   bool verified = false;

@@ -9,6 +9,8 @@
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
 #include "cli/progress.hpp"
+#include "cli/sky_options.hpp"
+#include "pupilxt/assign.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/catalogue.hpp"
 #include "pupilxt/evaluate.hpp"
@@ -21,14 +23,16 @@ struct EvaluateCommand {
   std::string layout;
   ConditionArguments conditions;
   SamplingArguments sampling;
-  std::string json_path, checkpoint_path, images_path, config_path;
+  SkyArguments sky;            // optional: the calibrated V^2 of this assignment (telescope k on position k)
+  std::string json_path, checkpoint_path, images_path, config_path, oifits_path, date = "2027-01-01";
   bool no_curves = false;
   bool quiet = false;
 };
 
 int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   check_distinct_files({{"--layout", a.layout}, {"--config", a.config_path}, {"--conditions", a.conditions.conditions_path}},
-                       {{"--json", a.json_path}, {"--checkpoint", a.checkpoint_path}, {"--save-images", a.images_path}});
+                       {{"--json", a.json_path}, {"--checkpoint", a.checkpoint_path}, {"--save-images", a.images_path},
+                        {"--oifits", a.oifits_path}});
   std::string name;
   const Layout layout = resolve_layout_on_any_grid(a.layout, "--layout", &name);
   Condition base = a.conditions.preset;
@@ -36,6 +40,17 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   if (!a.config_path.empty()) read_config(a.config_path, base, sampling);
   a.sampling.apply_to(sampling);
   const std::vector<Condition> envelope = a.conditions.envelope(base);
+  // The observation is checked before minutes of simulation.
+  if (!a.oifits_path.empty() && !a.sky.given())
+    throw InputError("--oifits", "needs an observation", "--array and --target (and --telescopes) with --oifits");
+  AssignOptions observation;
+  std::vector<double> hour_angles;
+  if (a.sky.given()) {
+    observation = a.sky.resolve();
+    observation.validate(layout.beam_count());
+    hour_angles = observable_hour_angles(observation.array, observation.target);
+    if (!a.oifits_path.empty()) (void)oifits_of({}, observation, a.date);
+  }
   const bool root = context.is_root();
   Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
   EvaluateControl control;
@@ -50,12 +65,26 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
   if (!finished) return 130;
   if (!root) return 0;  // the root alone writes
+  AssignmentDetail calibrated;
+  nlohmann::json document = result.to_json();
+  if (a.sky.given()) {
+    std::vector<LeakMatrix> leaks;
+    for (const auto& c : result.per_condition) leaks.push_back(LeakMatrix::from(c));
+    calibrated = calibrate_assignment(leaks, {}, observation, observation.telescopes, hour_angles);
+    document["calibrated"] = calibrated.to_json(observation.array);   // docs/assign.md
+    document["calibrated"]["array"] = observation.array.to_json();
+    document["calibrated"]["target"] = observation.target.to_json();
+  }
   OutputBatch outputs;  // all or none
-  if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+  if (!a.json_path.empty()) outputs.stage_json(a.json_path, document);
+  if (!a.oifits_path.empty()) {
+    const OifitsFile file = oifits_of(calibrated, observation, a.date);
+    outputs.stage_file(a.oifits_path, [&](const std::string& temporary) { write_oifits(temporary, file); });
+  }
   if (!a.images_path.empty())
     outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_evaluation_images(result, folder); });
   outputs.commit();
-  if (!a.quiet) std::cout << result.brief_report();
+  if (!a.quiet) std::cout << result.brief_report() << (a.sky.given() ? calibrated.brief_report(observation.array) : "");
   return 0;
 }
 
@@ -71,6 +100,9 @@ void add_evaluate_command(CLI::App& app, CommandContext& context) {
   cmd->add_option("--json", a->json_path, "write the result as JSON (docs/evaluate.md)");
   cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins to FILE.c<condition>; rerun to resume");
   cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");
+  a->sky.add_to(*cmd, false);
+  cmd->add_option("--oifits", a->oifits_path, "with --array and --target: the calibrated V^2 as OIFITS 2 (docs/assign.md)");
+  cmd->add_option("--date", a->date, "observing date of the OIFITS times, YYYY-MM-DD")->capture_default_str();
   cmd->add_flag("--no-curves", a->no_curves, "skip the V^2 curve over all spatial frequencies");
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
   cmd->callback([a, &context] { context.exit_status = run_evaluate(*a, context); });

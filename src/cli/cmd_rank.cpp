@@ -10,6 +10,7 @@
 #include "cli/condition_options.hpp"
 #include "cli/options.hpp"
 #include "cli/progress.hpp"
+#include "cli/sky_options.hpp"
 #include "pupilxt/catalogue.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
@@ -27,6 +28,8 @@ struct RankCommand {
   int top = 20, verify = 3;
   bool no_cache = false, quiet = false;
   std::string json_path;
+  SkyArguments sky;                    // optional: rank by the best telescope assignment
+  std::string metric = "absolute";
 };
 
 int run_rank(RankCommand& a, const CommandContext& context) {
@@ -49,6 +52,14 @@ int run_rank(RankCommand& a, const CommandContext& context) {
   o.envelope = a.conditions.envelope(base);
   o.top = a.top;
   o.verify = a.verify;
+  if (a.sky.given()) {
+    o.assignment = a.sky.resolve();
+    o.assignment->metric = assign_metric_of(a.metric);
+    o.assignment->seed = o.sampling.seed;
+    o.assignment->threads = o.sampling.threads;
+    o.assignment->validate(o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count());
+    (void)observable_hour_angles(o.assignment->array, o.assignment->target);
+  }
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
   const bool root = context.is_root();
   Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
@@ -87,6 +98,9 @@ void add_rank_command(CLI::App& app, CommandContext& context) {
   cmd->add_option("--cache", a->cache, "screening-curve cache folder (default: ~/.cache/pupilxt or $PUPILXT_CACHE)");
   cmd->add_flag("--no-cache", a->no_cache, "neither read nor write cached screening curves");
   cmd->add_option("--json", a->json_path, "write the ranking as JSON (docs/evaluate.md)");
+  a->sky.add_to(*cmd, false);
+  cmd->add_option("--metric", a->metric, "with --array/--target, rank by: absolute, relative, bias (docs/assign.md)")
+      ->capture_default_str();
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
   cmd->callback([a, &context] { context.exit_status = run_rank(*a, context); });
 }

@@ -23,6 +23,7 @@ void add_simulate_command(CLI::App& app, CommandContext& context);
 void add_conditions_command(CLI::App& app, CommandContext& context);
 void add_evaluate_command(CLI::App& app, CommandContext& context);
 void add_rank_command(CLI::App& app, CommandContext& context);
+void add_assign_command(CLI::App& app, CommandContext& context);
 void add_plot_command(CLI::App& app, CommandContext& context);
 void add_report_command(CLI::App& app, CommandContext& context);
 

@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
   pupilxt::cli::add_conditions_command(app, context);
   pupilxt::cli::add_evaluate_command(app, context);
   pupilxt::cli::add_rank_command(app, context);
+  pupilxt::cli::add_assign_command(app, context);
   pupilxt::cli::add_plot_command(app, context);
   pupilxt::cli::add_report_command(app, context);
   refuse_empty_values(app);

@@ -73,6 +73,15 @@ bool FitsImage::flag(const std::string& key) const {
 
 #ifdef PUPILXT_HAVE_CFITSIO
 
+std::string cfitsio_message(int status) {
+  char text[FLEN_STATUS] = {};
+  fits_get_errstatus(status, text);
+  std::string message = std::string(text) + " (cfitsio status " + std::to_string(status) + ")";
+  char line[FLEN_ERRMSG] = {};
+  while (fits_read_errmsg(line)) message += std::string("; ") + line;
+  return message;
+}
+
 namespace {
 
 // Open files are closed by the deleter on every error path; the success path closes explicitly
@@ -84,16 +93,6 @@ struct FitsCloser {
   }
 };
 using FitsPtr = std::unique_ptr<fitsfile, FitsCloser>;
-
-// cfitsio's status text plus its error-message stack, then clears the stack.
-std::string cfitsio_message(int status) {
-  char text[FLEN_STATUS] = {};
-  fits_get_errstatus(status, text);
-  std::string message = std::string(text) + " (cfitsio status " + std::to_string(status) + ")";
-  char line[FLEN_ERRMSG] = {};
-  while (fits_read_errmsg(line)) message += std::string("; ") + line;
-  return message;
-}
 
 // A failed write is an OutputError (exit 4: a full disk, an unwritable folder); a failed read of a
 // file pupilxt did not write is the caller's input.

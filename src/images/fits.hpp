@@ -47,4 +47,8 @@ struct FitsImage {
 // image.
 FitsImage read_fits_image(const std::string& path);
 
+// cfitsio's status text plus its error-message stack, which it clears (with cfitsio only; also
+// the OIFITS writer's).
+std::string cfitsio_message(int status);
+
 }  // namespace pupilxt::images

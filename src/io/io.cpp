@@ -126,6 +126,17 @@ void OutputBatch::stage_json(const std::filesystem::path& path, const nlohmann::
   stage(path, document.dump(2) + "\n");
 }
 
+void OutputBatch::stage_file(const std::filesystem::path& path, const std::function<void(const std::string&)>& write) {
+  const std::filesystem::path temporary = temporary_beside(path);
+  files_.emplace_back(temporary, path);
+  try {
+    write(temporary.string());
+  } catch (...) {
+    discard();
+    throw;
+  }
+}
+
 void OutputBatch::stage_folder(const std::filesystem::path& folder, const std::function<void(const std::string&)>& write) {
   std::filesystem::path absolute = std::filesystem::absolute(folder).lexically_normal();
   if (!absolute.has_filename()) absolute = absolute.parent_path();

@@ -62,6 +62,11 @@ nlohmann::json RankResult::to_json() const {
                        {"pupil_px", x.evaluation.sampling.pupil_px},
                        {"image_grid", eval.image_grid},
                        {"version", kVersion}};
+    if (x.assignment) {   // docs/assign.md, without its envelope
+      nlohmann::json a = x.assignment->to_json();
+      e["assignment"] = {{"metric", a["query"]["metric"]}, {"search", a["search"]}, {"ranking", a["ranking"]},
+                         {"best", a["best"]}, {"worst", a["worst"]}};
+    }
     ranking.push_back(e);
   }
   j["ranking"] = ranking;
@@ -74,13 +79,15 @@ nlohmann::json RankResult::to_json() const {
                       {"verified", r.all[i].verified}});
   j["pareto"] = pareto;
   nlohmann::json all = nlohmann::json::array();
-  for (const auto& c : r.all)
+  for (const auto& c : r.all) {
     all.push_back({{"positions", c.layout.positions_in_beam_diameters()},
                    {"length", c.layout.length_in_beam_diameters()},
                    {"worst_delta_v2", finite(c.worst_delta_v2)},
                    {"worst_beams", {c.worst_beam_i, c.worst_beam_j}},
                    {"rank", c.rank},
                    {"verified", c.verified}});
+    if (r.options.assignment) all.back()["best_assignment_score"] = finite(c.assignment_score);
+  }
   j["all_candidates"] = all;
   return j;
 }

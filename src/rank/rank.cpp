@@ -184,6 +184,20 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
   return evaluate_layout(layout, o.envelope, options, c);
 }
 
+// The best assignment of a screened or verified evaluation (docs/assign.md).
+AssignResult best_assignment(const LayoutEvaluation& e, const AssignOptions& options, int top) {
+  std::vector<LeakMatrix> leaks;
+  for (const auto& c : e.per_condition) leaks.push_back(LeakMatrix::from(c));
+  AssignOptions o = options;
+  o.top = top;
+  return search_assignments(e.layout, leaks, {}, o);
+}
+
+struct Screened {
+  LayoutEvaluation::Worst worst;
+  double score;   // the ranking value: the best assignment's score, or the worst delta V^2
+};
+
 }  // namespace
 
 RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
@@ -200,6 +214,15 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.query = candidates.query;
   r.query["top"] = o.top;
   r.query["verify"] = o.verify;
+  if (o.assignment) {
+    std::vector<std::string> telescopes;
+    for (int t : o.assignment->telescopes) telescopes.push_back(o.assignment->array.stations[t].name);
+    r.query["observation"] = {{"array", o.assignment->array.key.empty() ? o.assignment->array.name : o.assignment->array.key},
+                              {"telescopes", telescopes},
+                              {"target", o.assignment->target.to_json()},
+                              {"calibrator", o.assignment->calibrator.to_json()},
+                              {"metric", to_string(o.assignment->metric)}};
+  }
   r.search_seconds = candidates.seconds;
   const int d = o.sampling.pupil_px;
   std::int64_t longest = 0, shortest = length_px(layouts[0], d);
@@ -217,11 +240,15 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   for (const auto& condition : o.envelope)
     r.curves.push_back(screening_curves(condition, eval, {beams, eval.image_grid, 2 * longest, o.cache_directory}, control));
   // Kept: the per-term detail is redone for the top only. Candidates are dealt to the processes.
-  const std::vector<LayoutEvaluation::Worst> screened = cluster::map_items<LayoutEvaluation::Worst>(
-      cluster::or_single(control.communicator), layouts.size(),
-      [&](std::size_t i) { return screen_layout(layouts[i], r.curves, eval, false).worst; });
+  // With an observation the per-term detail is needed for every candidate (its leaks).
+  const bool observed = o.assignment.has_value();
+  const std::vector<Screened> screened = cluster::map_items<Screened>(
+      cluster::or_single(control.communicator), layouts.size(), [&](std::size_t i) {
+        const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed);
+        return Screened{e.worst, observed ? best_assignment(e, *o.assignment, 1).best.assignment.score : e.worst.delta_v2};
+      });
   std::vector<double> screened_worst, worst;
-  for (const auto& s : screened) screened_worst.push_back(s.delta_v2);
+  for (const auto& s : screened) screened_worst.push_back(s.score);
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -233,7 +260,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
     const int i = order[v];
     verified[i] = verify_candidate(layouts[i], o, eval, control,
                                    "verifying " + std::to_string(v + 1) + "/" + std::to_string(to_verify));
-    worst[i] = verified[i]->worst.delta_v2;
+    worst[i] = observed ? best_assignment(*verified[i], *o.assignment, 1).best.assignment.score : verified[i]->worst.delta_v2;
   }
   r.verification_seconds = seconds_since(t1);
   order = ranked_order(worst, layouts);  // the best available value of each: verified, else screened
@@ -241,12 +268,14 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   for (std::size_t k = 0; k < order.size(); ++k) {
     const int i = order[k];
     const int rank = static_cast<int>(k) + 1;
-    const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i];
-    r.all.push_back({layouts[i], worst[i], w.beam_i, w.beam_j, rank, verified[i].has_value()});
+    const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i].worst;
+    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, w.beam_i, w.beam_j, rank, verified[i].has_value()});
     if (static_cast<int>(k) >= o.top) continue;
     LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true);
     if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];
-    r.ranking.push_back({std::move(e), screened_worst[i], rank, verified[i].has_value()});
+    RankedLayout ranked{std::move(e), screened[i].worst.delta_v2, rank, verified[i].has_value(), std::nullopt};
+    if (observed) ranked.assignment = best_assignment(ranked.evaluation, *o.assignment, o.assignment->top);
+    r.ranking.push_back(std::move(ranked));
   }
   r.pareto = pareto_front(r.all);
   return r;

@@ -1,0 +1,169 @@
+#pragma once
+// From point-source crosstalk to the error in calibrated data on a resolved target, and the choice
+// of which telescope feeds which pupil position. Each baseline's measured V^2 is its own term times
+// the object's |V|^2 plus every leaking term times the |V|^2 of the pair that term belongs to (plus
+// the DC leak); a point-source (or known) calibrator seen through the same leaks divides it out.
+// Units: V^2 dimensionless, diameters in mas, baselines in metres, hour angles in hours.
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "pupilxt/evaluate.hpp"
+#include "pupilxt/oifits.hpp"
+#include "pupilxt/sky.hpp"
+
+namespace pupilxt {
+
+// One condition's breakdown in matrix form, for a layout of n beams with P = n(n-1)/2 baselines
+// indexed as in ConditionEvaluation::baselines (by spatial frequency). Measured V^2 of baseline b
+// for an object with |V_p|^2 on pair p: sum_p weight[b][p] |V_p|^2 + dc[b], where weight[b][b] holds
+// the own term plus the own pair's mirror and weight[b][p] the baseline and mirrored terms of pair p.
+// This is the evaluator's estimator (random pistons: distinct terms add in power), so it is exact
+// for the expectation and assumes nothing beyond it.
+struct LeakMatrix {
+  int beams = 0, pairs = 0;
+  std::vector<int> position_i, position_j;   // [p] the pair's pupil positions (beam indices)
+  std::vector<double> spatial_frequency;     // [p] beam diameters
+  std::vector<double> own, own_stderr;       // [b] the own term alone
+  std::vector<double> dc, dc_stderr;         // [b]
+  // [b][p] the terms of pair p on baseline b (own excluded), and their variances; each entry
+  // also keeps the two terms apart for the "which leak dominates" answer.
+  std::vector<std::vector<double>> baseline_term, mirrored_term, term_variance_baseline, term_variance_mirrored;
+
+  static LeakMatrix from(const ConditionEvaluation& evaluation);
+  // weight[b][p] as described above.
+  double weight(int b, int p) const { return (b == p ? own[b] : baseline_term[b][p]) + mirrored_term[b][p]; }
+};
+
+// One leak's part in a baseline's calibrated error (the parts add up to the error exactly).
+struct ErrorContribution {
+  std::string term;            // "dc", "baseline", "mirrored", "own mirror" or "transfer" (own term, target vs calibrator condition)
+  int position_i = -1, position_j = -1;   // the leaking pair (-1 for dc and transfer)
+  double error = 0;
+};
+
+struct CalibratedBaseline {
+  int position_i = 0, position_j = 0;     // pupil positions (beam indices, i < j)
+  int telescope_i = 0, telescope_j = 0;   // station indices into the array
+  double spatial_frequency = 0;           // MTF peak, beam diameters
+  double u_m = 0, v_m = 0, sky_baseline_m = 0;   // from telescope_i to telescope_j
+  double v2_true = 0;                     // the object's |V|^2
+  double v2_measured = 0, v2_measured_stderr = 0;   // the target through every leak
+  double v2_calibrator = 0;               // the calibrator through its condition's leaks
+  double v2_calibrator_true = 1;          // the calibrator's model |V|^2 (1: point source)
+  double v2_calibrated = 0, v2_calibrated_stderr = 0;
+  double error = 0, relative_error = 0;   // calibrated - true; / true (0 when true = 0)
+  ErrorContribution dominant;             // the largest |part| of the error
+  std::vector<ErrorContribution> contributions;   // every part, largest |error| first (details only)
+};
+
+// Least-squares uniform-disk diameter fitted to calibrated V^2 (unweighted, the same baselines).
+struct DiameterFit {
+  bool fitted = false;                    // false when the target is not a uniform disk
+  double diameter_mas = 0, bias_mas = 0, bias_percent = 0;
+  double rms_residual = 0;
+};
+
+struct Snapshot {
+  double hour_angle_h = 0, wavelength_um = 0, elevation_deg = 0;
+  int condition = 0;                      // index into the envelope
+  std::vector<CalibratedBaseline> baselines;   // by spatial frequency
+  DiameterFit fit;                        // the exact least-squares fit to this snapshot's baselines
+  double linearised_bias_mas = 0;         // its first-order value, sum J e / sum J^2 (what the search ranks by)
+  double worst_error = 0;                 // largest |error|
+  int worst_baseline = 0;
+};
+
+// One assignment: telescope_of_position[k] is the station index feeding pupil position k.
+struct Assignment {
+  std::vector<int> telescope_of_position;
+  double score = 0;                       // the ranking metric (smaller is better)
+  double worst_error = 0;                 // largest |calibrated error| over conditions, snapshots, baselines
+  double worst_relative_error = 0;
+  double worst_bias_mas = 0;              // largest |linearised diameter bias| over snapshots (uniform disk)
+};
+
+struct AssignmentDetail {
+  Assignment assignment;
+  std::vector<Snapshot> snapshots;        // every condition x hour angle x wavelength
+  DiameterFit night_fit;                  // one fit over every snapshot of the worst condition
+
+  nlohmann::json to_json(const Array& array) const;   // docs/assign.md ("best", "worst")
+  std::string brief_report(const Array& array) const;  // the worst snapshot's per-baseline table
+};
+
+enum class AssignMetric { absolute_error, relative_error, diameter_bias };
+const char* to_string(AssignMetric metric);
+
+struct AssignOptions {
+  Array array;
+  std::vector<int> telescopes;            // station indices, one per beam (empty: array.default_telescopes)
+  Target target;
+  Target calibrator = point_calibrator(); // its declination and hour angles are the target's
+  AssignMetric metric = AssignMetric::absolute_error;
+  int top = 10;                           // assignments listed
+  int exhaustive_beams = 9;               // n! exhaustive up to this many beams, else local search
+  int restarts = 200;                     // local search: random starts, each descended by swaps
+  std::uint64_t seed = 1;                 // of the local search's starts
+  int threads = 0;                        // 0: all cores (results do not depend on it)
+
+  static Target point_calibrator();
+  // One table; InputError naming the field. `beams`: the layout's.
+  void validate(int beams) const;
+};
+
+struct AssignResult {
+  AssignOptions options;
+  Layout layout{{0, 1}, Rational{1, 1}};
+  std::string layout_name;
+  std::vector<std::string> condition_labels;
+  bool calibrator_conditions_differ = false;
+  std::vector<double> hour_angles_h;      // observable, sampled
+  std::string method;                     // "exhaustive" or "local search"
+  long long permutations = 0;             // n!
+  long long scored = 0;                   // assignments scored
+  std::vector<Assignment> ranking;        // best first, `top` of them
+  AssignmentDetail best, worst;           // worst: the worst scored
+  // The point-source breakdowns it was derived from (assign_telescopes; empty from search_assignments).
+  std::vector<LayoutEvaluation> evaluations;   // [0] the target's conditions, [1] the calibrator's if they differ
+  double search_seconds = 0, evaluation_seconds = 0;
+
+  std::string brief_report() const;
+  nlohmann::json to_json() const;         // docs/assign.md
+};
+
+// The calibrated figures of one assignment from the breakdowns (one per condition; calibrator:
+// the same conditions, or its own breakdowns, same size). Cheap: no simulation.
+AssignmentDetail calibrate_assignment(const std::vector<LeakMatrix>& target_leaks,
+                                      const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
+                                      const std::vector<int>& telescope_of_position, const std::vector<double>& hour_angles_h);
+
+// Every assignment of options.telescopes over the positions (or the local search beyond
+// options.exhaustive_beams), ranked by the metric, from the breakdowns. Deterministic for any thread count.
+AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatrix>& target_leaks,
+                                const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
+                                const std::atomic<bool>* cancel = nullptr);
+
+// evaluate_layout over `envelope` (and over `calibrator_envelope` when it is not empty: the
+// calibrator observed in other conditions, e.g. seeing alpha x 1.2), then search_assignments.
+AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition>& envelope,
+                               const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
+                               const AssignOptions& options, const EvaluateControl& control = {},
+                               const std::string& layout_name = "");
+
+// The unweighted least-squares uniform-disk diameter through points (B_m, lambda_um, V^2), searched
+// around the true diameter (within a factor of 1.5).
+DiameterFit fit_uniform_disk(const std::vector<double>& baseline_m, const std::vector<double>& wavelength_um,
+                             const std::vector<double>& v2, double true_diameter_mas);
+
+// One assignment's calibrated V^2 as OIFITS 2 (docs/assign.md): the snapshots of its worst
+// condition, one OI_VIS2 row per baseline and hour angle with the wavelengths as channels;
+// INSNAME "PUPILXT" holds the calibrated V^2 with crosstalk and its standard error, "PUPILXT_TRUE"
+// the object's true V^2. Times: the hour angles on `date_obs` (YYYY-MM-DD) at the target's RA.
+OifitsFile oifits_of(const AssignmentDetail& detail, const AssignOptions& options, const std::string& date_obs);
+
+}  // namespace pupilxt

@@ -1,0 +1,83 @@
+// The assign verb's options and its one entry point: the point-source breakdowns of the layout
+// (evaluate), then the search over assignments.
+#include <algorithm>
+#include <chrono>
+#include <set>
+
+#include "pupilxt/assign.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt {
+
+const char* to_string(AssignMetric metric) {
+  switch (metric) {
+    case AssignMetric::relative_error: return "relative_error";
+    case AssignMetric::diameter_bias: return "diameter_bias";
+    case AssignMetric::absolute_error: break;
+  }
+  return "absolute_error";
+}
+
+Target AssignOptions::point_calibrator() {
+  Target t;
+  t.name = "calibrator";
+  t.model = TargetModel::point;
+  t.diameter_mas = 0;
+  return t;
+}
+
+void AssignOptions::validate(int beams) const {
+  const std::vector<int> chosen = telescopes.empty() ? array.telescopes({}, "telescopes") : telescopes;
+  if (static_cast<int>(chosen.size()) != beams)
+    throw InputError("telescopes", std::to_string(chosen.size()) + " telescopes for a layout of " + std::to_string(beams) + " beams",
+                     "one telescope per beam (" + std::to_string(beams) + ")");
+  std::set<int> distinct;
+  for (int t : chosen) {
+    if (t < 0 || t >= static_cast<int>(array.stations.size()))
+      throw InputError("telescopes", "station index " + std::to_string(t) + " is not in the array", "stations of " + array.name);
+    if (!distinct.insert(t).second)
+      throw InputError("telescopes", "station " + array.stations[t].name + " is named twice", "distinct stations");
+  }
+  target.validate("target.");
+  calibrator.validate("calibrator.");
+  check_range("top", top, 1, 1000);
+  check_range("exhaustive_beams", exhaustive_beams, 2, 10);
+  check_range("restarts", restarts, 2, 100000);
+  check_range("threads", threads, 0, 4096);
+  if (metric == AssignMetric::diameter_bias && target.model != TargetModel::uniform_disk)
+    throw InputError("metric", "diameter_bias needs a uniform-disk target, not " + std::string(pupilxt::to_string(target.model)),
+                     "absolute_error or relative_error, or a uniform-disk target");
+}
+
+AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition>& envelope,
+                               const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
+                               const AssignOptions& options, const EvaluateControl& control,
+                               const std::string& layout_name) {
+  const auto t0 = std::chrono::steady_clock::now();
+  AssignOptions o = options;
+  if (o.telescopes.empty()) o.telescopes = o.array.telescopes({}, "telescopes");
+  o.validate(layout.beam_count());
+  (void)observable_hour_angles(o.array, o.target);  // before minutes of simulation
+  std::vector<LayoutEvaluation> evaluations;
+  EvaluateControl target_control = control;
+  target_control.curves = false;
+  evaluations.push_back(evaluate_layout(layout, envelope, sampling, target_control, layout_name));
+  if (!calibrator_envelope.empty()) {
+    EvaluateControl calibrator_control = target_control;
+    if (!control.checkpoint_path.empty()) calibrator_control.checkpoint_path = control.checkpoint_path + ".calibrator";
+    evaluations.push_back(evaluate_layout(layout, calibrator_envelope, sampling, calibrator_control, layout_name));
+  }
+  std::vector<LeakMatrix> target_leaks, calibrator_leaks;
+  for (const auto& c : evaluations[0].per_condition) target_leaks.push_back(LeakMatrix::from(c));
+  if (evaluations.size() > 1)
+    for (const auto& c : evaluations[1].per_condition) calibrator_leaks.push_back(LeakMatrix::from(c));
+  const double evaluation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  AssignResult r = search_assignments(layout, target_leaks, calibrator_leaks, o, control.cancel);
+  r.layout_name = layout_name;
+  for (const auto& c : envelope) r.condition_labels.push_back(c.label());
+  r.evaluations = std::move(evaluations);
+  r.evaluation_seconds = evaluation_seconds;
+  return r;
+}
+
+}  // namespace pupilxt

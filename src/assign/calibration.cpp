@@ -1,0 +1,284 @@
+// The calibrated V^2 of one assignment: the object's |V|^2 on every pair's sky baseline weighted
+// by the point-source breakdown (LeakMatrix), divided by the calibrator's through its own
+// condition's leaks, with each leak's share of the error, and the uniform-disk fit.
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "assign/internal.hpp"
+#include "pupilxt/assign.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt {
+
+LeakMatrix LeakMatrix::from(const ConditionEvaluation& evaluation) {
+  LeakMatrix m;
+  m.pairs = static_cast<int>(evaluation.baselines.size());
+  std::map<std::pair<int, int>, int> index;
+  for (int b = 0; b < m.pairs; ++b) {
+    const auto& x = evaluation.baselines[b];
+    index[{x.beam_i, x.beam_j}] = b;
+    m.position_i.push_back(x.beam_i);
+    m.position_j.push_back(x.beam_j);
+    m.spatial_frequency.push_back(x.spatial_frequency);
+    m.beams = std::max(m.beams, x.beam_j + 1);
+  }
+  const std::size_t p = static_cast<std::size_t>(m.pairs);
+  m.baseline_term.assign(p, std::vector<double>(p, 0.0));
+  m.mirrored_term = m.term_variance_baseline = m.term_variance_mirrored = m.baseline_term;
+  auto pair_of = [&](const TermLeak& t) {
+    const auto found = index.find({t.beam_i, t.beam_j});
+    if (found == index.end()) throw InputError("evaluation", "a leak names a pair that is not a baseline", "an evaluation of this layout");
+    return found->second;
+  };
+  for (int b = 0; b < m.pairs; ++b) {
+    const auto& x = evaluation.baselines[b];
+    m.own.push_back(x.v2_own);
+    m.own_stderr.push_back(x.v2_own_stderr);
+    m.dc.push_back(x.dc);
+    m.dc_stderr.push_back(x.dc_stderr);
+    for (const auto& t : x.baselines) {
+      m.baseline_term[b][pair_of(t)] = t.delta_v2;
+      m.term_variance_baseline[b][pair_of(t)] = t.delta_v2_stderr * t.delta_v2_stderr;
+    }
+    for (const auto& t : x.mirrored) {
+      m.mirrored_term[b][pair_of(t)] = t.delta_v2;
+      m.term_variance_mirrored[b][pair_of(t)] = t.delta_v2_stderr * t.delta_v2_stderr;
+    }
+  }
+  return m;
+}
+
+namespace assign {
+
+double through_leaks(const DenseLeaks& leaks, int b, const double* v2) {
+  const int pairs = leaks.pairs;
+  const double* row = leaks.weight.data() + static_cast<std::size_t>(b) * pairs;
+  double sum = leaks.dc[b];
+  for (int p = 0; p < pairs; ++p) sum += row[p] * v2[p];
+  return sum;
+}
+
+DenseLeaks dense(const LeakMatrix& m) {
+  DenseLeaks d;
+  d.pairs = m.pairs;
+  d.dc = m.dc;
+  d.weight.resize(static_cast<std::size_t>(m.pairs) * m.pairs);
+  for (int b = 0; b < m.pairs; ++b)
+    for (int p = 0; p < m.pairs; ++p) d.weight[static_cast<std::size_t>(b) * m.pairs + p] = m.weight(b, p);
+  return d;
+}
+
+}  // namespace assign
+
+namespace {
+
+using assign::SkyTable;
+
+// Every part of baseline b's calibrated error (they add up to it): with m and c the target's and
+// the calibrator's measured V^2 and Vc_b^2 the calibrator's model, error = (m Vc_b^2 - V_b^2 c) / c;
+// each term t enters as (x_t V_t^2 Vc_b^2 - V_b^2 x'_t Vc_t^2) / c.
+std::vector<ErrorContribution> contributions(const LeakMatrix& target, const LeakMatrix& calibrator, int b,
+                                             const std::vector<double>& v2, const std::vector<double>& v2c, double c) {
+  std::vector<ErrorContribution> parts;
+  const double vb = v2[b], vcb = v2c[b];
+  auto part = [&](const std::string& term, int p, double x, double x_cal, double vp, double vcp) {
+    parts.push_back({term, p < 0 ? -1 : target.position_i[p], p < 0 ? -1 : target.position_j[p],
+                     (x * vp * vcb - vb * x_cal * vcp) / c});
+  };
+  part("transfer", -1, target.own[b], calibrator.own[b], vb, vcb);
+  part("dc", -1, target.dc[b], calibrator.dc[b], 1.0, 1.0);
+  for (int p = 0; p < target.pairs; ++p) {
+    if (p != b) part("baseline", p, target.baseline_term[b][p], calibrator.baseline_term[b][p], v2[p], v2c[p]);
+    part(p == b ? "own mirror" : "mirrored", p, target.mirrored_term[b][p], calibrator.mirrored_term[b][p], v2[p], v2c[p]);
+  }
+  std::stable_sort(parts.begin(), parts.end(),
+                   [](const ErrorContribution& a, const ErrorContribution& z) { return std::abs(a.error) > std::abs(z.error); });
+  return parts;
+}
+
+// Standard errors by linear propagation of every term's standard error, the terms taken as
+// independent; when target and calibrator share a condition their terms are the same numbers, so
+// each term's two appearances are differentiated together.
+void standard_errors(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, int b,
+                     const std::vector<double>& v2, const std::vector<double>& v2c, double m, double c,
+                     CalibratedBaseline& out) {
+  const double vcb = v2c[b];
+  double var_m = 0, var_cal = 0;
+  auto add = [&](double variance, double variance_cal, double vp, double vcp) {
+    var_m += vp * vp * variance;
+    const double d_target = vcb * vp / c, d_cal = -m * vcb * vcp / (c * c);
+    if (shared) {
+      var_cal += (d_target + d_cal) * (d_target + d_cal) * variance;
+    } else {
+      var_cal += d_target * d_target * variance + d_cal * d_cal * variance_cal;
+    }
+  };
+  auto sq = [](double s) { return s * s; };
+  add(sq(target.own_stderr[b]), sq(calibrator.own_stderr[b]), v2[b], vcb);
+  add(sq(target.dc_stderr[b]), sq(calibrator.dc_stderr[b]), 1.0, 1.0);
+  for (int p = 0; p < target.pairs; ++p) {
+    add(target.term_variance_baseline[b][p], calibrator.term_variance_baseline[b][p], v2[p], v2c[p]);
+    add(target.term_variance_mirrored[b][p], calibrator.term_variance_mirrored[b][p], v2[p], v2c[p]);
+  }
+  out.v2_measured_stderr = std::sqrt(var_m);
+  out.v2_calibrated_stderr = std::sqrt(var_cal);
+}
+
+}  // namespace
+
+namespace assign {
+
+Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, const SkyTable& sky,
+                            int snapshot, const std::vector<int>& order, const AssignOptions& options) {
+  const int pairs = target.pairs;
+  std::vector<double> v2(pairs), v2c(pairs);
+  for (int p = 0; p < pairs; ++p) {
+    const int a = order[target.position_i[p]], z = order[target.position_j[p]];
+    v2[p] = sky.v2(snapshot, a, z);
+    v2c[p] = sky.calibrator_v2(snapshot, a, z);
+  }
+  const DenseLeaks dt = dense(target), dcal = dense(calibrator);
+  Snapshot s;
+  s.hour_angle_h = sky.hour_angle_h[snapshot];
+  s.wavelength_um = sky.wavelength_um[snapshot];
+  s.elevation_deg = sky.elevation_deg[snapshot];
+  std::vector<double> lengths, lambdas, calibrated;
+  double jj = 0, je = 0;
+  for (int b = 0; b < pairs; ++b) {
+    CalibratedBaseline x;
+    x.position_i = target.position_i[b];
+    x.position_j = target.position_j[b];
+    const int a = order[x.position_i], z = order[x.position_j];
+    x.telescope_i = options.telescopes[a];
+    x.telescope_j = options.telescopes[z];
+    x.spatial_frequency = target.spatial_frequency[b];
+    x.u_m = sky.u_m(snapshot, a, z);
+    x.v_m = sky.v_m(snapshot, a, z);
+    x.sky_baseline_m = std::hypot(x.u_m, x.v_m);
+    x.v2_true = v2[b];
+    x.v2_calibrator_true = v2c[b];
+    x.v2_measured = through_leaks(dt, b, v2.data());
+    x.v2_calibrator = through_leaks(dcal, b, v2c.data());
+    x.v2_calibrated = x.v2_measured / x.v2_calibrator * v2c[b];
+    x.error = x.v2_calibrated - x.v2_true;
+    x.relative_error = x.v2_true != 0 ? x.error / x.v2_true : 0;
+    x.contributions = contributions(target, calibrator, b, v2, v2c, x.v2_calibrator);
+    x.dominant = x.contributions.front();
+    standard_errors(target, calibrator, shared, b, v2, v2c, x.v2_measured, x.v2_calibrator, x);
+    if (std::abs(x.error) > s.worst_error) {
+      s.worst_error = std::abs(x.error);
+      s.worst_baseline = b;
+    }
+    const double j = sky.jacobian(snapshot, a, z);
+    jj += j * j, je += j * x.error;
+    lengths.push_back(x.sky_baseline_m);
+    lambdas.push_back(s.wavelength_um);
+    calibrated.push_back(x.v2_calibrated);
+    s.baselines.push_back(std::move(x));
+  }
+  if (options.target.model == TargetModel::uniform_disk) {
+    s.fit = fit_uniform_disk(lengths, lambdas, calibrated, options.target.diameter_mas);
+    s.linearised_bias_mas = jj > 0 ? je / jj : 0;
+  }
+  return s;
+}
+
+}  // namespace assign
+
+namespace {
+
+double disk_v2(double diameter_mas, double baseline_m, double wavelength_um) {
+  Target disk;
+  disk.model = TargetModel::uniform_disk;
+  disk.diameter_mas = diameter_mas;
+  return std::norm(disk.visibility(baseline_m, 0.0, wavelength_um));
+}
+
+double sum_of_squares(double diameter, const std::vector<double>& b, const std::vector<double>& l, const std::vector<double>& y) {
+  double s = 0;
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    const double r = disk_v2(diameter, b[k], l[k]) - y[k];
+    s += r * r;
+  }
+  return s;
+}
+
+}  // namespace
+
+// A scan of 400 diameters over [0.5, 1.5] x the true one finds the global minimum's basin (the
+// sum of squares has others beyond the first null), then golden-section search refines it to
+// 1e-12 relative.
+DiameterFit fit_uniform_disk(const std::vector<double>& baseline_m, const std::vector<double>& wavelength_um,
+                             const std::vector<double>& v2, double true_diameter_mas) {
+  DiameterFit fit;
+  if (v2.empty() || !(true_diameter_mas > 0)) return fit;
+  const int steps = 400;
+  const double lo = 0.5 * true_diameter_mas, step = true_diameter_mas / steps;
+  int best = 0;
+  double best_s = sum_of_squares(lo, baseline_m, wavelength_um, v2);
+  for (int k = 1; k <= steps; ++k) {
+    const double s = sum_of_squares(lo + k * step, baseline_m, wavelength_um, v2);
+    if (s < best_s) best_s = s, best = k;
+  }
+  double a = lo + std::max(0, best - 1) * step, z = lo + std::min(steps, best + 1) * step;
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  double x1 = z - g * (z - a), x2 = a + g * (z - a);
+  double f1 = sum_of_squares(x1, baseline_m, wavelength_um, v2), f2 = sum_of_squares(x2, baseline_m, wavelength_um, v2);
+  while (z - a > 1e-12 * true_diameter_mas) {
+    if (f1 <= f2) {
+      z = x2, x2 = x1, f2 = f1;
+      x1 = z - g * (z - a);
+      f1 = sum_of_squares(x1, baseline_m, wavelength_um, v2);
+    } else {
+      a = x1, x1 = x2, f1 = f2;
+      x2 = a + g * (z - a);
+      f2 = sum_of_squares(x2, baseline_m, wavelength_um, v2);
+    }
+  }
+  fit.fitted = true;
+  fit.diameter_mas = 0.5 * (a + z);
+  fit.bias_mas = fit.diameter_mas - true_diameter_mas;
+  fit.bias_percent = 100 * fit.bias_mas / true_diameter_mas;
+  fit.rms_residual = std::sqrt(sum_of_squares(fit.diameter_mas, baseline_m, wavelength_um, v2) / static_cast<double>(v2.size()));
+  return fit;
+}
+
+AssignmentDetail calibrate_assignment(const std::vector<LeakMatrix>& target_leaks,
+                                      const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
+                                      const std::vector<int>& telescope_of_position, const std::vector<double>& hour_angles_h) {
+  const SkyTable sky(options, hour_angles_h);
+  const std::vector<int> order = sky.order_of(telescope_of_position);
+  AssignmentDetail detail;
+  detail.assignment.telescope_of_position = telescope_of_position;
+  const bool shared = calibrator_leaks.empty();
+  std::vector<double> lengths, lambdas, calibrated;
+  double worst_condition_error = -1;
+  for (std::size_t c = 0; c < target_leaks.size(); ++c) {
+    const LeakMatrix& cal = shared ? target_leaks[c] : calibrator_leaks[c];
+    std::vector<double> cl, cw, cv;
+    double condition_error = 0;
+    for (int s = 0; s < sky.snapshots(); ++s) {
+      Snapshot snap = assign::calibrate_snapshot(target_leaks[c], cal, shared, sky, s, order, options);
+      snap.condition = static_cast<int>(c);
+      for (const auto& x : snap.baselines) {
+        cl.push_back(x.sky_baseline_m), cw.push_back(snap.wavelength_um), cv.push_back(x.v2_calibrated);
+        detail.assignment.worst_relative_error = std::max(detail.assignment.worst_relative_error, std::abs(x.relative_error));
+      }
+      detail.assignment.worst_error = std::max(detail.assignment.worst_error, snap.worst_error);
+      detail.assignment.worst_bias_mas = std::max(detail.assignment.worst_bias_mas, std::abs(snap.linearised_bias_mas));
+      condition_error = std::max(condition_error, snap.worst_error);
+      detail.snapshots.push_back(std::move(snap));
+    }
+    if (condition_error > worst_condition_error) {
+      worst_condition_error = condition_error;
+      lengths = cl, lambdas = cw, calibrated = cv;
+    }
+  }
+  if (options.target.model == TargetModel::uniform_disk)
+    detail.night_fit = fit_uniform_disk(lengths, lambdas, calibrated, options.target.diameter_mas);
+  detail.assignment.score = assign::score_of(detail.assignment, options.metric);
+  return detail;
+}
+
+}  // namespace pupilxt

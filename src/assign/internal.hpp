@@ -1,0 +1,54 @@
+#pragma once
+// Shared by the calibration of one assignment and the search over all of them: the breakdown as a
+// dense matrix, and the sky precomputed per snapshot for every pair of the chosen telescopes, so
+// that scoring an assignment is only gathers and dot products.
+#include <vector>
+
+#include "pupilxt/assign.hpp"
+
+namespace pupilxt::assign {
+
+struct DenseLeaks {
+  int pairs = 0;
+  std::vector<double> weight;   // [b * pairs + p], LeakMatrix::weight
+  std::vector<double> dc;       // [b]
+};
+DenseLeaks dense(const LeakMatrix& leaks);
+// Baseline b's measured V^2 for |V_p|^2 = v2[p]: dc[b] + sum_p weight[b][p] v2[p], in that order
+// (the one formula, so a point-source target through the same leaks as its calibrator gives
+// exactly the calibrator's number).
+double through_leaks(const DenseLeaks& leaks, int b, const double* v2);
+
+// Per snapshot (hour angle x wavelength, hour angles outer) and per pair (a, z) of indices into
+// options.telescopes: the object's and the calibrator's |V|^2, dV^2/d(diameter) per mas for a
+// uniform disk, and the projected baseline from telescope a to telescope z.
+class SkyTable {
+ public:
+  SkyTable(const AssignOptions& options, const std::vector<double>& hour_angles_h);
+  int snapshots() const { return static_cast<int>(hour_angle_h.size()); }
+  int telescopes() const { return n_; }
+  double v2(int s, int a, int z) const { return v2_[at(s, a, z)]; }
+  double calibrator_v2(int s, int a, int z) const { return v2c_[at(s, a, z)]; }
+  double jacobian(int s, int a, int z) const { return jacobian_[at(s, a, z)]; }
+  double u_m(int s, int a, int z) const { return u_[at(s, a, z)]; }
+  double v_m(int s, int a, int z) const { return v_[at(s, a, z)]; }
+  bool calibrator_is_point() const { return calibrator_point_; }
+  // telescope_of_position (station indices) -> index into options.telescopes per position.
+  std::vector<int> order_of(const std::vector<int>& telescope_of_position) const;
+
+  std::vector<double> hour_angle_h, wavelength_um, elevation_deg;   // per snapshot
+
+ private:
+  std::size_t at(int s, int a, int z) const { return (static_cast<std::size_t>(s) * n_ + a) * n_ + z; }
+  int n_ = 0;
+  bool calibrator_point_ = true;
+  std::vector<int> stations_;
+  std::vector<double> v2_, v2c_, jacobian_, u_, v_;
+};
+
+Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, const SkyTable& sky,
+                            int snapshot, const std::vector<int>& order, const AssignOptions& options);
+// The metric's value of an assignment (smaller is better).
+double score_of(const Assignment& assignment, AssignMetric metric);
+
+}  // namespace pupilxt::assign

@@ -1,0 +1,111 @@
+// An assignment's calibrated V^2 as an OIFITS description: stations in geocentric axes, the hour
+// angles turned into UTC on the observing date through the sidereal time.
+#include <cmath>
+#include <cstdio>
+
+#include "pupilxt/assign.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/version.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+// Modified Julian Date of 0h UTC on YYYY-MM-DD (Fliegel & Van Flandern's day number).
+double mjd_of(const std::string& date) {
+  int y = 0, m = 0, d = 0;
+  char tail = 0;
+  if (date.size() != 10 || std::sscanf(date.c_str(), "%4d-%2d-%2d%c", &y, &m, &d, &tail) != 3 || m < 1 || m > 12 ||
+      d < 1 || d > 31 || y < 1900 || y > 2200)
+    throw InputError("date", "'" + date + "' is not a date", "YYYY-MM-DD between 1900 and 2200");
+  const long a = (14 - m) / 12, yy = y + 4800 - a, mm = m + 12 * a - 3;
+  const long jdn = d + (153 * mm + 2) / 5 + 365 * yy + yy / 4 - yy / 100 + yy / 400 - 32045;
+  return static_cast<double>(jdn) - 2400001.0;
+}
+
+// UTC hours after 0h of the date at which the target (RA, hours) has hour angle h at east
+// longitude lon (deg): local sidereal time RA + h, Greenwich mean sidereal time at 0h UTC from
+// the IAU 1982 expression's linear part (better than a second over this century).
+double utc_hours(double mjd0, double ra_h, double hour_angle_h, double longitude_deg) {
+  const double d0 = mjd0 - 51544.5;
+  const double gmst0 = std::fmod(6.697374558 + 0.06570982441908 * d0, 24.0);
+  double sidereal = std::fmod(ra_h + hour_angle_h - longitude_deg / 15.0 - gmst0, 24.0);
+  if (sidereal < 0) sidereal += 24.0;
+  return sidereal / 1.00273790935;
+}
+
+int worst_condition(const AssignmentDetail& d) {
+  int worst = 0;
+  double error = -1;
+  for (const auto& s : d.snapshots)
+    if (s.worst_error > error) error = s.worst_error, worst = s.condition;
+  return worst;
+}
+
+}  // namespace
+
+OifitsFile oifits_of(const AssignmentDetail& detail, const AssignOptions& options, const std::string& date_obs) {
+  const double mjd0 = mjd_of(date_obs);
+  const Array& array = options.array;
+  OifitsFile f;
+  f.date_obs = date_obs;
+  f.telescope = array.name;
+  f.instrument = "pupilxt";
+  f.instrument_mode = "simulated calibrated V2 with crosstalk";
+  f.procsoft = std::string("pupilxt ") + kVersion;
+  f.target = options.target.name;
+  f.ra_deg = 15.0 * options.target.right_ascension_h;
+  f.dec_deg = options.target.declination_deg;
+  f.array_name = array.key.empty() ? array.name : array.key;
+  const auto centre = geocentric_position(array);
+  for (int k = 0; k < 3; ++k) f.array_xyz_m[k] = centre[k];
+  for (int station : options.telescopes) {
+    OifitsStation s;
+    s.telescope = s.station = array.stations[station].name;
+    s.diameter_m = array.telescope_diameter_m;
+    const auto offset = geocentric_offset(array, array.stations[station]);
+    for (int k = 0; k < 3; ++k) s.staxyz_m[k] = offset[k];
+    f.stations.push_back(s);
+  }
+  const auto& wavelengths = options.target.wavelengths_um;
+  for (double w : wavelengths) f.wavelength_m.push_back(w * 1e-6), f.bandwidth_m.push_back(0.0);
+  const int condition = worst_condition(detail);
+  f.comments.push_back({"CONDITION", "crosstalk of envelope condition " + std::to_string(condition)});
+  auto index_of = [&](int station) {
+    for (std::size_t k = 0; k < options.telescopes.size(); ++k)
+      if (options.telescopes[k] == station) return static_cast<int>(k);
+    throw InputError("telescopes", "an assignment names a station outside the chosen telescopes", "the chosen telescopes");
+  };
+  OifitsFile::Vis2Table calibrated{"PUPILXT", {}}, truth{"PUPILXT_TRUE", {}};
+  const std::size_t channels = wavelengths.size();
+  std::vector<const Snapshot*> mine;
+  for (const auto& s : detail.snapshots)
+    if (s.condition == condition) mine.push_back(&s);
+  const double spacing_h = mine.size() > channels ? mine[channels]->hour_angle_h - mine[0]->hour_angle_h : 0.1;
+  for (std::size_t h = 0; h + channels <= mine.size(); h += channels) {
+    const Snapshot& first = *mine[h];
+    const double ut = utc_hours(mjd0, options.target.right_ascension_h, first.hour_angle_h, array.longitude_deg);
+    for (std::size_t b = 0; b < first.baselines.size(); ++b) {
+      OifitsVis2Record r;
+      r.mjd = mjd0 + ut / 24.0;
+      r.time_s = ut * 3600.0;
+      r.int_time_s = std::abs(spacing_h) * 3600.0;
+      r.station_a = index_of(first.baselines[b].telescope_i);
+      r.station_b = index_of(first.baselines[b].telescope_j);
+      r.u_m = first.baselines[b].u_m;
+      r.v_m = first.baselines[b].v_m;
+      OifitsVis2Record t = r;
+      for (std::size_t w = 0; w < channels; ++w) {
+        const CalibratedBaseline& x = mine[h + w]->baselines[b];
+        r.vis2.push_back(x.v2_calibrated), r.vis2_err.push_back(x.v2_calibrated_stderr);
+        t.vis2.push_back(x.v2_true), t.vis2_err.push_back(0.0);
+      }
+      calibrated.records.push_back(r);
+      truth.records.push_back(t);
+    }
+  }
+  f.vis2 = {calibrated, truth};
+  return f;
+}
+
+}  // namespace pupilxt

@@ -1,0 +1,201 @@
+// The assign verb's JSON (docs/assign.md) and its short text report.
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "pupilxt/assign.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+nlohmann::json finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::vector<std::string> station_names(const Array& array, const std::vector<int>& stations) {
+  std::vector<std::string> names;
+  for (int s : stations) names.push_back(array.stations[s].name);
+  return names;
+}
+
+nlohmann::json contribution_json(const ErrorContribution& c) {
+  nlohmann::json j = {{"term", c.term}, {"error", finite(c.error)}};
+  j["positions"] = c.position_i < 0 ? nlohmann::json(nullptr) : nlohmann::json({c.position_i, c.position_j});
+  return j;
+}
+
+nlohmann::json baseline_json(const CalibratedBaseline& x, const Array& array) {
+  nlohmann::json parts = nlohmann::json::array();
+  for (const auto& c : x.contributions)
+    if (c.error != 0) parts.push_back(contribution_json(c));
+  return {{"positions", {x.position_i, x.position_j}},
+          {"telescopes", {array.stations[x.telescope_i].name, array.stations[x.telescope_j].name}},
+          {"spatial_frequency", x.spatial_frequency},
+          {"u_m", x.u_m},
+          {"v_m", x.v_m},
+          {"sky_baseline_m", x.sky_baseline_m},
+          {"v2_true", finite(x.v2_true)},
+          {"v2_measured", finite(x.v2_measured)},
+          {"v2_measured_stderr", finite(x.v2_measured_stderr)},
+          {"v2_calibrator", finite(x.v2_calibrator)},
+          {"v2_calibrator_true", finite(x.v2_calibrator_true)},
+          {"v2_calibrated", finite(x.v2_calibrated)},
+          {"v2_calibrated_stderr", finite(x.v2_calibrated_stderr)},
+          {"error", finite(x.error)},
+          {"relative_error", finite(x.relative_error)},
+          {"dominant", contribution_json(x.dominant)},
+          {"contributions", parts}};
+}
+
+nlohmann::json fit_json(const DiameterFit& f) {
+  if (!f.fitted) return nullptr;
+  return {{"diameter_mas", f.diameter_mas}, {"bias_mas", f.bias_mas}, {"bias_percent", f.bias_percent},
+          {"rms_residual", f.rms_residual}};
+}
+
+nlohmann::json assignment_json(const Assignment& a, const Array& array) {
+  return {{"telescopes", station_names(array, a.telescope_of_position)},
+          {"score", finite(a.score)},
+          {"worst_error", finite(a.worst_error)},
+          {"worst_relative_error", finite(a.worst_relative_error)},
+          {"worst_linearised_bias_mas", finite(a.worst_bias_mas)}};
+}
+
+}  // namespace
+
+nlohmann::json AssignmentDetail::to_json(const Array& array) const {
+  const AssignmentDetail& d = *this;
+  nlohmann::json j = assignment_json(d.assignment, array);
+  nlohmann::json snapshots = nlohmann::json::array();
+  for (const auto& s : d.snapshots) {
+    nlohmann::json baselines = nlohmann::json::array();
+    for (const auto& x : s.baselines) baselines.push_back(baseline_json(x, array));
+    snapshots.push_back({{"condition", s.condition},
+                         {"hour_angle_h", s.hour_angle_h},
+                         {"wavelength_um", s.wavelength_um},
+                         {"elevation_deg", s.elevation_deg},
+                         {"worst_error", finite(s.worst_error)},
+                         {"worst_baseline", s.worst_baseline},
+                         {"fit", fit_json(s.fit)},
+                         {"linearised_bias_mas", finite(s.linearised_bias_mas)},
+                         {"baselines", baselines}});
+  }
+  j["snapshots"] = snapshots;
+  j["night_fit"] = fit_json(d.night_fit);
+  return j;
+}
+
+std::string AssignmentDetail::brief_report(const Array& array) const {
+  std::ostringstream s;
+  char line[320];
+  const Snapshot* worst = nullptr;
+  for (const auto& x : snapshots)
+    if (!worst || x.worst_error > worst->worst_error) worst = &x;
+  if (!worst) return "";
+  std::snprintf(line, sizeof line, "calibrated V2, worst snapshot: condition %d, hour angle %+.2f h, %.3f um, elevation %.1f deg\n",
+                worst->condition, worst->hour_angle_h, worst->wavelength_um, worst->elevation_deg);
+  s << line << "  pos    telescopes  B (m)     V2 true     measured    calibrated  error       rel.        dominant\n";
+  for (const auto& x : worst->baselines) {
+    std::string dominant = x.dominant.term;
+    if (x.dominant.position_i >= 0) dominant += " " + std::to_string(x.dominant.position_i) + "-" + std::to_string(x.dominant.position_j);
+    std::snprintf(line, sizeof line, "  %d-%d    %-5s %-5s  %7.2f  %.4e  %.4e  %.4e  %+.3e  %+.3e  %s\n", x.position_i, x.position_j,
+                  array.stations[x.telescope_i].name.c_str(), array.stations[x.telescope_j].name.c_str(), x.sky_baseline_m,
+                  x.v2_true, x.v2_measured, x.v2_calibrated, x.error, x.relative_error, dominant.c_str());
+    s << line;
+  }
+  if (night_fit.fitted) {
+    std::snprintf(line, sizeof line, "uniform-disk fit over the night: %.6f mas, bias %+.4e mas (%+.3f %%)\n", night_fit.diameter_mas,
+                  night_fit.bias_mas, night_fit.bias_percent);
+    s << line;
+  }
+  return s.str();
+}
+
+nlohmann::json AssignResult::to_json() const {
+  const int n = layout.beam_count();
+  nlohmann::json conditions = nlohmann::json::array(), calibrator_conditions = nlohmann::json::array();
+  if (!evaluations.empty())
+    for (const auto& c : evaluations[0].per_condition) conditions.push_back(c.condition.to_json(n));
+  if (evaluations.size() > 1)
+    for (const auto& c : evaluations[1].per_condition) calibrator_conditions.push_back(c.condition.to_json(n));
+  nlohmann::json query = {{"layout", layout.positions_in_beam_diameters()},
+                          {"array", options.array.key.empty() ? nlohmann::json(options.array.name) : nlohmann::json(options.array.key)},
+                          {"telescopes", station_names(options.array, options.telescopes)},
+                          {"target", options.target.to_json()},
+                          {"calibrator", options.calibrator.to_json()},
+                          {"conditions", conditions},
+                          {"calibrator_conditions", calibrator_conditions},
+                          {"metric", to_string(options.metric)},
+                          {"top", options.top},
+                          {"exhaustive_beams", options.exhaustive_beams},
+                          {"restarts", options.restarts},
+                          {"seed", options.seed}};
+  if (!evaluations.empty()) query["sampling"] = evaluations[0].sampling.to_json();
+  nlohmann::json j = document_head("assign", query);
+  nlohmann::json layout_json = pupilxt::to_json(layout);
+  layout_json["name"] = layout_name.empty() ? nlohmann::json(nullptr) : nlohmann::json(layout_name);
+  j["layout"] = layout_json;
+  j["array"] = options.array.to_json();
+  j["hour_angles_h"] = hour_angles_h;
+  nlohmann::json worst_delta = nullptr;
+  if (!evaluations.empty()) {
+    const auto& w = evaluations[0].worst;
+    worst_delta = {{"delta_v2", finite(w.delta_v2)}, {"delta_v2_stderr", finite(w.delta_v2_stderr)},
+                   {"beams", {w.beam_i, w.beam_j}}, {"condition", w.condition}};
+  }
+  j["point_source"] = {{"worst", worst_delta},
+                       {"realisations", evaluations.empty() || evaluations[0].per_condition.empty()
+                                            ? nlohmann::json(nullptr)
+                                            : nlohmann::json(evaluations[0].per_condition[0].realisations)}};
+  j["search"] = {{"method", method}, {"permutations", permutations}, {"scored", scored},
+                 {"seconds", search_seconds}, {"evaluation_seconds", evaluation_seconds}};
+  nlohmann::json ranking_json = nlohmann::json::array();
+  for (std::size_t k = 0; k < ranking.size(); ++k) {
+    nlohmann::json a = assignment_json(ranking[k], options.array);
+    a["rank"] = k + 1;
+    ranking_json.push_back(a);
+  }
+  j["ranking"] = ranking_json;
+  j["best"] = best.to_json(options.array);
+  j["worst"] = worst.to_json(options.array);
+  return j;
+}
+
+std::string AssignResult::brief_report() const {
+  std::ostringstream s;
+  char line[320];
+  s << "layout " << (layout_name.empty() ? "" : layout_name + " ") << "[";
+  const auto pos = layout.positions_in_beam_diameters();
+  for (std::size_t i = 0; i < pos.size(); ++i) s << (i ? "," : "") << pos[i];
+  s << "] on " << options.array.name << ", target " << options.target.name << " (" << pupilxt::to_string(options.target.model)
+    << (options.target.model == TargetModel::point ? "" : ", " + std::to_string(options.target.diameter_mas) + " mas") << ")\n";
+  s << method << ": " << scored << " of " << permutations << " assignments scored in " << search_seconds << " s, by "
+    << to_string(options.metric) << "\n";
+  auto names = [&](const Assignment& a) {
+    std::string t;
+    for (int k : a.telescope_of_position) t += (t.empty() ? "" : " ") + options.array.stations[k].name;
+    return t;
+  };
+  s << "  rank  telescopes by position           worst error  worst rel.   worst bias (mas)\n";
+  for (std::size_t k = 0; k < ranking.size(); ++k) {
+    const auto& a = ranking[k];
+    std::snprintf(line, sizeof line, "  %4zu  %-32s  %.4e   %.4e   %.4e\n", k + 1, names(a).c_str(), a.worst_error,
+                  a.worst_relative_error, a.worst_bias_mas);
+    s << line;
+  }
+  for (const auto* d : {&best, &worst}) {
+    const Assignment& a = d->assignment;
+    std::snprintf(line, sizeof line, "%s: %s, worst calibrated error %.4e", d == &best ? "best" : "worst", names(a).c_str(),
+                  a.worst_error);
+    s << line;
+    if (d->night_fit.fitted) {
+      std::snprintf(line, sizeof line, ", diameter bias %+.4e mas (%+.3f %%) over the night", d->night_fit.bias_mas,
+                    d->night_fit.bias_percent);
+      s << line;
+    }
+    s << "\n";
+  }
+  return s.str();
+}
+
+}  // namespace pupilxt

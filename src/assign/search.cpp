@@ -1,0 +1,304 @@
+// Which telescope feeds which pupil position: every permutation scored from the breakdowns (n!,
+// exhaustive up to AssignOptions::exhaustive_beams), or a multi-start swap descent beyond; each
+// permutation's score is a pure function of it, and the ranking orders by (score, permutation
+// number), so the result does not depend on the thread count.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <omp.h>
+
+#include "assign/internal.hpp"
+#include "pupilxt/assign.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt {
+
+namespace assign {
+
+SkyTable::SkyTable(const AssignOptions& options, const std::vector<double>& hour_angles_h)
+    : n_(static_cast<int>(options.telescopes.size())), stations_(options.telescopes) {
+  calibrator_point_ = options.calibrator.model == TargetModel::point;
+  const Target& t = options.target;
+  for (double h : hour_angles_h)
+    for (double lambda : t.wavelengths_um) {
+      hour_angle_h.push_back(h);
+      wavelength_um.push_back(lambda);
+      elevation_deg.push_back(pupilxt::elevation_deg(options.array, h, t.declination_deg));
+    }
+  const std::size_t size = static_cast<std::size_t>(snapshots()) * n_ * n_;
+  v2_.assign(size, 1.0), v2c_.assign(size, 1.0), jacobian_.assign(size, 0.0), u_.assign(size, 0.0), v_.assign(size, 0.0);
+  Target wider = t, narrower = t;   // the uniform disk's dV^2/dtheta by a central difference
+  const double h_mas = 1e-6 * t.diameter_mas;
+  wider.diameter_mas += h_mas, narrower.diameter_mas -= h_mas;
+  for (int s = 0; s < snapshots(); ++s)
+    for (int a = 0; a < n_; ++a)
+      for (int z = 0; z < n_; ++z) {
+        if (a == z) continue;
+        const auto& sa = options.array.stations[stations_[a]];
+        const auto& sz = options.array.stations[stations_[z]];
+        const ProjectedBaseline uv = project(options.array, sa, sz, hour_angle_h[s], t.declination_deg);
+        const std::size_t k = at(s, a, z);
+        const double lambda = wavelength_um[s];
+        u_[k] = uv.u_m, v_[k] = uv.v_m;
+        v2_[k] = std::norm(t.visibility(uv.u_m, uv.v_m, lambda));
+        v2c_[k] = std::norm(options.calibrator.visibility(uv.u_m, uv.v_m, lambda));
+        if (t.model == TargetModel::uniform_disk)
+          jacobian_[k] = (std::norm(wider.visibility(uv.u_m, uv.v_m, lambda)) -
+                          std::norm(narrower.visibility(uv.u_m, uv.v_m, lambda))) / (2 * h_mas);
+      }
+}
+
+std::vector<int> SkyTable::order_of(const std::vector<int>& telescope_of_position) const {
+  std::vector<int> order;
+  for (int station : telescope_of_position)
+    order.push_back(static_cast<int>(std::find(stations_.begin(), stations_.end(), station) - stations_.begin()));
+  return order;
+}
+
+double score_of(const Assignment& a, AssignMetric metric) {
+  switch (metric) {
+    case AssignMetric::relative_error: return a.worst_relative_error;
+    case AssignMetric::diameter_bias: return a.worst_bias_mas;
+    case AssignMetric::absolute_error: break;
+  }
+  return a.worst_error;
+}
+
+}  // namespace assign
+
+namespace {
+
+using assign::DenseLeaks;
+using assign::SkyTable;
+
+// Scores permutations: the hot loop of the search. It repeats calibrate_snapshot's arithmetic
+// (through_leaks, then the same divisions in the same order), so its figures equal the detail's.
+class Scorer {
+ public:
+  Scorer(const std::vector<LeakMatrix>& target, const std::vector<LeakMatrix>& calibrator, const SkyTable& sky,
+         const AssignOptions& options)
+      : sky_(sky), options_(options), pairs_(target.front().pairs) {
+    for (std::size_t c = 0; c < target.size(); ++c) {
+      target_.push_back(assign::dense(target[c]));
+      calibrator_.push_back(assign::dense(calibrator.empty() ? target[c] : calibrator[c]));
+    }
+    position_i_ = target.front().position_i;
+    position_j_ = target.front().position_j;
+  }
+
+  // order[k]: index into options.telescopes of the telescope at position k.
+  Assignment score(const std::vector<int>& order, std::vector<double>& scratch) const {
+    Assignment out;
+    scratch.resize(3 * static_cast<std::size_t>(pairs_));
+    double* v2 = scratch.data();
+    double* v2c = v2 + pairs_;
+    double* jac = v2c + pairs_;
+    for (int s = 0; s < sky_.snapshots(); ++s) {
+      for (int p = 0; p < pairs_; ++p) {
+        const int a = order[position_i_[p]], z = order[position_j_[p]];
+        v2[p] = sky_.v2(s, a, z), v2c[p] = sky_.calibrator_v2(s, a, z), jac[p] = sky_.jacobian(s, a, z);
+      }
+      for (std::size_t c = 0; c < target_.size(); ++c) {
+        double jj = 0, je = 0;
+        for (int b = 0; b < pairs_; ++b) {
+          const double m = assign::through_leaks(target_[c], b, v2);
+          const double cal = assign::through_leaks(calibrator_[c], b, v2c);
+          const double error = m / cal * v2c[b] - v2[b];
+          out.worst_error = std::max(out.worst_error, std::abs(error));
+          if (v2[b] != 0) out.worst_relative_error = std::max(out.worst_relative_error, std::abs(error / v2[b]));
+          jj += jac[b] * jac[b], je += jac[b] * error;
+        }
+        if (options_.target.model == TargetModel::uniform_disk)
+          out.worst_bias_mas = std::max(out.worst_bias_mas, std::abs(jj > 0 ? je / jj : 0));
+      }
+    }
+    out.score = assign::score_of(out, options_.metric);
+    out.telescope_of_position.reserve(order.size());
+    for (int k : order) out.telescope_of_position.push_back(options_.telescopes[k]);
+    return out;
+  }
+
+ private:
+  const SkyTable& sky_;
+  const AssignOptions& options_;
+  int pairs_;
+  std::vector<DenseLeaks> target_, calibrator_;
+  std::vector<int> position_i_, position_j_;
+};
+
+struct Scored {
+  Assignment assignment;
+  long long number = 0;   // the permutation's lexicographic number (ties broken by it)
+};
+bool better(const Scored& a, const Scored& b) {
+  return a.assignment.score != b.assignment.score ? a.assignment.score < b.assignment.score : a.number < b.number;
+}
+
+// The k-th permutation of 0..n-1 in lexicographic order (factorial number system).
+std::vector<int> unrank(long long k, int n) {
+  std::vector<int> pool(n), out;
+  std::iota(pool.begin(), pool.end(), 0);
+  std::vector<long long> factorial(n + 1, 1);
+  for (int i = 1; i <= n; ++i) factorial[i] = factorial[i - 1] * i;
+  for (int i = n; i >= 1; --i) {
+    const long long f = factorial[i - 1];
+    const auto digit = static_cast<std::size_t>(k / f);
+    k %= f;
+    out.push_back(pool[digit]);
+    pool.erase(pool.begin() + static_cast<std::ptrdiff_t>(digit));
+  }
+  return out;
+}
+
+long long rank_of(const std::vector<int>& order) {
+  const int n = static_cast<int>(order.size());
+  long long k = 0;
+  for (int i = 0; i < n; ++i) {
+    long long smaller = 0;
+    for (int j = i + 1; j < n; ++j) smaller += order[j] < order[i];
+    k = k * (n - i) + smaller;
+  }
+  return k;
+}
+
+// Keeps the `top` best and the single worst.
+struct Leaders {
+  std::size_t top = 1;
+  std::vector<Scored> best;
+  Scored worst;
+  bool any = false;
+  void offer(Scored s) {
+    if (!any || better(worst, s)) worst = s;
+    any = true;
+    if (best.size() == top && !better(s, best.back())) return;
+    best.insert(std::upper_bound(best.begin(), best.end(), s, better), std::move(s));
+    if (best.size() > top) best.pop_back();
+  }
+  void merge(const Leaders& other) {
+    for (const auto& s : other.best) offer(s);
+    if (other.any && (!any || better(worst, other.worst))) worst = other.worst;
+    any = any || other.any;
+  }
+};
+
+int thread_count(int requested) { return requested > 0 ? requested : omp_get_max_threads(); }
+
+Leaders exhaustive(const Scorer& scorer, int n, long long total, int threads, std::size_t top,
+                   const std::atomic<bool>* cancel) {
+  const long long chunks = std::min<long long>(total, 64LL * threads);
+  std::vector<Leaders> per_chunk(static_cast<std::size_t>(chunks));
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (long long c = 0; c < chunks; ++c) {
+    Leaders& leaders = per_chunk[static_cast<std::size_t>(c)];
+    leaders.top = top;
+    const long long begin = total * c / chunks, end = total * (c + 1) / chunks;
+    std::vector<int> order = unrank(begin, n);
+    std::vector<double> scratch;
+    for (long long k = begin; k < end; ++k) {
+      if (cancel && (k & 1023) == 0 && cancel->load()) break;
+      leaders.offer({scorer.score(order, scratch), k});
+      std::next_permutation(order.begin(), order.end());
+    }
+  }
+  if (cancel && cancel->load()) throw Interrupted("assign: interrupted");
+  Leaders all;
+  all.top = top;
+  for (const auto& l : per_chunk) all.merge(l);
+  return all;
+}
+
+// Steepest descent over swaps of two positions from `start`, minimising (sign = +1) or
+// maximising (-1) the score; every assignment it scores is offered to `leaders`.
+void descend(const Scorer& scorer, std::vector<int> order, double sign, Leaders& leaders, long long& scored) {
+  std::vector<double> scratch;
+  const int n = static_cast<int>(order.size());
+  Scored here{scorer.score(order, scratch), rank_of(order)};
+  ++scored;
+  leaders.offer(here);
+  for (;;) {
+    Scored next = here;
+    std::vector<int> next_order = order;
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j) {
+        std::swap(order[i], order[j]);
+        Scored s{scorer.score(order, scratch), rank_of(order)};
+        ++scored;
+        leaders.offer(s);
+        if (sign * s.assignment.score < sign * next.assignment.score) next = s, next_order = order;
+        std::swap(order[i], order[j]);
+      }
+    if (next.number == here.number) return;
+    here = next, order = next_order;
+  }
+}
+
+Leaders local_search(const Scorer& scorer, int n, const AssignOptions& options, int threads, long long& scored,
+                     const std::atomic<bool>* cancel) {
+  std::vector<Leaders> per_start(static_cast<std::size_t>(options.restarts));
+  std::vector<long long> counts(per_start.size(), 0);
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int r = 0; r < options.restarts; ++r) {
+    if (cancel && cancel->load()) continue;
+    std::mt19937_64 random(options.seed * 1000003ULL + static_cast<unsigned>(r));
+    std::vector<int> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    for (int i = n - 1; i > 0; --i) std::swap(order[i], order[random() % static_cast<unsigned>(i + 1)]);
+    per_start[r].top = static_cast<std::size_t>(options.top);
+    // Half the starts look for the best, half for the worst assignment.
+    descend(scorer, order, r % 2 == 0 ? 1.0 : -1.0, per_start[r], counts[r]);
+  }
+  if (cancel && cancel->load()) throw Interrupted("assign: interrupted");
+  Leaders all;
+  all.top = static_cast<std::size_t>(options.top);
+  for (std::size_t r = 0; r < per_start.size(); ++r) all.merge(per_start[r]), scored += counts[r];
+  return all;
+}
+
+}  // namespace
+
+AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatrix>& target_leaks,
+                                const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
+                                const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = layout.beam_count();
+  AssignOptions o = options;
+  if (o.telescopes.empty()) o.telescopes = o.array.telescopes({}, "telescopes");
+  o.validate(n);
+  if (target_leaks.empty()) throw InputError("conditions", "is empty", "at least one condition");
+  if (!calibrator_leaks.empty() && calibrator_leaks.size() != target_leaks.size())
+    throw InputError("calibrator_conditions", "has " + std::to_string(calibrator_leaks.size()) + " conditions",
+                     "as many as the target's (" + std::to_string(target_leaks.size()) + ")");
+  for (const auto& m : target_leaks)
+    if (m.beams != n) throw InputError("evaluation", "is of another layout", "a breakdown of this layout");
+  AssignResult r;
+  r.layout = layout;
+  r.hour_angles_h = observable_hour_angles(o.array, o.target);
+  r.calibrator_conditions_differ = !calibrator_leaks.empty();
+  const SkyTable sky(o, r.hour_angles_h);
+  const Scorer scorer(target_leaks, calibrator_leaks, sky, o);
+  const int threads = thread_count(o.threads);
+  r.permutations = 1;
+  for (int k = 2; k <= n; ++k) r.permutations *= k;
+  Leaders leaders;
+  if (n <= o.exhaustive_beams) {
+    r.method = "exhaustive";
+    leaders = exhaustive(scorer, n, r.permutations, threads, static_cast<std::size_t>(o.top), cancel);
+    r.scored = r.permutations;
+  } else {
+    r.method = "local search";
+    leaders = local_search(scorer, n, o, threads, r.scored, cancel);
+  }
+  for (const auto& s : leaders.best) r.ranking.push_back(s.assignment);
+  r.best = calibrate_assignment(target_leaks, calibrator_leaks, o, leaders.best.front().assignment.telescope_of_position,
+                                r.hour_angles_h);
+  r.worst = calibrate_assignment(target_leaks, calibrator_leaks, o, leaders.worst.assignment.telescope_of_position,
+                                 r.hour_angles_h);
+  r.options = o;
+  r.search_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace pupilxt

@@ -1,0 +1,124 @@
+// `pupilxt assign`: which telescope feeds which pupil position. The layout's point-source
+// breakdown (evaluate), then every assignment scored by the calibrated error on a resolved
+// target; JSON (docs/assign.md) and OIFITS of the best assignment.
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include "cli/commands.hpp"
+#include "cli/condition_options.hpp"
+#include "cli/progress.hpp"
+#include "cli/sky_options.hpp"
+#include "pupilxt/assign.hpp"
+#include "pupilxt/catalogue.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt::cli {
+
+namespace {
+
+struct AssignCommand {
+  std::string layout;
+  ConditionArguments conditions;
+  SamplingArguments sampling;
+  SkyArguments sky;
+  std::string calibrator_alpha_factor, calibrator_conditions, metric = "absolute", date = "2027-01-01";
+  std::string json_path, oifits_path, checkpoint_path, config_path;
+  int top = 10, exhaustive_beams = 9, restarts = 200;
+  bool quiet = false;
+};
+
+std::vector<Condition> calibrator_envelope(const AssignCommand& a, const std::vector<Condition>& envelope) {
+  if (!a.calibrator_conditions.empty())
+    return conditions_from_json(read_json_file(a.calibrator_conditions), a.calibrator_conditions);
+  if (a.calibrator_alpha_factor.empty()) return {};
+  const double factor = parse_real(a.calibrator_alpha_factor, "--calibrator-alpha-factor", "a factor in [0.1, 10]");
+  check_range("--calibrator-alpha-factor", factor, 0.1, 10);
+  std::vector<Condition> out = envelope;
+  for (auto& c : out) {
+    c.alpha *= factor;
+    c.name = (c.name.empty() ? "" : c.name + ", ") + "calibrator alpha x " + a.calibrator_alpha_factor;
+  }
+  return out;
+}
+
+int run_assign(AssignCommand& a, const CommandContext& context) {
+  check_distinct_files({{"--layout", a.layout}, {"--config", a.config_path}, {"--conditions", a.conditions.conditions_path},
+                        {"--calibrator-conditions", a.calibrator_conditions}, {"--target", a.sky.target},
+                        {"--array", a.sky.array}},
+                       {{"--json", a.json_path}, {"--oifits", a.oifits_path}, {"--checkpoint", a.checkpoint_path}});
+  std::string name;
+  const Layout layout = resolve_layout_on_any_grid(a.layout, "--layout", &name);
+  Condition base = a.conditions.preset;
+  Sampling sampling;
+  if (!a.config_path.empty()) read_config(a.config_path, base, sampling);
+  a.sampling.apply_to(sampling);
+  const std::vector<Condition> envelope = a.conditions.envelope(base);
+  const std::vector<Condition> calibrator = calibrator_envelope(a, envelope);
+  if (!calibrator.empty() && calibrator.size() != envelope.size())
+    throw InputError("--calibrator-conditions", "has " + std::to_string(calibrator.size()) + " conditions",
+                     "as many as the target's (" + std::to_string(envelope.size()) + ")");
+  AssignOptions options = a.sky.resolve();
+  options.metric = assign_metric_of(a.metric);
+  options.top = a.top;
+  options.exhaustive_beams = a.exhaustive_beams;
+  options.restarts = a.restarts;
+  options.seed = sampling.seed;
+  options.threads = sampling.threads;
+  options.validate(layout.beam_count());
+  if (!a.oifits_path.empty()) (void)oifits_of({}, options, a.date);  // a bad --date before the simulation
+  const bool root = context.is_root();
+  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
+  EvaluateControl control;
+  control.communicator = &context.processes;
+  control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
+  control.checkpoint_path = a.checkpoint_path;
+  AssignResult result;
+  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+    control.cancel = cancel;
+    result = assign_telescopes(layout, envelope, calibrator, sampling, options, control, name);
+  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
+  if (!finished) return 130;
+  if (!root) return 0;  // the root alone writes
+  OutputBatch outputs;  // all or none
+  if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+  if (!a.oifits_path.empty()) {
+    const OifitsFile file = oifits_of(result.best, result.options, a.date);
+    outputs.stage_file(a.oifits_path, [&](const std::string& temporary) { write_oifits(temporary, file); });
+  }
+  outputs.commit();
+  if (!a.quiet) std::cout << result.brief_report();
+  return 0;
+}
+
+}  // namespace
+
+void add_assign_command(CLI::App& app, CommandContext& context) {
+  auto a = std::make_shared<AssignCommand>();
+  CLI::App* cmd = app.add_subcommand("assign", "Rank the telescope-to-position assignments of a layout by calibrated error");
+  cmd->add_option("--layout", a->layout, "positions (0,2,9,14,20,24), a JSON file, or a catalogue name")->required();
+  a->sky.add_to(*cmd, true);
+  auto* factor = cmd->add_option("--calibrator-alpha-factor", a->calibrator_alpha_factor,
+                                 "the calibrator seen with alpha x F (seeing changed between target and calibrator)");
+  cmd->add_option("--calibrator-conditions", a->calibrator_conditions, "the calibrator's conditions, one per target condition")
+      ->excludes(factor);
+  cmd->add_option("--metric", a->metric, "rank by: absolute (calibrated error), relative, bias (uniform-disk diameter)")
+      ->capture_default_str();
+  cmd->add_option("--top", a->top, "assignments listed")->capture_default_str();
+  cmd->add_option("--exhaustive-beams", a->exhaustive_beams, "every permutation up to this many beams, else local search")
+      ->capture_default_str();
+  cmd->add_option("--restarts", a->restarts, "local search: random starts")->capture_default_str();
+  a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
+  a->sampling.add_to(*cmd);
+  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys; flags override it");
+  cmd->add_option("--json", a->json_path, "write the result as JSON (docs/assign.md)");
+  cmd->add_option("--oifits", a->oifits_path, "write the best assignment's calibrated V^2 as OIFITS 2");
+  cmd->add_option("--date", a->date, "observing date of the OIFITS times, YYYY-MM-DD")->capture_default_str();
+  cmd->add_option("--checkpoint", a->checkpoint_path, "save the simulation's finished bins to FILE.c<condition>; rerun to resume");
+  cmd->add_flag("--quiet", a->quiet, "no progress or report");
+  cmd->callback([a, &context] { context.exit_status = run_assign(*a, context); });
+}
+
+}  // namespace pupilxt::cli

@@ -1,0 +1,93 @@
+#include "cli/sky_options.hpp"
+
+#include <filesystem>
+#include <sstream>
+
+#include "cli/condition_options.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt::cli {
+
+namespace {
+
+std::vector<std::string> names_of(const std::string& text, const std::string& field) {
+  std::vector<std::string> names;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (item.empty()) throw InputError(field, "has an empty name in '" + text + "'", "comma-separated station names");
+    else names.push_back(item);
+  if (!text.empty() && text.back() == ',') throw InputError(field, "ends with a comma", "comma-separated station names");
+  return names;
+}
+
+// "MIN:MAX:N", "MIN:MAX" (5 samples) or one hour angle.
+void read_hour_angles(const std::string& text, Target& t) {
+  const std::string accepted = "MIN:MAX[:N] or one hour angle, hours in [-12, 12]";
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ':')) parts.push_back(item);
+  if (parts.empty() || parts.size() > 3) throw InputError("--hour-angles", "cannot read '" + text + "'", accepted);
+  t.hour_angle_min_h = parse_real(parts[0], "--hour-angles", accepted);
+  t.hour_angle_max_h = parts.size() > 1 ? parse_real(parts[1], "--hour-angles", accepted) : t.hour_angle_min_h;
+  t.hour_angles = parts.size() == 1 ? 1 : 5;
+  if (parts.size() == 3) {
+    const double n = parse_real(parts[2], "--hour-angles", accepted);
+    if (n != static_cast<int>(n) || n < 1 || n > 1000) throw InputError("--hour-angles", "N must be an integer in [1, 1000]", accepted);
+    t.hour_angles = static_cast<int>(n);
+  }
+}
+
+Target target_from(const std::string& text, const std::string& field) {
+  Target t;
+  const bool file = text.find('/') != std::string::npos || std::filesystem::path(text).extension() == ".json";
+  if (file) t.set_from_json(read_json_file(text), "target.");
+  else t.set_model_from_text(text, field);
+  return t;
+}
+
+}  // namespace
+
+void SkyArguments::add_to(CLI::App& cmd, bool required) {
+  auto* a = cmd.add_option("--array", array, "interferometer: a catalogue name (chara, mroi) or a JSON file");
+  auto* t = cmd.add_option("--target", target,
+                           "point, ud:D, ld:D:ALPHA, binary:SEP:PA:RATIO[:D1[:D2]] (mas, deg) or a JSON file");
+  if (required) a->required(), t->required();
+  cmd.add_option("--telescopes", telescopes, "stations feeding the beams, comma-separated (default: the array's)");
+  cmd.add_option("--calibrator", calibrator, "the calibrator's model, as --target (default: point)");
+  cmd.add_option("--declination", declination, "target declination, deg [-90, 90]");
+  cmd.add_option("--hour-angles", hour_angles, "MIN:MAX[:N] hours (default -2:2:5), or one hour angle");
+  cmd.add_option("--wavelengths", wavelengths, "comma-separated wavelengths in um (default 1.65)");
+  cmd.add_option("--min-elevation", min_elevation, "lowest usable elevation, deg [0, 90) (default 20)");
+  cmd.add_option("--ra", right_ascension, "target right ascension, hours [0, 24) (OIFITS times only)");
+}
+
+AssignOptions SkyArguments::resolve() const {
+  if (array.empty() || target.empty()) throw InputError(array.empty() ? "--array" : "--target", "is missing",
+                                                        "--array and --target together (with --telescopes optional)");
+  AssignOptions o;
+  o.array = resolve_array(array, "--array");
+  o.telescopes = o.array.telescopes(names_of(telescopes, "--telescopes"), "--telescopes");
+  o.target = target_from(target, "--target");
+  if (!declination.empty()) o.target.declination_deg = parse_real(declination, "--declination", "degrees in [-90, 90]");
+  if (!hour_angles.empty()) read_hour_angles(hour_angles, o.target);
+  if (!wavelengths.empty()) o.target.wavelengths_um = parse_list(wavelengths, "--wavelengths", "comma-separated um in [0.3, 30]");
+  if (!min_elevation.empty()) o.target.min_elevation_deg = parse_real(min_elevation, "--min-elevation", "degrees in [0, 90)");
+  if (!right_ascension.empty()) o.target.right_ascension_h = parse_real(right_ascension, "--ra", "hours in [0, 24)");
+  o.target.validate("target.");
+  if (!calibrator.empty()) {
+    o.calibrator = target_from(calibrator, "--calibrator");
+    o.calibrator.name = "calibrator";
+  }
+  return o;
+}
+
+AssignMetric assign_metric_of(const std::string& text) {
+  if (text == "absolute") return AssignMetric::absolute_error;
+  if (text == "relative") return AssignMetric::relative_error;
+  if (text == "bias") return AssignMetric::diameter_bias;
+  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative or bias");
+}
+
+}  // namespace pupilxt::cli

@@ -1,0 +1,27 @@
+#pragma once
+// The command-line flags of an observation (array, telescopes, target, calibrator), shared by
+// assign and evaluate (which with them also reports calibrated V^2 and writes OIFITS).
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "pupilxt/assign.hpp"
+
+namespace pupilxt::cli {
+
+struct SkyArguments {
+  std::string array, telescopes, target, calibrator, declination, hour_angles, wavelengths, min_elevation,
+      right_ascension;
+
+  // `required`: assign needs --array and --target; evaluate takes them as a group, all or none.
+  void add_to(CLI::App& command, bool required);
+  bool given() const { return !array.empty() || !target.empty() || !telescopes.empty(); }
+  // Array, telescopes, target (a model text or a JSON file, then the flags on it) and calibrator;
+  // InputError naming the flag.
+  AssignOptions resolve() const;
+};
+
+// --metric: "absolute", "relative" or "bias"; InputError("--metric") otherwise.
+AssignMetric assign_metric_of(const std::string& text);
+
+}  // namespace pupilxt::cli

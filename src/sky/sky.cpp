@@ -1,0 +1,249 @@
+// Arrays of the sky module: the arrays/ catalogue, an array document read and checked, the
+// geocentric frame of OIFITS, and the projection of a ground baseline on the sky.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "pupilxt/io.hpp"
+#include "pupilxt/resources.hpp"
+#include "pupilxt/sky.hpp"
+#include "rules.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+using sky::kRadiansPerDegree;
+using sky::kRadiansPerHour;
+using sky::RangeRule;
+
+constexpr const char* kArrayKeys =
+    "key, name, reference, latitude_deg, longitude_deg, altitude_m, telescope_diameter_m, default_telescopes, stations";
+constexpr const char* kStationKeys = "name, east_m, north_m, up_m";
+// Every key an array document must have; key and reference may be left out.
+constexpr const char* kRequiredArrayKeys[] = {"name",          "latitude_deg",       "longitude_deg", "altitude_m",
+                                              "telescope_diameter_m", "default_telescopes", "stations"};
+constexpr std::size_t kMaxStations = 64;
+// Beyond a thousand kilometres a "station" is a typing error, not a ground baseline.
+constexpr double kMaxOffset_m = 1e6;
+
+// One line per field. Altitude: from below sea level (-1 km) to above any site (10 km).
+constexpr RangeRule<Array> kArrayRanges[] = {
+    {"latitude_deg", &Array::latitude_deg, -90, 90, false, false, " deg"},
+    {"longitude_deg", &Array::longitude_deg, -180, 180, false, false, " deg"},
+    {"altitude_m", &Array::altitude_m, -1e3, 1e4, false, false, " m"},
+    {"telescope_diameter_m", &Array::telescope_diameter_m, 0, 100, true, false, " m"},
+};
+constexpr RangeRule<Station> kStationRanges[] = {
+    {"east_m", &Station::east_m, -kMaxOffset_m, kMaxOffset_m, false, false, " m"},
+    {"north_m", &Station::north_m, -kMaxOffset_m, kMaxOffset_m, false, false, " m"},
+    {"up_m", &Station::up_m, -kMaxOffset_m, kMaxOffset_m, false, false, " m"},
+};
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : ", ") + item;
+  return out;
+}
+
+Station station_from_json(const nlohmann::json& value, const std::string& field) {
+  if (!value.is_object()) throw InputError(field, "must be a JSON object", std::string("a station with ") + kStationKeys);
+  Station station;
+  for (const auto& [key, v] : value.items()) {
+    if (const auto* rule = sky::find_rule(kStationRanges, key)) rule->read(station, v, field + ".");
+    else if (key == "name") station.name = sky::text_from_json(v, field + ".name");
+    else throw InputError(field + "." + key, "unknown station key", kStationKeys);
+  }
+  for (const char* key : {"name", "east_m", "north_m", "up_m"})
+    if (!value.contains(key)) throw InputError(field + "." + key, "is missing", kStationKeys);
+  return station;
+}
+
+std::vector<Station> stations_from_json(const nlohmann::json& value, const std::string& field) {
+  if (!value.is_array()) throw InputError(field, "must be a list of stations", "[{\"name\": \"S1\", \"east_m\": 0, ...}, ...]");
+  std::vector<Station> stations;
+  for (std::size_t i = 0; i < value.size(); ++i)
+    stations.push_back(station_from_json(value[i], field + "[" + std::to_string(i) + "]"));
+  return stations;
+}
+
+std::vector<std::string> names_from_json(const nlohmann::json& value, const std::string& field) {
+  if (!value.is_array()) throw InputError(field, "must be a list of station names", "[\"S1\", \"S2\", ...]");
+  std::vector<std::string> names;
+  for (const auto& item : value) names.push_back(sky::text_from_json(item, field));
+  return names;
+}
+
+void read_array_key(Array& array, const std::string& key, const nlohmann::json& v, const std::string& field) {
+  const std::string f = field + "." + key;
+  if (const auto* rule = sky::find_rule(kArrayRanges, key)) rule->read(array, v, field + ".");
+  else if (key == "key") array.key = sky::text_from_json(v, f);
+  else if (key == "name") array.name = sky::text_from_json(v, f);
+  else if (key == "reference") array.reference = sky::text_from_json(v, f);
+  else if (key == "stations") array.stations = stations_from_json(v, f);
+  else if (key == "default_telescopes") array.default_telescopes = names_from_json(v, f);
+  else throw InputError(f, "unknown array key", kArrayKeys);
+}
+
+void validate_stations(const std::vector<Station>& stations, const std::string& field) {
+  if (stations.size() < 2 || stations.size() > kMaxStations)
+    throw InputError(field, "has " + std::to_string(stations.size()) + " stations", "2 to 64 stations");
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < stations.size(); ++i) {
+    const std::string f = field + "[" + std::to_string(i) + "]";
+    if (stations[i].name.empty()) throw InputError(f + ".name", "is empty", "a station name such as S1");
+    if (!seen.insert(stations[i].name).second)
+      throw InputError(f + ".name", "'" + stations[i].name + "' names two stations", "each station name once");
+    for (const auto& rule : kStationRanges) rule.check(stations[i], f + ".");
+  }
+}
+
+void validate_array(const Array& array, const std::string& field) {
+  for (const auto& rule : kArrayRanges) rule.check(array, field + ".");
+  if (array.name.empty()) throw InputError(field + ".name", "is empty", "the array's name");
+  validate_stations(array.stations, field + ".stations");
+  const std::string defaults = field + ".default_telescopes";
+  if (array.default_telescopes.size() < 2) throw InputError(defaults, "names fewer than 2 stations", "2 or more of its stations");
+  array.telescopes(array.default_telescopes, defaults);  // each an existing station, once
+}
+
+// A baseline in the local horizon frame (east, north, up) rotated into the local equatorial frame
+// (X towards the meridian on the equator, Y east, Z towards the pole): Thompson, Moran & Swenson
+// section 4.1, with the baseline's elevation and azimuth written out as its components.
+struct Equatorial {
+  double x, y, z;
+};
+Equatorial to_equatorial(double east, double north, double up, double latitude_deg) {
+  const double phi = latitude_deg * kRadiansPerDegree;
+  return {-std::sin(phi) * north + std::cos(phi) * up, east, std::cos(phi) * north + std::sin(phi) * up};
+}
+
+}  // namespace
+
+int Array::station_index(const std::string& station, const std::string& field) const {
+  for (std::size_t i = 0; i < stations.size(); ++i)
+    if (stations[i].name == station) return static_cast<int>(i);
+  std::vector<std::string> names;
+  for (const auto& s : stations) names.push_back(s.name);
+  throw InputError(field, "no station '" + station + "' at " + name, "one of " + joined(names));
+}
+
+std::vector<int> Array::telescopes(const std::vector<std::string>& names, const std::string& field) const {
+  const std::vector<std::string>& chosen = names.empty() ? default_telescopes : names;
+  std::vector<int> indices;
+  for (const auto& station : chosen) {
+    const int index = station_index(station, field);
+    if (std::find(indices.begin(), indices.end(), index) != indices.end())
+      throw InputError(field, "station '" + station + "' is named twice", "each station once");
+    indices.push_back(index);
+  }
+  return indices;
+}
+
+Array Array::from_json(const nlohmann::json& document, const std::string& field) {
+  if (!document.is_object()) throw InputError(field, "must be a JSON object", std::string("an array with ") + kArrayKeys);
+  Array array;
+  for (const auto& [key, v] : document.items()) read_array_key(array, key, v, field);
+  for (const char* key : kRequiredArrayKeys)
+    if (!document.contains(key)) throw InputError(field + "." + key, "is missing", kArrayKeys);
+  validate_array(array, field);
+  return array;
+}
+
+nlohmann::json Array::to_json() const {
+  nlohmann::json stations_json = nlohmann::json::array();
+  for (const auto& s : stations) stations_json.push_back({{"name", s.name}, {"east_m", s.east_m}, {"north_m", s.north_m}, {"up_m", s.up_m}});
+  nlohmann::json j{{"name", name},
+                   {"reference", reference},
+                   {"latitude_deg", latitude_deg},
+                   {"longitude_deg", longitude_deg},
+                   {"altitude_m", altitude_m},
+                   {"telescope_diameter_m", telescope_diameter_m},
+                   {"default_telescopes", default_telescopes},
+                   {"stations", stations_json}};
+  // A user file has no catalogue key; writing "" would read back as a key.
+  if (!key.empty()) j["key"] = key;
+  return j;
+}
+
+std::filesystem::path arrays_directory() { return resources::directory("arrays", "PUPILXT_ARRAYS"); }
+
+std::vector<std::string> array_keys() {
+  const auto directory = arrays_directory();
+  std::error_code ignored;
+  if (!std::filesystem::is_directory(directory, ignored))
+    throw InputError("PUPILXT_ARRAYS", directory.string() + " is not a folder", "set PUPILXT_ARRAYS to the arrays/ folder");
+  std::vector<std::string> keys;
+  for (const auto& item : std::filesystem::directory_iterator(directory))
+    if (item.path().extension() == ".json") keys.push_back(item.path().stem().string());
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+Array resolve_array(const std::string& argument, const std::string& field) {
+  std::error_code ignored;
+  // A path is what the user named: "a/b" or "x.json" never resolves inside the catalogue folder.
+  if (argument.find('/') != std::string::npos || argument.ends_with(".json")) {
+    if (!std::filesystem::is_regular_file(argument, ignored))
+      throw InputError(field, "'" + argument + "' is not a file", "an existing array JSON file, or a catalogue key");
+    return Array::from_json(read_json_file(argument), argument);
+  }
+  const auto keys = array_keys();
+  if (!std::binary_search(keys.begin(), keys.end(), argument))
+    throw InputError(field, "'" + argument + "' is not a catalogue array", "a path to a JSON file, or one of " + joined(keys));
+  const auto file = arrays_directory() / (argument + ".json");
+  Array array = Array::from_json(read_json_file(file), file.string());
+  array.key = argument;
+  return array;
+}
+
+// WGS84 geodetic to Earth-centred Earth-fixed coordinates (e.g. Hofmann-Wellenhof et al., GNSS, eq. 2.19).
+std::vector<double> geocentric_position(const Array& array) {
+  constexpr double kSemiMajorAxis_m = 6378137.0;
+  constexpr double kFlattening = 1.0 / 298.257223563;
+  constexpr double kEccentricitySquared = kFlattening * (2.0 - kFlattening);
+  const double lat = array.latitude_deg * kRadiansPerDegree;
+  const double lon = array.longitude_deg * kRadiansPerDegree;
+  // The radius of curvature in the prime vertical.
+  const double n_m = kSemiMajorAxis_m / std::sqrt(1.0 - kEccentricitySquared * std::sin(lat) * std::sin(lat));
+  const double h_m = array.altitude_m;
+  return {(n_m + h_m) * std::cos(lat) * std::cos(lon), (n_m + h_m) * std::cos(lat) * std::sin(lon),
+          (n_m * (1.0 - kEccentricitySquared) + h_m) * std::sin(lat)};
+}
+
+// The station's east, north and up unit vectors written in ECEF axes, weighted by its offsets.
+std::vector<double> geocentric_offset(const Array& array, const Station& station) {
+  const double lat = array.latitude_deg * kRadiansPerDegree;
+  const double lon = array.longitude_deg * kRadiansPerDegree;
+  const double e = station.east_m, n = station.north_m, u = station.up_m;
+  return {-std::sin(lon) * e - std::sin(lat) * std::cos(lon) * n + std::cos(lat) * std::cos(lon) * u,
+          std::cos(lon) * e - std::sin(lat) * std::sin(lon) * n + std::cos(lat) * std::sin(lon) * u,
+          std::cos(lat) * n + std::sin(lat) * u};
+}
+
+double ProjectedBaseline::length_m() const { return std::hypot(u_m, v_m); }
+
+// Thompson, Moran & Swenson, Interferometry and Synthesis in Radio Astronomy, eq. 4.1: (u, v, w)
+// from the equatorial baseline (X, Y, Z) at hour angle H and declination dec; w points to the source.
+ProjectedBaseline project(const Array& array, const Station& a, const Station& b, double hour_angle_h,
+                          double declination_deg) {
+  const Equatorial q = to_equatorial(b.east_m - a.east_m, b.north_m - a.north_m, b.up_m - a.up_m, array.latitude_deg);
+  const double h = hour_angle_h * kRadiansPerHour;
+  const double dec = declination_deg * kRadiansPerDegree;
+  return {std::sin(h) * q.x + std::cos(h) * q.y,
+          -std::sin(dec) * std::cos(h) * q.x + std::sin(dec) * std::sin(h) * q.y + std::cos(dec) * q.z,
+          std::cos(dec) * std::cos(h) * q.x - std::cos(dec) * std::sin(h) * q.y + std::sin(dec) * q.z};
+}
+
+// sin(el) = sin(phi) sin(dec) + cos(phi) cos(dec) cos(H) (spherical astronomy, e.g. Smart ch. II).
+double elevation_deg(const Array& array, double hour_angle_h, double declination_deg) {
+  const double phi = array.latitude_deg * kRadiansPerDegree;
+  const double dec = declination_deg * kRadiansPerDegree;
+  const double h = hour_angle_h * kRadiansPerHour;
+  const double sine = std::sin(phi) * std::sin(dec) + std::cos(phi) * std::cos(dec) * std::cos(h);
+  // Rounding can take the sine a hair beyond 1 at the zenith.
+  return std::asin(std::clamp(sine, -1.0, 1.0)) / kRadiansPerDegree;
+}
+
+}  // namespace pupilxt

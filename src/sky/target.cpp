@@ -1,0 +1,224 @@
+// Targets of the sky module: the model and its one range table, JSON in and out, the command-line
+// short form, the complex visibility of each model, and the hour angles at which it is observable.
+#include <cmath>
+#include <sstream>
+
+#include "pupilxt/io.hpp"
+#include "pupilxt/sky.hpp"
+#include "rules.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+using sky::RangeRule;
+
+constexpr const char* kTargetKeys =
+    "name, model, diameter_mas, limb_darkening, separation_mas, position_angle_deg, flux_ratio, "
+    "secondary_diameter_mas, right_ascension_h, declination_deg, hour_angle_min_h, hour_angle_max_h, hour_angles, "
+    "min_elevation_deg, wavelengths_um";
+constexpr const char* kModelNames = "point, uniform_disk, limb_darkened_disk, binary";
+constexpr const char* kModelFormsText = "point, ud:D, ld:D:ALPHA, binary:SEP:PA:RATIO[:D1[:D2]] (D, SEP in mas; PA in deg)";
+constexpr int kMaxHourAngles = 1000;
+constexpr std::size_t kMaxWavelengths = 1000;
+constexpr const char* kWavelengthsAccepted = "1 to 1000 wavelengths, each in [0.3, 30] um";
+constexpr double kRadiansPerMas = sky::kRadiansPerDegree / 3.6e6;
+
+// One line per field: key, member, range. The hour-angle count and the wavelength list follow in validate().
+constexpr RangeRule<Target> kTargetRanges[] = {
+    {"diameter_mas", &Target::diameter_mas, 0, 1e4, false, false, " mas"},
+    {"limb_darkening", &Target::limb_darkening, 0, 10, false, false, ""},
+    {"separation_mas", &Target::separation_mas, 0, 1e6, false, false, " mas"},
+    {"position_angle_deg", &Target::position_angle_deg, -360, 360, false, false, " deg"},
+    {"flux_ratio", &Target::flux_ratio, 0, 1e3, true, false, ""},
+    {"secondary_diameter_mas", &Target::secondary_diameter_mas, 0, 1e4, false, false, " mas"},
+    {"right_ascension_h", &Target::right_ascension_h, 0, 24, false, true, " h"},
+    {"declination_deg", &Target::declination_deg, -90, 90, false, false, " deg"},
+    {"hour_angle_min_h", &Target::hour_angle_min_h, -12, 12, false, false, " h"},
+    {"hour_angle_max_h", &Target::hour_angle_max_h, -12, 12, false, false, " h"},
+    {"min_elevation_deg", &Target::min_elevation_deg, 0, 90, false, true, " deg"},
+};
+constexpr double kMinWavelength_um = 0.3, kMaxWavelength_um = 30;
+
+constexpr TargetModel kModels[] = {TargetModel::point, TargetModel::uniform_disk, TargetModel::limb_darkened_disk,
+                                   TargetModel::binary};
+
+// The short forms of set_model_from_text: name, model, how many numbers follow.
+struct ModelForm {
+  const char* name;
+  TargetModel model;
+  std::size_t min_numbers, max_numbers;
+};
+constexpr ModelForm kModelForms[] = {{"point", TargetModel::point, 0, 0},
+                                     {"ud", TargetModel::uniform_disk, 1, 1},
+                                     {"ld", TargetModel::limb_darkened_disk, 2, 2},
+                                     {"binary", TargetModel::binary, 3, 5}};
+
+TargetModel model_from_json(const nlohmann::json& value, const std::string& field) {
+  const std::string name = value.is_string() ? value.get<std::string>() : "";
+  for (TargetModel model : kModels)
+    if (name == to_string(model)) return model;
+  throw InputError(field, "unknown target model", kModelNames);
+}
+
+std::vector<double> wavelengths_from_json(const nlohmann::json& value, const std::string& field) {
+  if (!value.is_array()) throw InputError(field, "must be a list of numbers", kWavelengthsAccepted);
+  std::vector<double> out;
+  for (const auto& item : value) out.push_back(real_from_json(item, field, kWavelengthsAccepted));
+  return out;
+}
+
+// "a:b::c" -> {"a", "b", "", "c"}: empty parts are kept so that "ud:2:" is refused, not read as "ud:2".
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts{""};
+  for (char c : text) {
+    if (c == separator) parts.emplace_back();
+    else parts.back() += c;
+  }
+  return parts;
+}
+
+// The visibility of a disk of intensity I(mu) = mu^alpha (Hestroffer 1997, A&A 327, 199, eq. 6):
+// V(x) = Gamma(nu + 1) (2/x)^nu J_nu(x), nu = alpha/2 + 1, x = pi theta B / lambda. alpha = 0 is
+// the uniform disk 2 J1(x)/x.
+double power_law_disk(double x, double alpha) {
+  const double nu = alpha / 2.0 + 1.0;
+  // Below x = 1 the closed form divides small numbers (and overflows (2/x)^nu as x -> 0): sum the
+  // series Gamma(nu+1) sum_k (-x^2/4)^k / (k! Gamma(nu+k+1)) instead, whose terms fall at least
+  // 8-fold each step there.
+  if (x < 1.0) {
+    double term = 1.0, sum = 1.0;
+    for (int k = 1; k < 30 && std::abs(term) > 1e-18; ++k) {
+      term *= -x * x / 4.0 / (k * (nu + k));
+      sum += term;
+    }
+    return sum;
+  }
+  return std::tgamma(nu + 1.0) * std::pow(2.0 / x, nu) * std::cyl_bessel_j(nu, x);
+}
+
+// x = pi theta B / lambda for a disk of diameter theta.
+double disk_argument(double diameter_mas, double baseline_m, double wavelength_m) {
+  return std::numbers::pi * diameter_mas * kRadiansPerMas * baseline_m / wavelength_m;
+}
+
+std::string number_text(double value) {
+  std::ostringstream s;
+  s << value;
+  return s.str();
+}
+
+}  // namespace
+
+const char* to_string(TargetModel model) {
+  switch (model) {
+    case TargetModel::point: return "point";
+    case TargetModel::limb_darkened_disk: return "limb_darkened_disk";
+    case TargetModel::binary: return "binary";
+    default: return "uniform_disk";
+  }
+}
+
+void Target::validate(const std::string& prefix) const {
+  for (const auto& rule : kTargetRanges) rule.check(*this, prefix);
+  const bool disk = model == TargetModel::uniform_disk || model == TargetModel::limb_darkened_disk;
+  if (disk && diameter_mas == 0)
+    throw InputError(prefix + "diameter_mas", std::string("is 0 for a ") + to_string(model),
+                     "(0, 10000] mas; a source of no size is the model \"point\"");
+  if (hour_angle_min_h > hour_angle_max_h)
+    throw InputError(prefix + "hour_angle_min_h", "is after hour_angle_max_h", "hour_angle_min_h <= hour_angle_max_h");
+  if (hour_angles < 1 || hour_angles > kMaxHourAngles)
+    throw InputError(prefix + "hour_angles", "out of range", "an integer in [1, 1000]");
+  if (wavelengths_um.empty() || wavelengths_um.size() > kMaxWavelengths)
+    throw InputError(prefix + "wavelengths_um", "has " + std::to_string(wavelengths_um.size()) + " values", kWavelengthsAccepted);
+  for (double wavelength_um : wavelengths_um)
+    if (!(wavelength_um >= kMinWavelength_um && wavelength_um <= kMaxWavelength_um))
+      throw InputError(prefix + "wavelengths_um", number_text(wavelength_um) + " is out of range", kWavelengthsAccepted);
+}
+
+void Target::set_from_json(const nlohmann::json& object, const std::string& prefix) {
+  // The object itself is named by the prefix without its dot ("target." -> "target").
+  const std::string whole = prefix.ends_with('.') ? prefix.substr(0, prefix.size() - 1) : prefix;
+  if (!object.is_object()) throw InputError(whole.empty() ? "target" : whole, "must be a JSON object", kTargetKeys);
+  for (const auto& [key, v] : object.items()) {
+    const std::string f = prefix + key;
+    if (const auto* rule = sky::find_rule(kTargetRanges, key)) rule->read(*this, v, prefix);
+    else if (key == "name") name = sky::text_from_json(v, f);
+    else if (key == "model") model = model_from_json(v, f);
+    else if (key == "hour_angles") hour_angles = static_cast<int>(integer_from_json(v, f, 1, kMaxHourAngles));
+    else if (key == "wavelengths_um") wavelengths_um = wavelengths_from_json(v, f);
+    else throw InputError(f, "unknown target key", kTargetKeys);
+  }
+}
+
+nlohmann::json Target::to_json() const {
+  nlohmann::json j{{"name", name}, {"model", to_string(model)}, {"hour_angles", hour_angles}, {"wavelengths_um", wavelengths_um}};
+  for (const auto& rule : kTargetRanges) j[rule.key] = this->*rule.member;
+  return j;
+}
+
+void Target::set_model_from_text(const std::string& text, const std::string& field) {
+  const std::vector<std::string> parts = split(text, ':');
+  const std::size_t count = parts.size() - 1;  // the numbers after the form's name
+  const ModelForm* form = nullptr;
+  for (const ModelForm& f : kModelForms)
+    if (parts.front() == f.name && count >= f.min_numbers && count <= f.max_numbers) form = &f;
+  if (!form) throw InputError(field, "'" + text + "' is not a target model", kModelFormsText);
+  // Every number is read before any field changes: a bad one leaves the target as it was.
+  std::vector<double> n;
+  for (std::size_t i = 1; i < parts.size(); ++i) n.push_back(parse_real(parts[i], field, kModelFormsText));
+  model = form->model;
+  if (model == TargetModel::uniform_disk || model == TargetModel::limb_darkened_disk) diameter_mas = n[0];
+  if (model == TargetModel::limb_darkened_disk) limb_darkening = n[1];
+  if (model != TargetModel::binary) return;
+  separation_mas = n[0];
+  position_angle_deg = n[1];
+  flux_ratio = n[2];
+  if (count > 3) diameter_mas = n[3];
+  if (count > 4) secondary_diameter_mas = n[4];
+}
+
+// Binary: V = (V1 + f V2 exp(-2 pi i (u dx + v dy) / lambda)) / (1 + f), the secondary at
+// dx = rho sin(PA) east, dy = rho cos(PA) north of the primary, both uniform disks.
+std::complex<double> Target::visibility(double u_m, double v_m, double wavelength_um) const {
+  const double wavelength_m = wavelength_um * 1e-6;
+  const double baseline_m = std::hypot(u_m, v_m);
+  const auto disk = [&](double diameter, double alpha) {
+    return power_law_disk(disk_argument(diameter, baseline_m, wavelength_m), alpha);
+  };
+  switch (model) {
+    case TargetModel::point: return 1.0;
+    case TargetModel::uniform_disk: return disk(diameter_mas, 0.0);
+    case TargetModel::limb_darkened_disk: return disk(diameter_mas, limb_darkening);
+    case TargetModel::binary: break;
+  }
+  const double pa = position_angle_deg * sky::kRadiansPerDegree;
+  const double dx = separation_mas * kRadiansPerMas * std::sin(pa), dy = separation_mas * kRadiansPerMas * std::cos(pa);
+  const double phase = -2.0 * std::numbers::pi * (u_m * dx + v_m * dy) / wavelength_m;
+  const std::complex<double> secondary = flux_ratio * disk(secondary_diameter_mas, 0.0) * std::polar(1.0, phase);
+  return (disk(diameter_mas, 0.0) + secondary) / (1.0 + flux_ratio);
+}
+
+std::vector<double> Target::hour_angle_grid_h() const {
+  if (hour_angles <= 1) return {hour_angle_min_h};
+  std::vector<double> grid;
+  const double step_h = (hour_angle_max_h - hour_angle_min_h) / (hour_angles - 1);
+  for (int i = 0; i < hour_angles - 1; ++i) grid.push_back(hour_angle_min_h + i * step_h);
+  grid.push_back(hour_angle_max_h);  // exactly, not min + (n-1) step rounded
+  return grid;
+}
+
+std::vector<double> observable_hour_angles(const Array& array, const Target& target) {
+  std::vector<double> observable;
+  for (double h : target.hour_angle_grid_h())
+    if (elevation_deg(array, h, target.declination_deg) >= target.min_elevation_deg) observable.push_back(h);
+  if (!observable.empty()) return observable;
+  std::ostringstream problem;
+  problem << "the target (dec " << target.declination_deg << " deg) is below " << target.min_elevation_deg
+          << " deg elevation at " << array.name << " for every hour angle in [" << target.hour_angle_min_h << ", "
+          << target.hour_angle_max_h << "] h";
+  throw InputError("target.hour_angle", problem.str(),
+                   "a declination and hour-angle range where it rises above min_elevation_deg");
+}
+
+}  // namespace pupilxt

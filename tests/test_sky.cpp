@@ -1,0 +1,292 @@
+// The sky module: visibilities against an independent numerical Hankel transform, the projection
+// of baselines, the arrays/ catalogue, the geocentric frame, errors and JSON round trips.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "pupilxt/io.hpp"
+#include "pupilxt/sky.hpp"
+
+using namespace pupilxt;
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kMasInRadians = kPi / (180.0 * 3600.0 * 1000.0);
+
+// The normalised visibility of a disk of intensity mu^alpha, straight from its definition:
+// V(x) = int_0^1 mu^alpha J0(x r) r dr / int_0^1 mu^alpha r dr. With r = sin t (mu = cos t) the
+// integrand cos^(alpha+1) t sin t J0(x sin t) has no square-root edge, so composite Simpson on
+// [0, pi/2] converges fast; int_0^1 mu^alpha r dr = 1 / (alpha + 2).
+double hankel_disk(double x, double alpha) {
+  constexpr int kIntervals = 4000;
+  const double h = (kPi / 2) / kIntervals;
+  double sum = 0;
+  for (int i = 0; i <= kIntervals; ++i) {
+    const double t = i * h;
+    const double weight = (i == 0 || i == kIntervals) ? 1.0 : (i % 2 == 1 ? 4.0 : 2.0);
+    sum += weight * std::pow(std::cos(t), alpha + 1) * std::sin(t) * std::cyl_bessel_j(0.0, x * std::sin(t));
+  }
+  return sum * h / 3 * (alpha + 2);
+}
+
+// The baseline length at which a disk of `diameter_mas` has x = pi theta B / lambda.
+double baseline_for(double x, double diameter_mas, double wavelength_um) {
+  return x * wavelength_um * 1e-6 / (kPi * diameter_mas * kMasInRadians);
+}
+
+Target disk_target(TargetModel model, double alpha) {
+  Target target;
+  target.model = model;
+  target.diameter_mas = 2;
+  target.limb_darkening = alpha;
+  return target;
+}
+
+Array test_array(double latitude_deg) {
+  Array array;
+  array.name = "test array";
+  array.latitude_deg = latitude_deg;
+  array.stations = {{"A", 0, 0, 0}, {"B", 30, 40, 0}};
+  array.default_telescopes = {"A", "B"};
+  return array;
+}
+
+nlohmann::json two_station_document() {
+  return {{"name", "two"},
+          {"latitude_deg", 10},
+          {"longitude_deg", 20},
+          {"altitude_m", 100},
+          {"telescope_diameter_m", 1},
+          {"default_telescopes", {"A", "B"}},
+          {"stations", {{{"name", "A"}, {"east_m", 0}, {"north_m", 0}, {"up_m", 0}},
+                        {{"name", "B"}, {"east_m", 10}, {"north_m", 0}, {"up_m", 0}}}}};
+}
+
+double distance_m(const Station& a, const Station& b) {
+  return std::sqrt(std::pow(b.east_m - a.east_m, 2) + std::pow(b.north_m - a.north_m, 2) + std::pow(b.up_m - a.up_m, 2));
+}
+
+}  // namespace
+
+TEST_CASE("sky: disk visibilities agree with a numerical Hankel transform") {
+  const double wavelength_um = 1.65;
+  const Target uniform = disk_target(TargetModel::uniform_disk, 0);
+  const Target darkened = disk_target(TargetModel::limb_darkened_disk, 1.5);
+  const Target darkened_uniform = disk_target(TargetModel::limb_darkened_disk, 0);
+  // 3.8317 is next to the uniform disk's first null (3.831706); 0.9999 and 1.0001 straddle the
+  // switch from series to closed form.
+  for (double x : {1e-6, 0.3, 0.9999, 1.0001, 2.0, 3.8317, 5.0, 7.5, 12.0}) {
+    CAPTURE(x);
+    const double b = baseline_for(x, 2, wavelength_um);
+    const double u = 0.6 * b, v = -0.8 * b;
+    CHECK(std::abs(uniform.visibility(u, v, wavelength_um) - hankel_disk(x, 0)) < 1e-9);
+    CHECK(std::abs(darkened_uniform.visibility(u, v, wavelength_um) - uniform.visibility(u, v, wavelength_um)) < 1e-12);
+    CHECK(std::abs(darkened.visibility(u, v, wavelength_um) - hankel_disk(x, 1.5)) < 1e-7);
+  }
+  CHECK(uniform.visibility(0, 0, wavelength_um) == std::complex<double>(1.0));
+}
+
+TEST_CASE("sky: a binary of two equal points and |V| <= 1 for every model") {
+  Target binary;
+  binary.set_model_from_text("binary:5:30:1:0:0", "t");  // 5 mas at PA 30 deg, two equal points
+  const double dx = 5 * kMasInRadians * std::sin(kPi / 6), dy = 5 * kMasInRadians * std::cos(kPi / 6);
+  for (double u : {-120.0, -7.0, 0.0, 33.0, 250.0})
+    for (double v : {-90.0, 0.0, 14.0, 310.0}) {
+      const double expected = std::pow(std::cos(kPi * (u * dx + v * dy) / 2.2e-6), 2);
+      CHECK(std::abs(std::norm(binary.visibility(u, v, 2.2)) - expected) < 1e-12);
+    }
+
+  std::vector<Target> targets{disk_target(TargetModel::point, 0), disk_target(TargetModel::uniform_disk, 0),
+                              disk_target(TargetModel::limb_darkened_disk, 0.5),
+                              disk_target(TargetModel::limb_darkened_disk, 10)};
+  binary.set_model_from_text("binary:5:30:0.3:1.5:0.7", "t");
+  targets.push_back(binary);
+  double largest = 0;
+  for (const Target& target : targets)
+    for (double u = -330; u <= 330; u += 11)
+      for (double v = -330; v <= 330; v += 13)
+        for (double wavelength_um : {0.5, 2.2, 10.0}) largest = std::max(largest, std::abs(target.visibility(u, v, wavelength_um)));
+  CHECK(largest <= 1 + 1e-12);
+}
+
+TEST_CASE("sky: projected baselines keep their length and point where they should") {
+  const Array array = test_array(34.2);
+  const Station& a = array.stations[0];
+  const Station tilted{"C", -12, 25, 3.5};
+  for (double h : {-5.5, -1.0, 0.0, 2.25, 7.0})
+    for (double dec : {-60.0, 0.0, 34.2, 80.0}) {
+      const ProjectedBaseline p = project(array, a, tilted, h, dec);
+      CHECK(std::sqrt(p.u_m * p.u_m + p.v_m * p.v_m + p.w_m * p.w_m) == doctest::Approx(distance_m(a, tilted)).epsilon(1e-9));
+    }
+  // At transit with the target at the zenith an east-west baseline is seen face on along u.
+  const Station east{"E", 100, 0, 0};
+  const ProjectedBaseline transit = project(array, a, east, 0, array.latitude_deg);
+  CHECK(transit.u_m == doctest::Approx(100).epsilon(1e-12));
+  CHECK(std::abs(transit.v_m) < 1e-9);
+  CHECK(std::abs(transit.w_m) < 1e-9);
+  CHECK(transit.length_m() == doctest::Approx(100));
+  // w points at the source: an up baseline towards a zenith target, an east one towards a target rising in the east.
+  CHECK(project(array, a, Station{"U", 0, 0, 10}, 0, array.latitude_deg).w_m == doctest::Approx(10));
+  CHECK(project(array, a, east, -6, 0).w_m == doctest::Approx(100));
+  CHECK(project(array, a, east, 6, 0).w_m == doctest::Approx(-100));
+  // A north baseline at transit: v is its projection on the sky, the full length at the zenith.
+  CHECK(project(array, a, Station{"N", 0, 50, 0}, 0, array.latitude_deg).v_m == doctest::Approx(50));
+  for (double dec : {-40.0, 0.0, 20.0, 34.2, 70.0})
+    CHECK(elevation_deg(array, 0, dec) == doctest::Approx(90 - std::abs(array.latitude_deg - dec)).epsilon(1e-12));
+  // Below the pole at lower culmination: el = lat + dec - 90.
+  CHECK(elevation_deg(array, 12, 80) == doctest::Approx(array.latitude_deg + 80 - 90).epsilon(1e-12));
+}
+
+TEST_CASE("sky: the catalogue's arrays CHARA and MROI") {
+  const auto keys = array_keys();
+  for (const char* key : {"chara", "mroi"}) CHECK(std::find(keys.begin(), keys.end(), key) != keys.end());
+  const Array chara = resolve_array("chara", "--array");
+  CHECK(chara.key == "chara");
+  REQUIRE(chara.stations.size() == 6);
+  CHECK(chara.telescopes({}, "--telescopes").size() == 6);
+  const auto station = [&](const Array& array, const char* name) { return array.stations[array.station_index(name, "t")]; };
+  CHECK(distance_m(station(chara, "S1"), station(chara, "S2")) == doctest::Approx(34.1).epsilon(0.01));
+  CHECK(distance_m(station(chara, "E1"), station(chara, "W1")) == doctest::Approx(313).epsilon(0.01));
+  CHECK(distance_m(station(chara, "S1"), station(chara, "E1")) == doctest::Approx(331).epsilon(0.01));
+
+  const Array mroi = resolve_array("mroi", "--array");
+  REQUIRE(mroi.stations.size() == 28);
+  CHECK(mroi.default_telescopes.size() == 10);
+  CHECK(mroi.telescope_diameter_m == 1.4);
+  for (const Station& s : mroi.stations) CHECK(std::abs(s.up_m) < 1);
+  CHECK(mroi.telescopes({"W1", "S1"}, "--telescopes") == std::vector<int>{1, 19});
+}
+
+TEST_CASE("sky: the geocentric frame") {
+  const Array chara = resolve_array("chara", "--array");
+  const auto centre = geocentric_position(chara);
+  REQUIRE(centre.size() == 3);
+  CHECK(std::hypot(centre[0], centre[1], centre[2]) == doctest::Approx(6.3727e6).epsilon(1e-3));
+  CHECK(centre[0] < 0);  // west of Greenwich, east of 180 W: x < 0, y < 0, north: z > 0
+  CHECK(centre[1] < 0);
+  CHECK(centre[2] > 0);
+  // Climbing 100 m along the local vertical is the same point as an array 100 m higher.
+  Array higher = chara;
+  higher.altitude_m += 100;
+  const auto raised = geocentric_position(higher);
+  const auto up = geocentric_offset(chara, Station{"U", 0, 0, 100});
+  for (int i = 0; i < 3; ++i) CHECK(centre[i] + up[i] == doctest::Approx(raised[i]).epsilon(1e-12));
+  // The rotation keeps lengths.
+  const Station& e1 = chara.stations[chara.station_index("E1", "t")];
+  const auto offset = geocentric_offset(chara, e1);
+  CHECK(std::hypot(offset[0], offset[1], offset[2]) == doctest::Approx(distance_m(Station{}, e1)).epsilon(1e-12));
+}
+
+TEST_CASE("sky: hour angles sampled and observable") {
+  Target target;
+  target.hour_angle_min_h = -3;
+  target.hour_angle_max_h = 3;
+  target.hour_angles = 7;
+  CHECK(target.hour_angle_grid_h() == std::vector<double>{-3, -2, -1, 0, 1, 2, 3});
+  target.hour_angles = 1;
+  CHECK(target.hour_angle_grid_h() == std::vector<double>{-3});
+  const Array chara = resolve_array("chara", "--array");
+  target.hour_angles = 25;
+  target.hour_angle_min_h = -12;
+  target.hour_angle_max_h = 12;
+  target.declination_deg = 0;
+  target.min_elevation_deg = 30;
+  const auto observable = observable_hour_angles(chara, target);
+  CHECK(observable.size() < 25);
+  for (double h : observable) CHECK(elevation_deg(chara, h, 0) >= 30);
+  target.declination_deg = -80;
+  try {
+    observable_hour_angles(chara, target);
+    FAIL("a target that never rises was accepted");
+  } catch (const InputError& error) {
+    CHECK(error.field() == "target.hour_angle");
+    CHECK(std::string(error.what()).find("CHARA") != std::string::npos);
+  }
+}
+
+TEST_CASE("sky: errors name the field and what is accepted") {
+  const Array chara = resolve_array("chara", "--array");
+  CHECK_THROWS_WITH_AS(chara.station_index("X9", "--telescopes"), doctest::Contains("--telescopes"), InputError);
+  CHECK_THROWS_WITH_AS(chara.station_index("X9", "--telescopes"), doctest::Contains("S1, S2, E1, E2, W1, W2"), InputError);
+  CHECK_THROWS_WITH_AS(chara.telescopes({"S1", "S1"}, "--telescopes"), doctest::Contains("twice"), InputError);
+  CHECK_THROWS_WITH_AS(resolve_array("vlti", "--array"), doctest::Contains("chara"), InputError);
+  CHECK_THROWS_WITH_AS(resolve_array("vlti", "--array"), doctest::Contains("mroi"), InputError);
+  CHECK_THROWS_WITH_AS(resolve_array("no/such.json", "--array"), doctest::Contains("--array"), InputError);
+
+  nlohmann::json document = two_station_document();
+  CHECK_NOTHROW(Array::from_json(document, "a.json"));
+  document["stations"][1]["name"] = "A";
+  CHECK_THROWS_WITH_AS(Array::from_json(document, "a.json"), doctest::Contains("a.json.stations[1].name"), InputError);
+  document = two_station_document();
+  document["diameter_m"] = 1;
+  CHECK_THROWS_WITH_AS(Array::from_json(document, "a.json"), doctest::Contains("telescope_diameter_m"), InputError);
+  document = two_station_document();
+  document["default_telescopes"] = {"A", "C"};
+  CHECK_THROWS_WITH_AS(Array::from_json(document, "a.json"), doctest::Contains("a.json.default_telescopes"), InputError);
+  document = two_station_document();
+  document["latitude_deg"] = 91;
+  CHECK_THROWS_WITH_AS(Array::from_json(document, "a.json"), doctest::Contains("a.json.latitude_deg"), InputError);
+  document = two_station_document();
+  document["stations"][0]["east_m"] = 2e6;
+  CHECK_THROWS_WITH_AS(Array::from_json(document, "a.json"), doctest::Contains("stations[0].east_m"), InputError);
+
+  Target target;
+  target.diameter_mas = -1;
+  CHECK_THROWS_WITH_AS(target.validate(), doctest::Contains("target.diameter_mas"), InputError);
+  target.diameter_mas = 0;
+  CHECK_THROWS_WITH_AS(target.validate(), doctest::Contains("point"), InputError);
+  target.model = TargetModel::point;
+  CHECK_NOTHROW(target.validate());
+  target.wavelengths_um = {1.6, 40};
+  CHECK_THROWS_WITH_AS(target.validate(), doctest::Contains("target.wavelengths_um"), InputError);
+  target.wavelengths_um = {1.6};
+  target.hour_angle_min_h = 3;
+  CHECK_THROWS_WITH_AS(target.validate(), doctest::Contains("target.hour_angle_min_h"), InputError);
+  CHECK_THROWS_WITH_AS(target.set_from_json({{"diameter", 1}}), doctest::Contains("diameter_mas"), InputError);
+  for (const char* text : {"ud", "ud:x", "ud:2:", "disk:2", "ld:2", "binary:1:2", "binary:1:2:3:4:5:6", ""})
+    CHECK_THROWS_WITH_AS(target.set_model_from_text(text, "--target"), doctest::Contains("--target"), InputError);
+}
+
+TEST_CASE("sky: the command-line model forms") {
+  Target target;
+  target.set_model_from_text("ld:3.5:0.8", "--target");
+  CHECK(target.model == TargetModel::limb_darkened_disk);
+  CHECK(target.diameter_mas == 3.5);
+  CHECK(target.limb_darkening == 0.8);
+  target.set_model_from_text("binary:12:45:0.5:1:0.25", "--target");
+  CHECK(target.model == TargetModel::binary);
+  CHECK(target.separation_mas == 12);
+  CHECK(target.position_angle_deg == 45);
+  CHECK(target.flux_ratio == 0.5);
+  CHECK(target.diameter_mas == 1);
+  CHECK(target.secondary_diameter_mas == 0.25);
+  target.set_model_from_text("ud:2", "--target");
+  CHECK(target.model == TargetModel::uniform_disk);
+  CHECK(target.diameter_mas == 2);
+  target.set_model_from_text("point", "--target");
+  CHECK(target.model == TargetModel::point);
+}
+
+TEST_CASE("sky: JSON round trips of a target and an array") {
+  Target target;
+  target.name = "zeta";
+  target.set_model_from_text("binary:8:-20:0.4:1.2:0.6", "t");
+  target.declination_deg = 41;
+  target.right_ascension_h = 3.5;
+  target.hour_angles = 9;
+  target.wavelengths_um = {1.5, 1.65, 1.8};
+  Target read_back;
+  read_back.set_from_json(target.to_json());
+  CHECK(read_back.to_json() == target.to_json());
+  CHECK(read_back.model == TargetModel::binary);
+  CHECK(read_back.wavelengths_um == target.wavelengths_um);
+
+  const Array chara = resolve_array("chara", "--array");
+  const Array copy = Array::from_json(chara.to_json(), "copy");
+  CHECK(copy.to_json() == chara.to_json());
+  CHECK(copy.key == "chara");
+  CHECK(copy.stations.back().east_m == chara.stations.back().east_m);
+}
