@@ -237,6 +237,10 @@ if(EXISTS /usr/bin/python3)
     add_test(NAME oifits_check COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/oifits/test_oifits_file.py
       $<TARGET_FILE:pupilxt_tests>)
     set_tests_properties(oifits_check PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "skipped: python3-astropy missing")
+    # The command line's --oifits against its own --json (evaluate with an observation).
+    add_test(NAME oifits_cli COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/oifits/test_cli_oifits.py
+      $<TARGET_FILE:pupilxt>)
+    set_tests_properties(oifits_cli PROPERTIES LABELS unit SKIP_REGULAR_EXPRESSION "skipped: python3-astropy missing")
   endif()
 endif()
 # MPI runs against one process (tests/mpi/test_mpi.py): needs mpirun (Debian: openmpi-bin).

@@ -4,8 +4,10 @@
 #
 #   bash tools/sanitize.sh BUILD [--no-soak]
 #
-# Configures BUILD with -DPUPILXT_SANITIZE=ON (no Python module, no MPI), builds pupilxt,
-# pupilxt_tests and soak_evaluate (-j2), then runs
+# Configures BUILD with clang, -DPUPILXT_SANITIZE=ON and -DPUPILXT_FUZZ=ON (no Python module, no
+# MPI): one tree serves the sanitizer run and the libFuzzer harnesses (tools/fuzz.sh BUILD S), so CI
+# compiles the instrumented library once. It builds pupilxt, pupilxt_tests, soak_evaluate and the
+# harnesses (-j2), then runs
 #   1. the unit and CLI doctest suite, less the long validations ('*[long]*'); the CLI tests run
 #      this tree's pupilxt (PUPILXT_BINARY), so the sanitizers watch every command they start;
 #   2. soak_evaluate --runs 100 --warmup 10 (LeakSanitizer over 100 evaluations in one process;
@@ -14,7 +16,7 @@
 # Every sanitizer aborts at its first report (abort_on_error, halt_on_error), so a report is a
 # non-zero exit and fails this script (a CLI test sees the child's abort as a wrong exit status).
 # Wall times of the build and each step are printed. On this 2-core machine, shared with other
-# builds: build 1865 s, tests 136 s, soak 5 s (the tests alone: 103 cases, 224,705 assertions).
+# builds (gcc, before the tree was shared with the harnesses): build 1865 s, tests 136 s, soak 5 s.
 set -euo pipefail
 if [[ $# -lt 1 ]]; then
   echo "usage: tools/sanitize.sh BUILD [--no-soak]" >&2
@@ -31,8 +33,9 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
 
 start=$(date +%s)
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPUPILXT_SANITIZE=ON -DPUPILXT_PYTHON=OFF -DPUPILXT_MPI=OFF >/dev/null
-targets=(pupilxt pupilxt_tests)
+CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPUPILXT_SANITIZE=ON -DPUPILXT_FUZZ=ON \
+  -DPUPILXT_PYTHON=OFF -DPUPILXT_MPI=OFF >/dev/null
+targets=(pupilxt pupilxt_tests pupilxt_fuzz)
 [[ $soak == 1 ]] && targets+=(soak_evaluate)
 cmake --build "$build" -j2 --target "${targets[@]}"
 built=$(date +%s)

@@ -1,0 +1,80 @@
+// `pupilxt assign` and `evaluate --array/--target` from the command line at a tiny size: the
+// outputs are consistent with each other, and bad observations are one-line errors (exit 2) that
+// leave nothing written.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+namespace {
+
+const std::string kTiny = " --pupil-px 24 --realisations 100 --bins 4 --quiet";
+const std::string kObservation = " --array chara --target ud:2 --declination 30 --hour-angles -2:2:3";
+
+nlohmann::json read(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+}  // namespace
+
+TEST_CASE("cli assign: the best of 720 CHARA assignments, its JSON agrees with itself and with evaluate") {
+  const auto dir = fresh_temp_folder("pupilxt-cli-assign");
+  const auto json = dir / "assign.json";
+  const auto r = run_pupilxt("assign --layout chara-mirc-x" + kObservation + kTiny + " --json " + json.string() +
+                             " --oifits " + (dir / "best.fits").string());
+  REQUIRE(r.status == 0);
+  const auto doc = read(json);
+  CHECK(doc["command"] == "assign");
+  CHECK(doc["search"]["method"] == "exhaustive");
+  CHECK(doc["search"]["permutations"] == 720);
+  CHECK(doc["ranking"][0]["score"].get<double>() <= doc["worst"]["score"].get<double>());
+  CHECK(doc["best"]["snapshots"].size() == 3);
+  CHECK(std::filesystem::file_size(dir / "best.fits") > 2880);
+  // The same assignment through evaluate gives the same calibrated figures.
+  std::string telescopes;
+  for (const auto& t : doc["best"]["telescopes"]) telescopes += (telescopes.empty() ? "" : ",") + t.get<std::string>();
+  const auto ejson = dir / "evaluate.json";
+  const auto e = run_pupilxt("evaluate --layout chara-mirc-x --no-curves" + kObservation + kTiny + " --telescopes " +
+                             telescopes + " --json " + ejson.string());
+  REQUIRE(e.status == 0);
+  const auto edoc = read(ejson);
+  const auto& a = doc["best"]["snapshots"][1]["baselines"];
+  const auto& b = edoc["calibrated"]["snapshots"][1]["baselines"];
+  REQUIRE(a.size() == b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) CHECK(a[k]["v2_calibrated"] == b[k]["v2_calibrated"]);
+}
+
+TEST_CASE("cli assign: bad observations are one line, exit 2, nothing written") {
+  const auto dir = fresh_temp_folder("pupilxt-cli-assign-bad");
+  const std::string out = " --json " + (dir / "x.json").string() + " --oifits " + (dir / "x.fits").string();
+  struct Case {
+    std::string arguments, field;
+  };
+  const Case cases[] = {
+      {"--layout chara-mirc-x --array chara --target ud:2 --telescopes S1,S2,E1,E2,W1,X9", "--telescopes"},
+      {"--layout chara-mirc-x --array chara --target ud:2 --telescopes S1,S2,E1,E2,W1", "telescopes"},
+      {"--layout chara-mirc-x --array chara --target ud:-1", "diameter"},
+      {"--layout chara-mirc-x --array chara --target ud:2 --declination -80", "target.hour_angle"},
+      {"--layout chara-mirc-x --array nowhere --target ud:2", "--array"},
+      {"--layout chara-mirc-x --array chara --target disk:2", "--target"},
+      {"--layout chara-mirc-x --array chara --target ud:2 --metric best", "--metric"},
+      {"--layout chara-mirc-x --array chara --target point --metric bias", "metric"},
+      {"--layout chara-mirc-x --array chara --target ud:2 --date 2027-02-30x", "date"},
+  };
+  for (const auto& c : cases) {
+    CAPTURE(c.arguments);
+    const auto r = run_pupilxt("assign " + c.arguments + kTiny + out);
+    CHECK(r.status == 2);
+    CHECK(count_lines(r.output) == 1);
+    CHECK(r.output.find(c.field) != std::string::npos);
+  }
+  const auto e = run_pupilxt("evaluate --layout 0,2,9,14,20,24 --oifits " + (dir / "x.fits").string() + kTiny);
+  CHECK(e.status == 2);
+  CHECK(e.output.find("--oifits") != std::string::npos);
+  CHECK(std::filesystem::is_empty(dir));
+}
