@@ -231,6 +231,7 @@ if(EXISTS /usr/bin/python3)
   add_test(NAME numbers COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/test_numbers.py $<TARGET_FILE:pupilxt>)
   add_test(NAME faults COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/faults/test_faults.py $<TARGET_FILE:pupilxt>)
   set_tests_properties(plots report_browser numbers faults PROPERTIES LABELS unit)
+  set_tests_properties(plots PROPERTIES ENVIRONMENT PUPILXT_BINARY=$<TARGET_FILE:pupilxt>)
   # The OIFITS writer against astropy (tests/oifits/check_oifits.py, python3-astropy): a synthetic
   # file written by the unit tests is valid OIFITS 2 and holds the numbers; skipped without astropy.
   if(CFITSIO_FOUND)

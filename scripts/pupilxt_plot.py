@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of pupilxt's JSON outputs (layout, curve, evaluate, rank) as PNG or SVG.
+"""Plots of pupilxt's JSON outputs (layout, curve, evaluate, rank, assign) as PNG or SVG.
 
     pupilxt_plot.py KIND INPUT.json [INPUT2.json ...] -o OUT.png|OUT.svg
                     [--reference PAPER.csv] [--title T] [--index K] [--beta B]
@@ -16,6 +16,7 @@ import math
 import os
 import sys
 import tempfile
+import textwrap
 
 import matplotlib
 
@@ -24,7 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib import patches  # noqa: E402
 
-KINDS = ("layout", "curve", "evaluate", "rank")
+KINDS = ("layout", "curve", "evaluate", "rank", "assign")
 LOG_FLOOR = 1e-12          # V² values at or below this are drawn at the floor of log axes
 FIGSIZE = (10, 6)          # inches; 1500 x 900 px at PNG_DPI
 PNG_DPI = 150
@@ -319,6 +320,116 @@ def extract_rank(doc):
             "candidates": int(doc.get("candidates", len(cands)))}
 
 
+# Target models (query.target.model, docs/sky.md) as legend and title text.
+TARGET_MODELS = {"point": "point source", "uniform_disk": "uniform disk",
+                 "limb_darkened_disk": "limb-darkened disk", "binary": "binary"}
+
+
+def literal(text):
+    """Text from the input drawn as it is: a '$' would start matplotlib's mathtext."""
+    return str(text).replace("$", r"\$")
+
+
+def target_label(target):
+    """Short text of a target object (docs/sky.md): model and its parameters, its name when
+    it is not the default."""
+    if not isinstance(target, dict):
+        return ""
+    model = str(target.get("model", ""))
+    text = TARGET_MODELS.get(model, model)
+    if model in ("uniform_disk", "limb_darkened_disk") and "diameter_mas" in target:
+        text += f" {fmt(number(target['diameter_mas'], 'diameter_mas'))} mas"
+        if model == "limb_darkened_disk" and "limb_darkening" in target:
+            text += f", α = {fmt(number(target['limb_darkening'], 'limb_darkening'))}"
+    elif model == "binary":
+        text += ", ".join([""] + [f"{k} {fmt(number(target[key], key))}{unit}" for k, key, unit in
+                                  (("sep.", "separation_mas", " mas"), ("PA", "position_angle_deg", "°"),
+                                   ("ratio", "flux_ratio", "")) if key in target])
+    name = target.get("name")
+    return f"{name}: {text}" if name and name != "target" else text
+
+
+def assignment_sources(doc, index):
+    """(label, assignment object, where) of the assignments a document holds, the object that
+    holds their layout, and the title's text: an assign JSON's best and worst, an evaluate
+    JSON's `calibrated` (telescope k on position k), a rank JSON's ranking[K].assignment."""
+    query = doc.get("query") if isinstance(doc.get("query"), dict) else {}
+    if "calibrated" in doc:
+        calibrated = need(doc, "calibrated")
+        return ([("as given", calibrated, "calibrated")], doc,
+                assign_title(layout_text(doc), calibrated.get("array"), calibrated.get("target")))
+    if doc.get("command") == "assign" or "best" in doc:
+        return ([(k, need(doc, k), k) for k in ("best", "worst")], doc,
+                assign_title(layout_text(doc), doc.get("array"), query.get("target")))
+    if "ranking" in doc:
+        entry = pick(doc["ranking"], index, "ranking")
+        where = f"ranking[{index}].assignment"
+        assignment = need(entry, "assignment", f"ranking[{index}]")
+        title = f"rank {entry.get('rank', index + 1)}: {layout_text(entry)}"
+        return ([(k, need(assignment, k, where), f"{where}.{k}") for k in ("best", "worst")],
+                entry, assign_title(title, None, query.get("target")))
+    if "baselines" in doc:  # an evaluate JSON run without --array and --target
+        raise Missing("no key 'calibrated' (evaluate writes it with --array and --target)")
+    raise Missing("no key 'best'")
+
+
+def layout_text(entry):
+    """A layout's name, or its positions when it has none."""
+    return layout_name(entry) or fmt_list(positions_of(entry))
+
+
+def assign_title(layout, array, target):
+    """The title's text: layout, array and target, leaving out what the document does not say."""
+    array_name = array.get("name") if isinstance(array, dict) else None
+    return ", ".join(str(p) for p in (layout, array_name, target_label(target)) if p)
+
+
+def night_fit_of(obj, where):
+    fit = obj.get("night_fit")
+    if fit is None:
+        return None
+    return {k: number(need(fit, k, f"{where}.night_fit"), k)
+            for k in ("diameter_mas", "bias_mas", "bias_percent")}
+
+
+def assignment_points(label, obj, where):
+    """One assignment's per-baseline points over every snapshot, and its summary numbers."""
+    telescopes = [str(t) for t in need(obj, "telescopes", where)]
+    snapshots = need(obj, "snapshots", where)
+    if not isinstance(snapshots, list) or not snapshots:
+        raise Missing(f"'{where}.snapshots' is empty")
+    rows = []
+    for s in snapshots:
+        for b in need(s, "baselines", f"{where}.snapshots"):
+            at = f"{where}.snapshots.baselines"
+            pair = "-".join(str(t) for t in need(b, "telescopes", at))
+            rows.append((number(need(b, "sky_baseline_m", at), "sky_baseline_m"),
+                         abs(number(need(b, "error", at), "error")),
+                         number(b.get("v2_calibrated_stderr", 0.0), "v2_calibrated_stderr"),
+                         f"{pair}, HA {number(need(s, 'hour_angle_h', at), 'hour_angle_h'):+g} h, "
+                         f"{fmt(number(need(s, 'wavelength_um', at), 'wavelength_um'))} µm"))
+    if not rows:
+        raise Missing(f"'{where}.snapshots' has no baselines")
+    baseline_m, error, stderr, where_text = zip(*rows)
+    error = np.asarray(error)
+    worst = int(np.argmax(error))
+    relative = obj.get("worst_relative_error")
+    return {"label": label, "telescopes": telescopes, "baseline_m": np.asarray(baseline_m),
+            "error": error, "stderr": np.asarray(stderr), "worst_index": worst,
+            "worst_at": where_text[worst],
+            "worst_error": number(need(obj, "worst_error", where), "worst_error"),
+            "worst_relative_error": None if relative is None else number(relative, "worst_relative_error"),
+            "night_fit": night_fit_of(obj, where)}
+
+
+def extract_assign(doc, index=0):
+    """Calibrated error per baseline of the best and worst telescope assignment (or of the one
+    an evaluate JSON was given), from an assign, evaluate or rank JSON."""
+    sources, holder, title = assignment_sources(doc, index)
+    sets = [assignment_points(label, obj, where) for label, obj, where in sources]
+    return {"sets": sets, "title": title, "positions": positions_of(holder)}
+
+
 # ---------------------------------------------------------------- drawing
 def colours(n, cmap="viridis"):
     """n distinct colours of a perceptually uniform map, avoiding its pale yellow end."""
@@ -578,6 +689,58 @@ def figure_rank(data, title=None):
     return fig
 
 
+def assign_legend(s):
+    """Legend text of one assignment: telescopes in position order, worst error, night fit."""
+    text = f"{s['label']}: {' '.join(literal(t) for t in s['telescopes'])}\n" \
+           f"worst |error| {s['worst_error']:.3g}"
+    fit = s["night_fit"]
+    if fit:
+        text += f"; night-fit diameter bias {fit['bias_mas']:.2g} mas ({fit['bias_percent']:.2g} %)"
+    return text
+
+
+def figure_assign(data, title=None):
+    fig = new_figure()
+    ax = fig.add_subplot()
+    errors = np.concatenate([s["error"] for s in data["sets"]])
+    # Errors at rounding level (a baseline no term reaches) sit on a floor line below the rest.
+    floor = zero_floor(np.where(errors > LOG_FLOOR, errors, 0.0))
+    lengths = np.concatenate([s["baseline_m"] for s in data["sets"]])
+    middle = (lengths.min() + lengths.max()) / 2
+    markers = ("o", "s")
+    for k, (s, colour) in enumerate(zip(data["sets"], colours(len(data["sets"])))):
+        y = np.where(s["error"] > LOG_FLOOR, s["error"], floor)
+        bars = (s["stderr"] > 0) & (s["error"] > LOG_FLOOR)
+        lower = np.minimum(s["stderr"], y - floor)  # a bar reaching 0 would leave the log axis
+        ax.errorbar(s["baseline_m"][bars], y[bars], yerr=[lower[bars], s["stderr"][bars]],
+                    fmt="none", ecolor=colour, alpha=0.6, lw=1, capsize=2)
+        ax.scatter(s["baseline_m"], y, s=36, marker=markers[k % 2], color=colour, alpha=0.75,
+                   ec="k", lw=0.4, label=assign_legend(s), zorder=3)
+        w = s["worst_index"]
+        ax.scatter([s["baseline_m"][w]], [y[w]], s=220, marker=markers[k % 2], fc="none",
+                   ec=HIGHLIGHT, lw=2.2, zorder=4)
+        right = s["baseline_m"][w] > middle  # the label grows away from the nearer edge
+        ax.annotate(f"{s['label']}: {s['error'][w]:.3g}\n{literal(s['worst_at'])}",
+                    (s["baseline_m"][w], y[w]), xytext=(-22 if right else 22, 4),
+                    textcoords="offset points", ha="right" if right else "left", va="bottom",
+                    fontsize=11, color=HIGHLIGHT,
+                    arrowprops={"arrowstyle": "->", "color": HIGHLIGHT})
+    if (errors <= LOG_FLOOR).any():
+        ax.axhline(floor, color="0.5", lw=0.8, ls=":")
+        ax.annotate(f"error ≤ {LOG_FLOOR:g}", (0, floor), xycoords=("axes fraction", "data"),
+                    xytext=(4, 4), textcoords="offset points", fontsize=11, color="0.3")
+    ax.set_yscale("log")
+    ax.set_ylim(floor / 3, max(errors.max(), floor) * 20)  # headroom for the worst labels
+    ax.set_xlabel("sky baseline length (m)")
+    ax.set_ylabel("|calibrated − true V²| (± standard error)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=11, title=f"telescopes on positions {fmt_list(data['positions'])}; "
+              "red: the largest error of each", title_fontsize=11)
+    ax.set_title(title or "\n".join(textwrap.wrap(f"calibrated error: {literal(data['title'])}", 80)))
+    fig.tight_layout()
+    return fig
+
+
 # ---------------------------------------------------------------- output
 def figure_bytes(fig, fmt_):
     buf = io.BytesIO()
@@ -637,6 +800,8 @@ def build_figure(args):
         return figure_layout(data, args.title)
     if args.kind == "evaluate":
         return figure_evaluate(with_file(path, extract_breakdown, doc, args.index), args.title)
+    if args.kind == "assign":
+        return figure_assign(with_file(path, extract_assign, doc, args.index), args.title)
     return figure_rank(with_file(path, extract_rank, doc), args.title)
 
 

@@ -1,7 +1,10 @@
 #!/usr/bin/python3
-"""One self-contained HTML page summarising a `pupilxt rank` (or `pupilxt evaluate`) JSON.
+"""One self-contained HTML page summarising a `pupilxt rank` (or `evaluate`, or `assign`) JSON.
 
     pupilxt_report.py RANK.json -o report.html [--top K]
+
+With an array and a target (rank/evaluate --array --target, or assign) the page also shows the
+calibrated error on the target of the telescope assignments.
 
 The page needs nothing outside itself: figures are SVG data URIs (an <img> keeps each figure's
 SVG ids apart from the others'), CSS and the table-sorting script are inline.
@@ -80,7 +83,7 @@ def esc(value):
 
 
 def text_of(value):
-    """Table text of a JSON value: lists joined, None as an em dash, floats short."""
+    """Table text of a JSON value: lists and objects joined, None as an em dash, floats short."""
     if value is None:
         return "—"
     if isinstance(value, bool):
@@ -89,6 +92,8 @@ def text_of(value):
         return f"{value:.4g}"
     if isinstance(value, list):
         return ", ".join(text_of(v) for v in value)
+    if isinstance(value, dict):
+        return "; ".join(f"{k}: {text_of(v)}" for k, v in value.items())
     return str(value)
 
 
@@ -142,17 +147,48 @@ def row_cells(entry, fallback_rank):
             (method, method)]
 
 
+def sortable_table(columns, rows):
+    """The table the page's script sorts: columns (name, data type), rows (class, cells of
+    (sort key, text))."""
+    head = "".join(f'<th data-type="{t}" scope="col">{esc(name)}</th>' for name, t in columns)
+    body = []
+    for cls, cells in rows:
+        tds = "".join(f'<td data-sort="{esc(k)}"{" class=num" if t == "number" else ""}>'
+                      f"{esc(v)}</td>" for (k, v), (_, t) in zip(cells, columns))
+        body.append(f'<tr class="{cls}">{tds}</tr>')
+    return (f'<table id="ranking" class="sortable"><thead><tr>{head}</tr></thead>'
+            f"<tbody>{''.join(body)}</tbody></table>")
+
+
 def ranking_table(entries):
-    head = "".join(f'<th data-type="{t}" scope="col">{esc(name)}</th>' for name, t in COLUMNS)
     rows = []
     for n, entry in enumerate(entries):
         cells = row_cells(entry, n + 1)
-        tds = "".join(f'<td data-sort="{esc(k)}"{" class=num" if t == "number" else ""}>'
-                      f"{esc(v)}</td>" for (k, v), (_, t) in zip(cells, COLUMNS))
-        cls = "candidate verified" if cells[-1][1] == "verified" else "candidate"
-        rows.append(f'<tr class="{cls}">{tds}</tr>')
-    return (f'<table id="ranking" class="sortable"><thead><tr>{head}</tr></thead>'
-            f"<tbody>{''.join(rows)}</tbody></table>")
+        rows.append(("candidate verified" if cells[-1][1] == "verified" else "candidate", cells))
+    return sortable_table(COLUMNS, rows)
+
+
+ASSIGN_COLUMNS = [("rank", "number"), ("telescopes by position", "text"), ("score", "number"),
+                  ("worst |calibrated − true V²|", "number"), ("worst relative error", "number"),
+                  ("worst linearised bias (mas)", "number")]
+
+
+def assign_ranking_table(entries):
+    """An assign JSON's ranking of telescope assignments, sortable like the layouts'."""
+    rows = []
+    for n, entry in enumerate(entries):
+        cells = [(entry.get("rank", n + 1), str(entry.get("rank", n + 1))),
+                 telescopes_cell(plot.need(entry, "telescopes", "ranking"))]
+        for key in ("score", "worst_error", "worst_relative_error", "worst_linearised_bias_mas"):
+            value = entry.get(key)
+            cells.append(("", "—") if value is None else (value, f"{plot.number(value, key):.3g}"))
+        rows.append(("candidate", cells))
+    return sortable_table(ASSIGN_COLUMNS, rows)
+
+
+def telescopes_cell(telescopes):
+    text = " ".join(str(t) for t in telescopes)
+    return text, text
 
 
 # ---------------------------------------------------------------- per-layout sections
@@ -177,6 +213,47 @@ def layout_section(doc, index, entry):
     return "".join(parts)
 
 
+# ---------------------------------------------------------------- calibrated error on the target
+CALIBRATED_HEAD = ("assignment", "telescopes by position", "worst |calibrated − true V²|",
+                   "worst relative error", "night-fit bias (mas)", "night-fit bias (%)")
+
+
+def calibrated_table(data):
+    """Best and worst assignment (or the one given): worst errors and the night's diameter fit."""
+    rows = []
+    for s in data["sets"]:
+        fit = s["night_fit"] or {}
+        rows.append({CALIBRATED_HEAD[0]: s["label"], CALIBRATED_HEAD[1]: " ".join(s["telescopes"]),
+                     CALIBRATED_HEAD[2]: s["worst_error"], CALIBRATED_HEAD[3]: s["worst_relative_error"],
+                     CALIBRATED_HEAD[4]: fit.get("bias_mas"), CALIBRATED_HEAD[5]: fit.get("bias_percent")})
+    return records_table(rows)
+
+
+def calibrated_part(data, caption):
+    return (f"<h3>{esc(data['title'])}</h3>" + figure_html(plot.figure_assign(data), caption)
+            + f"<p>telescopes on positions {esc(plot.fmt_list(data['positions']))}, "
+              "in position order</p>" + calibrated_table(data))
+
+
+def calibrated_section(doc, entries):
+    """The calibrated error of the telescope assignments: an assign JSON's best and worst, an
+    evaluate JSON's assignment as given, each shown rank entry's best and worst; empty when the
+    run had no array and target."""
+    caption = "|calibrated − true V²| per baseline against sky baseline length, every snapshot"
+    if "calibrated" in doc or "best" in doc:
+        parts = [calibrated_part(plot.extract_assign(doc), caption)]
+    else:
+        parts = []
+        for k, entry in enumerate(entries):
+            if not isinstance(entry, dict) or "assignment" not in entry:
+                continue
+            parts.append(calibrated_part(plot.extract_assign(doc, k), caption))
+    if not parts:
+        return []
+    return ['<section class="calibrated" id="calibrated">',
+            "<h2>Calibrated error on the target</h2>", *parts, "</section>"]
+
+
 # ---------------------------------------------------------------- the page
 def entries_of(doc):
     if "ranking" in doc:
@@ -198,12 +275,15 @@ def provenance(doc):
     return info
 
 
-def build_page(doc, source, top):
+def is_assign(doc):
+    """An assign JSON: its ranking lists telescope assignments, not layouts."""
+    return doc.get("command") == "assign" or ("best" in doc and "worst" in doc)
+
+
+def rank_body(doc, top):
     entries = entries_of(doc)
     is_rank = "ranking" in doc
-    title = "pupilxt rank report" if is_rank else "pupilxt evaluate report"
-    body = [f"<h1>{esc(title)}</h1>",
-            f"<p>from <code>{esc(os.path.basename(source))}</code></p>"]
+    body = []
     if isinstance(doc.get("query"), dict):
         body += ["<h2>Query</h2>", kv_table(doc["query"])]
     if isinstance(doc.get("conditions"), list) and doc["conditions"]:
@@ -214,10 +294,48 @@ def build_page(doc, source, top):
         body.append(figure_html(plot.figure_rank(plot.extract_rank(doc)),
                                 "worst ΔV² against layout length, all candidates"))
     shown = entries[:top]
+    body += calibrated_section(doc, shown)
     if shown:
         body.append(f"<h2>Top {len(shown)}</h2>")
         body += [layout_section(doc, k, e) for k, e in enumerate(shown)]
     body += ["<h2>Provenance</h2>", kv_table(provenance(doc))]
+    return "pupilxt rank report" if is_rank else "pupilxt evaluate report", body
+
+
+def assign_body(doc):
+    """An assign JSON: the query, the ranking of assignments, the calibrated error of the best
+    and the worst, the layout."""
+    query = plot.need(doc, "query")
+    if not isinstance(query, dict):
+        raise plot.Missing("'query' is not an object")
+    shown = {k: plot.target_label(v) if k in ("target", "calibrator") else v
+             for k, v in query.items() if k not in ("conditions", "calibrator_conditions")}
+    body = ["<h2>Query</h2>", kv_table(shown)]
+    for key, heading in (("conditions", "Conditions"), ("calibrator_conditions", "Calibrator conditions")):
+        if isinstance(query.get(key), list) and query[key]:
+            body += [f"<h2>{heading}</h2>", records_table(query[key])]
+    entries = plot.need(doc, "ranking")
+    if not isinstance(entries, list) or not entries:
+        raise plot.Missing("'ranking' is empty")
+    body += ["<h2>Ranking of assignments</h2>",
+             "<p>Click a column header to sort (again to reverse).</p>", assign_ranking_table(entries)]
+    body += calibrated_section(doc, [])
+    layout = plot.extract_layout({"layout": plot.need(doc, "layout"), "conditions": query.get("conditions")})
+    body += ["<h2>Layout</h2>", figure_html(plot.figure_layout(layout),
+                                            "the layout: beams, stops and baselines; MTF term reaches")]
+    search = doc.get("search") if isinstance(doc.get("search"), dict) else {}
+    sampling = query.get("sampling") if isinstance(query.get("sampling"), dict) else {}
+    info = {"program version": (doc.get("program") or {}).get("version")}
+    info.update({f"search {k}": v for k, v in search.items()})
+    info.update({k: sampling[k] for k in ("seed", "realisations", "bins", "pupil_px") if k in sampling})
+    body += ["<h2>Provenance</h2>", kv_table(info)]
+    return "pupilxt assign report", body
+
+
+def build_page(doc, source, top):
+    title, body = assign_body(doc) if is_assign(doc) else rank_body(doc, top)
+    body = [f"<h1>{esc(title)}</h1>", f"<p>from <code>{esc(os.path.basename(source))}</code></p>",
+            *body]
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{esc(title)}</title><style>{CSS}</style></head>\n<body>\n"
             + "\n".join(body) + f"\n<script>{JS}</script>\n</body></html>\n")

@@ -78,3 +78,23 @@ TEST_CASE("cli assign: bad observations are one line, exit 2, nothing written") 
   CHECK(e.output.find("--oifits") != std::string::npos);
   CHECK(std::filesystem::is_empty(dir));
 }
+
+TEST_CASE("cli rank --array --target: layouts ranked by their best assignment") {
+  const auto dir = fresh_temp_folder("pupilxt-cli-rank-assign");
+  const auto json = dir / "rank.json";
+  const auto r = run_pupilxt(std::string("rank --beams 4 --max-length 11 --verify 1 --top 3 --no-cache --array chara --telescopes S1,S2,E1,W1"
+                             " --target ud:1 --declination 30 --hour-angles -1:1:3") + kTiny + " --json " + json.string());
+  REQUIRE(r.status == 0);
+  const auto doc = read(json);
+  CHECK(doc["query"]["observation"]["metric"] == "absolute_error");
+  double previous = -1;
+  for (const auto& c : doc["all_candidates"]) {
+    const double score = c["best_assignment_score"].get<double>();
+    CHECK(score >= previous);   // ranked by it
+    previous = score;
+  }
+  REQUIRE(!doc["ranking"].empty());
+  const auto& best = doc["ranking"][0]["assignment"];
+  CHECK(best["search"]["permutations"] == 24);
+  CHECK(best["best"]["score"] == doc["all_candidates"][0]["best_assignment_score"]);
+}

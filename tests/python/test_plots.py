@@ -3,8 +3,11 @@
 
 Run: /usr/bin/python3 tests/python/test_plots.py
 Most cases call the scripts' main() in-process (matplotlib's import is the slow part); a few run
-the executables to pin the command line, the exit status and the one-line error.
+the executables to pin the command line, the exit status and the one-line error. The assign kind
+reads JSONs made by the pupilxt binary at small sizes ($PUPILXT_BINARY, else build/pupilxt; the
+cases skip without it).
 """
+import atexit
 import contextlib
 import copy
 import html
@@ -27,6 +30,7 @@ PLOT = os.path.join(SCRIPTS, "pupilxt_plot.py")
 REPORT = os.path.join(SCRIPTS, "pupilxt_report.py")
 PYTHON = "/usr/bin/python3"
 RANK_FIXTURE = os.path.join(FIXTURES, "rank-small.json")
+BINARY = os.environ.get("PUPILXT_BINARY") or os.path.join(ROOT, "build", "pupilxt")
 
 sys.path.insert(0, SCRIPTS)
 import pupilxt_plot as plot  # noqa: E402
@@ -42,12 +46,56 @@ def load(name):
         return json.load(f)
 
 
+# pupilxt runs behind the assign cases: a 6-beam layout on CHARA and a 4-beam rank, small sizes.
+SMALL = ["--pupil-px", "24", "--realisations", "200", "--declination", "30", "--quiet"]
+RUNS = {
+    "assign": ["assign", "--layout", "chara-mirc-x", "--array", "chara", "--target", "ud:2",
+               "--hour-angles", "-3:3:7", "--bins", "10"],
+    "evaluate": ["evaluate", "--layout", "0,2,9,14,20,24", "--array", "chara", "--target", "ud:2",
+                 "--bins", "10"],
+    "rank": ["rank", "--beams", "4", "--max-length", "9", "--bins", "4", "--verify", "1",
+             "--no-cache", "--array", "chara", "--telescopes", "S1,S2,E1,W1", "--target", "ud:1"],
+}
+_generated = {}
+
+
+def generated(kind):
+    """The path of a JSON that `pupilxt RUNS[kind]` wrote (once per test run)."""
+    if kind not in _generated:
+        if not os.access(BINARY, os.X_OK):
+            raise unittest.SkipTest(f"{BINARY} not built (set PUPILXT_BINARY)")
+        if "folder" not in _generated:
+            folder = tempfile.TemporaryDirectory(prefix="pupilxt-assign-")
+            atexit.register(folder.cleanup)
+            _generated["folder"] = folder.name
+        path = os.path.join(_generated["folder"], f"{kind}.json")
+        proc = subprocess.run([BINARY, *RUNS[kind], *SMALL, "--json", path], capture_output=True,
+                              text=True, timeout=120)
+        if proc.returncode != 0:
+            raise AssertionError(f"pupilxt {kind} exited {proc.returncode}: {proc.stderr}")
+        _generated[kind] = path
+    return _generated[kind]
+
+
+def load_generated(kind):
+    with open(generated(kind), encoding="utf-8") as f:
+        return json.load(f)
+
+
 def png_size(path):
     """(width, height) from the IHDR chunk, which a PNG must start with."""
     with open(path, "rb") as f:
         head = f.read(24)
     assert head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR", "not a PNG"
     return struct.unpack(">II", head[16:24])
+
+
+def png_is_drawn(path):
+    """True when the picture has more than one colour (a blank or one-colour PNG is not)."""
+    import matplotlib.image  # after pupilxt_plot's import, which chose the Agg backend
+    img = matplotlib.image.imread(path)
+    grey = img[..., :3].mean(axis=2)
+    return grey.std() > 0.02 and len({tuple(p) for p in img[::7, ::7, :3].reshape(-1, 3)}) > 2
 
 
 def run_main(module, argv):
@@ -134,6 +182,61 @@ class PlotKinds(TempDirCase):
         fig = plot.figure_evaluate(data)
         self.assertEqual(fig.axes[0].get_yscale(), "log")
         self.assertIn(b"<svg", plot.figure_bytes(fig, "svg"))
+
+
+class AssignKind(TempDirCase):
+    """The assign kind on pupilxt's own assign, evaluate (--array --target) and rank JSONs."""
+
+    def test_png_and_svg(self):
+        cases = [("assign", []), ("evaluate", []), ("rank", ["--index", "1"])]
+        for kind, extra in cases:
+            for ext in ("png", "svg"):
+                with self.subTest(input=kind, ext=ext):
+                    out = self.path(f"assign-{kind}.{ext}")
+                    rc, err = run_main(plot, ["assign", generated(kind), "-o", out, *extra])
+                    self.assertEqual((rc, err), (0, ""))
+                    self.assertGreater(os.path.getsize(out), 1000)
+                    if ext == "png":
+                        self.assertEqual(png_size(out), (1500, 900))
+                        self.assertTrue(png_is_drawn(out), "one colour")
+                    else:
+                        self.assertTrue(ET.parse(out).getroot().tag.endswith("svg"))
+        self.assertEqual(self.leftovers(), [])
+
+    def test_numbers(self):
+        doc = load_generated("assign")
+        data = plot.extract_assign(doc)
+        self.assertEqual([s["label"] for s in data["sets"]], ["best", "worst"])
+        self.assertEqual(list(data["positions"]), doc["layout"]["positions"])
+        self.assertIn("chara-mirc-x", data["title"])
+        self.assertIn("uniform disk 2 mas", data["title"])
+        for s, key in zip(data["sets"], ("best", "worst")):
+            points = [b for snap in doc[key]["snapshots"] for b in snap["baselines"]]
+            self.assertEqual(s["telescopes"], doc[key]["telescopes"])
+            self.assertEqual(list(s["error"]), [abs(b["error"]) for b in points])
+            self.assertEqual(list(s["baseline_m"]), [b["sky_baseline_m"] for b in points])
+            self.assertAlmostEqual(s["error"][s["worst_index"]], doc[key]["worst_error"], places=12)
+            self.assertEqual(s["night_fit"]["bias_percent"], doc[key]["night_fit"]["bias_percent"])
+        self.assertLessEqual(data["sets"][0]["worst_error"], data["sets"][1]["worst_error"])
+
+        evaluate = plot.extract_assign(load_generated("evaluate"))
+        self.assertEqual([s["label"] for s in evaluate["sets"]], ["as given"])
+        self.assertEqual(evaluate["sets"][0]["telescopes"], ["S1", "S2", "E1", "E2", "W1", "W2"])
+
+        rank = load_generated("rank")
+        second = plot.extract_assign(rank, 1)
+        self.assertEqual(second["sets"][1]["telescopes"],
+                         rank["ranking"][1]["assignment"]["worst"]["telescopes"])
+        self.assertEqual(list(second["positions"]), rank["ranking"][1]["layout"]["positions"])
+        self.assertTrue(second["title"].startswith("rank 2: "))
+
+    def test_no_night_fit(self):
+        doc = load_generated("assign")
+        for key in ("best", "worst"):
+            doc[key]["night_fit"] = None  # a target that is not a disk
+        data = plot.extract_assign(doc)
+        self.assertIsNone(data["sets"][0]["night_fit"])
+        self.assertIn(b"<svg", plot.figure_bytes(plot.figure_assign(data), "svg"))
 
 
 class Extraction(unittest.TestCase):
@@ -232,6 +335,10 @@ class Errors(TempDirCase):
             (["layout", bad], bad, "not JSON"),
             (["evaluate", sim], sim, "no key 'baselines'"),
             (["rank", ev], ev, "no key 'all_candidates'"),
+            (["assign", ev], ev, "no key 'calibrated'"),
+            (["assign", fixture("rank-small.json")], fixture("rank-small.json"),
+             "no key 'assignment' in ranking[0]"),
+            (["assign", sim], sim, "no key 'best'"),
             (["layout", no_pos], no_pos, "no key 'positions'"),
             (["layout", empty_rank], empty_rank, "'ranking' is empty"),
             (["layout", fixture("rank-small.json"), "--index", "9"], fixture("rank-small.json"),
@@ -246,6 +353,33 @@ class Errors(TempDirCase):
                 out = self.path("out.png")
                 self.assert_error([*argv, "-o", out], names, says)
                 self.assertFalse(os.path.exists(out))
+
+    def test_bad_assign_documents(self):
+        doc = load_generated("assign")
+        no_length = copy.deepcopy(doc)
+        del no_length["worst"]["snapshots"][2]["baselines"][3]["sky_baseline_m"]
+        no_worst = copy.deepcopy(doc)
+        del no_worst["worst"]
+        no_snapshots = copy.deepcopy(doc)
+        no_snapshots["best"]["snapshots"] = []
+        rank = load_generated("rank")
+        del rank["ranking"][1]["assignment"]["best"]["telescopes"]
+        cases = [(self.write_json("no-length.json", no_length),
+                  "no key 'sky_baseline_m' in worst.snapshots.baselines", []),
+                 (self.write_json("no-worst.json", no_worst), "no key 'worst'", []),
+                 (self.write_json("no-snapshots.json", no_snapshots), "'best.snapshots' is empty", []),
+                 (self.write_json("rank.json", rank),
+                  "no key 'telescopes' in ranking[1].assignment.best", ["--index", "1"])]
+        for path, says, extra in cases:
+            with self.subTest(says=says):
+                out = self.path("out.png")
+                self.assert_error(["assign", path, "-o", out, *extra], path, says)
+                self.assertFalse(os.path.exists(out))
+        # The command line: one line on stderr, status 2.
+        proc = subprocess.run([PYTHON, PLOT, "assign", cases[0][0], "-o", self.path("a.png")],
+                              capture_output=True, text=True, timeout=60)
+        self.assertEqual(proc.returncode, 2)
+        self.assertEqual(proc.stderr, f"pupilxt plot: error: {cases[0][0]}: {cases[0][1]}\n")
 
     def test_bad_outputs(self):
         ev = fixture("evaluate-small.json")
@@ -384,6 +518,35 @@ class Report(TempDirCase):
         page = self.make(fixture("evaluate-small.json"))
         self.check_page(page, rows=1, sections=1)
         self.assertIn("[0, 1, 4, 6]", page)
+
+    def test_assign_report(self):
+        # Issue #13's rule for the new section: station, target and layout names are text.
+        doc = load_generated("assign")
+        text = json.dumps(doc).replace('"S1"', json.dumps("<b>S1"))
+        doc = json.loads(text)
+        doc["layout"]["name"] = "<img src=x onerror=alert(1)>"
+        doc["query"]["target"]["name"] = "<i>star</i>"
+        page = self.make(self.write_json("assign.json", doc))
+        self.check_page(page, rows=len(doc["ranking"]), sections=0)
+        self.assertEqual(page.count("<h2>Calibrated error on the target</h2>"), 1)
+        self.assertEqual(page.count('src="data:image/svg+xml;base64,'), 2)  # calibrated + layout
+        # assertTrue, not assertIn: a failure would print the whole page with its figures.
+        for name in ("<b>S1", "<img src=x onerror=alert(1)>", "<i>star</i>"):
+            self.assertTrue(name not in page and html.escape(name) in page, name)
+        for text in (html.escape(" ".join(doc["best"]["telescopes"])),
+                     f"<td>{doc['worst']['worst_error']:.4g}</td>"):
+            self.assertTrue(text in page, text)
+
+    def test_calibrated_section_of_rank_and_evaluate(self):
+        page = self.make(generated("rank"), "--top", "2")
+        self.check_page(page, rows=len(load_generated("rank")["ranking"]), sections=2)
+        section = page[page.index('<section class="calibrated"'):]
+        self.assertEqual(section[:section.index("</section>")].count("<h3>rank "), 2)
+        page = self.make(generated("evaluate"), "--top", "0")
+        self.check_page(page, rows=1, sections=0)
+        self.assertTrue("Calibrated error on the target" in page)
+        self.assertTrue("<td>as given</td><td>S1 S2 E1 E2 W1 W2</td>" in page)
+        self.assertFalse("Calibrated error" in self.make(fixture("rank-small.json")))
 
     def test_command_line(self):
         out = self.path("cli.html")
