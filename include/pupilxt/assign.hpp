@@ -39,6 +39,11 @@ struct LeakMatrix {
   double weight(int b, int p) const { return (b == p ? own[b] : baseline_term[b][p]) + mirrored_term[b][p]; }
 };
 
+// m_b for every baseline of `leaks` (its order): the object's measured V^2 when the pair of pupil
+// positions (i, j) sees |V|^2 = pair_v2(i, j). What the full simulation of the object gives on
+// average (tools/validate_object, tests/test_object_weighting.cpp check it).
+std::vector<double> object_measured_v2(const LeakMatrix& leaks, const std::function<double(int, int)>& pair_v2);
+
 // One leak's part in a baseline's calibrated error (the parts add up to the error exactly).
 struct ErrorContribution {
   std::string term;            // "dc", "baseline", "mirrored", "own mirror" or "transfer" (own term, target vs calibrator condition)

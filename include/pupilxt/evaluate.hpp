@@ -4,6 +4,7 @@
 // term and the leaks of every other MTF term, worst case over an envelope of conditions.
 // Units: positions and spatial frequencies in beam diameters d; the pinhole radius in lambda/d.
 #include <atomic>
+#include <complex>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -78,6 +79,7 @@ struct LayoutEvaluation {
   std::vector<int> positions_px;
   Sampling sampling;
   bool curves = true;
+  std::vector<std::complex<double>> object_visibility;  // as EvaluateControl's; empty = a point source
   std::vector<ConditionEvaluation> per_condition;
   // Per baseline, the condition with the largest delta_v2 and its figures.
   std::vector<BaselineCrosstalk> baselines;
@@ -103,6 +105,9 @@ struct EvaluateControl {
   std::string checkpoint_path;               // per condition: path + ".c<i>"; resumed when present
   bool checkpoint_is_cache = false;          // a damaged or foreign checkpoint: recomputed, not an InputError
   bool curves = true;                        // also the measured V^2 over all spatial frequencies
+  // Per pair of pupil positions (Combiner::pair_index order: (0,1), (0,2), ..., (n-2,n-1)): the
+  // object's complex visibility on the sky baseline feeding it; empty = a point source.
+  std::vector<std::complex<double>> object_visibility;
   // The processes sharing the run (mpirun): realisations and candidates are spread over them, the
   // root alone writes checkpoints and the cache. Null: this process alone.
   const cluster::Communicator* communicator = nullptr;
@@ -113,6 +118,9 @@ struct EvaluateControl {
 LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope,
                                  const Sampling& sampling, const EvaluateControl& control = {},
                                  const std::string& name = "");
+
+// An object's visibilities as JSON: [[re, im], ...].
+nlohmann::json object_visibility_json(const std::vector<std::complex<double>>& visibility);
 
 // Beam offsets in pupil pixels; InputError when a position is not a whole number of pixels.
 std::vector<int> positions_in_pixels(const Layout& layout, int pupil_px);

@@ -8,25 +8,39 @@ same numbers for the same seed and sizes). Units throughout:
 * ``alpha = D / r0`` with ``D`` the telescope diameter; ``delta = 4 lambda z / (pi d^2)``;
 * the stop diameter ``beta``: beam diameters (``float('inf')`` or ``"inf"``: no stop).
 
+On the sky (:func:`assign`, :func:`calibrate`): V^2 dimensionless, diameters and separations in
+milliarcseconds (mas), baselines and station positions in metres, hour angles in hours,
+declinations in degrees, wavelengths in micrometres.
+
 Functions: :func:`search`, :func:`check`, :func:`layout`, :func:`catalogue`, :func:`simulate`,
-:func:`evaluate`, :func:`rank`, :func:`conditions_from_physical`, :func:`physical_to_dimensionless`.
-Classes: :class:`Layout`, :class:`Condition`, :class:`Sampling`.
+:func:`evaluate`, :func:`rank`, :func:`assign`, :func:`calibrate`, :func:`conditions_from_physical`,
+:func:`physical_to_dimensionless`. Classes: :class:`Layout`, :class:`Condition`, :class:`Sampling`.
 
 Bad values raise ``ValueError`` with the command line's one-line message (naming the parameter and
 the accepted range), wrong types ``TypeError``; an output that cannot be written ``OSError``, a run
-beyond the memory limit ``MemoryError``. Long calls (simulate, evaluate, rank) release the GIL, use
-every core by default (``Sampling(threads=0)``) and stop on Ctrl-C with ``KeyboardInterrupt``.
+beyond the memory limit ``MemoryError``. Long calls (simulate, evaluate, rank, assign) release the
+GIL, use every core by default (``Sampling(threads=0)``) and stop on Ctrl-C with
+``KeyboardInterrupt``.
 """
 import os as _os
 
 # The catalogue ships inside the package; the library looks for it through PUPILXT_LAYOUTS
 # (its own executable-relative lookup would search beside the Python interpreter).
-_LAYOUTS = _os.path.join(_os.path.dirname(_os.path.abspath(__file__)), "layouts")
+_HERE = _os.path.dirname(_os.path.abspath(__file__))
+_LAYOUTS = _os.path.join(_HERE, "layouts")
 if not _os.environ.get("PUPILXT_LAYOUTS") and _os.path.isdir(_LAYOUTS):
     _os.environ["PUPILXT_LAYOUTS"] = _LAYOUTS
+# The arrays/ catalogue (assign, calibrate) likewise, through PUPILXT_ARRAYS: the package's own copy,
+# else the share/pupilxt/arrays of the tree it sits in (<build>/python/pupilxt in a build tree,
+# <prefix>/lib/python3/dist-packages/pupilxt installed).
+for _arrays in (_os.path.join(_HERE, "arrays"), _os.path.join(_HERE, "..", "..", "share", "pupilxt", "arrays"),
+                _os.path.join(_HERE, "..", "..", "..", "..", "share", "pupilxt", "arrays")):
+    if not _os.environ.get("PUPILXT_ARRAYS") and _os.path.isdir(_arrays):
+        _os.environ["PUPILXT_ARRAYS"] = _os.path.normpath(_arrays)
 
 from . import _pupilxt  # noqa: E402
 from ._pupilxt import (  # noqa: E402,F401
+    AssignResult,
     BaselineCrosstalk,
     CandidateSummary,
     CheckResult,
@@ -44,7 +58,7 @@ from ._progress import progress_reporter as _progress_reporter  # noqa: E402
 
 __version__ = _pupilxt.__version__
 __all__ = [
-    "search", "check", "layout", "catalogue", "simulate", "evaluate", "rank",
+    "search", "check", "layout", "catalogue", "simulate", "evaluate", "rank", "assign", "calibrate",
     "conditions_from_physical", "physical_to_dimensionless",
     "Layout", "Condition", "Sampling",
 ]
@@ -67,6 +81,13 @@ def _as_layout(value, field="--layout"):
     if isinstance(value, (str, _os.PathLike)):
         return layout(_os.fspath(value))
     return Layout(value)
+
+
+def _envelope(conditions):
+    # A Condition or a list of them; None: the MROI worst case.
+    if conditions is None:
+        return [Condition.mroi_worst_case()]
+    return [conditions] if isinstance(conditions, Condition) else list(conditions)
 
 
 def search(beams, grid=1, min_spacing=None, min_baseline=None, gap=None, max_length=None,
@@ -216,14 +237,11 @@ def evaluate(layout, conditions=None, sampling=None, curves=True, progress=False
     pandas is installed).
     """
     layout_value = _as_layout(layout)
-    if conditions is None:
-        conditions = [Condition.mroi_worst_case()]
-    elif isinstance(conditions, Condition):
-        conditions = [conditions]
+    conditions = _envelope(conditions)
     sampling = Sampling() if sampling is None else sampling
     name = getattr(layout_value, "name", "") or ""
     return _run_with_progress(progress, lambda reporter: _pupilxt._evaluate(
-        layout_value, list(conditions), sampling, bool(curves), name,
+        layout_value, conditions, sampling, bool(curves), name,
         "" if checkpoint is None else _os.fspath(checkpoint), reporter))
 
 
@@ -249,10 +267,7 @@ def rank(beams=5, grid=1, min_spacing=None, min_baseline=None, gap=None, max_len
         value = _as_layout(item)
         layouts.append(value)
         names.append(getattr(value, "name", "") or "")
-    if conditions is None:
-        conditions = [Condition.mroi_worst_case()]
-    elif isinstance(conditions, Condition):
-        conditions = [conditions]
+    conditions = _envelope(conditions)
     sampling = Sampling() if sampling is None else sampling
     if cache is True:
         cache_directory = _pupilxt._default_cache_directory()
@@ -262,7 +277,86 @@ def rank(beams=5, grid=1, min_spacing=None, min_baseline=None, gap=None, max_len
         cache_directory = _os.fspath(cache)
     limits = _search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack)
     return _run_with_progress(progress, lambda reporter: _pupilxt._rank(
-        *limits, layouts, names, list(conditions), sampling, top, verify, cache_directory, reporter))
+        *limits, layouts, names, conditions, sampling, top, verify, cache_directory, reporter))
+
+
+def _observation(array, target, telescopes, calibrator):
+    # What the binding reads (python/src/assign.cpp), named in its errors by the CLI's flags.
+    if isinstance(telescopes, str):
+        telescopes = telescopes.split(",")
+    return {"array": array if isinstance(array, dict) else _os.fspath(array),
+            "telescopes": list(telescopes or []),
+            "target": target if isinstance(target, dict) else _os.fspath(target),
+            "calibrator": None if calibrator is None else (
+                calibrator if isinstance(calibrator, dict) else _os.fspath(calibrator))}
+
+
+def assign(layout, array, target, telescopes=None, calibrator=None, conditions=None,
+           calibrator_conditions=None, calibrator_alpha_factor=None, sampling=None, metric="absolute",
+           top=10, exhaustive_beams=9, restarts=200, progress=False, checkpoint=None):
+    """Which telescope feeds which pupil position: every assignment ranked by the error of the
+    calibrated V^2 on a resolved target, as ``pupilxt assign`` (docs/assign.md).
+
+    * ``layout``: as in :func:`evaluate` (beam diameters);
+    * ``array``: a catalogue key (``"chara"``, ``"mroi"``), an array JSON file, or a dict of its
+      keys (station positions in metres east, north, up);
+    * ``target``: the short form ``"point"``, ``"ud:D"``, ``"ld:D:ALPHA"``,
+      ``"binary:SEP:PA:RATIO[:D1[:D2]]"`` (D, SEP in mas, PA in degrees east of north), a target
+      JSON file, or a dict of the target keys (docs/sky.md): ``model``, ``diameter_mas``,
+      ``declination_deg``, ``hour_angle_min_h``, ``hour_angle_max_h``, ``hour_angles`` (samples),
+      ``wavelengths_um``, ``min_elevation_deg``, ...; a dict's ``model`` may be a short form
+      (``{"model": "ud:2", "declination_deg": 30}``);
+    * ``telescopes=None``: station names, one per beam (a list or ``"S1,S2,..."``); default the
+      array's ``default_telescopes``;
+    * ``calibrator=None``: its model, as ``target`` (default: a point source), at the target's
+      pointing;
+    * ``conditions``: the target's envelope, default ``[Condition.mroi_worst_case()]``;
+      ``calibrator_conditions=None``: the calibrator's, one per target condition, or
+      ``calibrator_alpha_factor=None``: the calibrator seen with alpha x F (F in [0.1, 10]);
+      neither: the target's conditions;
+    * ``sampling``: a :class:`Sampling`, default ``Sampling()``; its seed also seeds the local search;
+    * ``metric="absolute"``: rank by the largest |calibrated - true V^2|, ``"relative"`` (divided
+      by the true V^2) or ``"bias"`` (a uniform disk's linearised diameter bias, mas);
+    * ``top=10`` assignments listed; ``exhaustive_beams=9``: all n! assignments up to this many
+      beams, else a local search from ``restarts=200`` random starts;
+    * ``progress``, ``checkpoint``: as in :func:`evaluate`.
+
+    Returns an :class:`AssignResult`: ``.best_telescopes`` and ``.worst_telescopes`` (station
+    names by pupil position), ``.best_worst_error`` and ``.worst_worst_error`` (V^2),
+    ``.hour_angles_h`` (numpy, hours), ``.method``, ``.permutations``, ``.scored``,
+    ``.evaluations`` (the point-source :class:`LayoutEvaluation`), ``.brief_report()`` and
+    ``.to_json()`` (the ``pupilxt assign --json`` document).
+    """
+    layout_value = _as_layout(layout)
+    envelope = _envelope(conditions)
+    if calibrator_conditions is not None and calibrator_alpha_factor is not None:
+        raise ValueError("--calibrator-alpha-factor: excludes --calibrator-conditions "
+                         "(accepted: one of the two)")
+    if calibrator_alpha_factor is not None:
+        calibrator_envelope = _pupilxt._calibrator_conditions(
+            envelope, _pupilxt._decimal(calibrator_alpha_factor, "--calibrator-alpha-factor"))
+    else:
+        calibrator_envelope = [] if calibrator_conditions is None else _envelope(calibrator_conditions)
+    sampling = Sampling() if sampling is None else sampling
+    name = getattr(layout_value, "name", "") or ""
+    observation = _observation(array, target, telescopes, calibrator)
+    return _run_with_progress(progress, lambda reporter: _pupilxt._assign(
+        layout_value, envelope, calibrator_envelope, sampling, observation, metric, top,
+        exhaustive_beams, restarts, name, "" if checkpoint is None else _os.fspath(checkpoint), reporter))
+
+
+def calibrate(evaluation, array, target, telescopes=None, calibrator=None):
+    """The calibrated V^2 on a resolved target of one assignment, telescope k on pupil position k,
+    from an :func:`evaluate` result (no simulation), as ``pupilxt evaluate --array --target``.
+
+    ``array``, ``target``, ``telescopes``, ``calibrator``: as in :func:`assign`. The hour angles
+    are the target's samples at which it is at least ``min_elevation_deg`` high. Returns a dict,
+    the ``calibrated`` section of ``pupilxt evaluate --json``: ``telescopes``, ``worst_error``,
+    ``snapshots`` (per hour angle and wavelength: per-baseline true, measured and calibrated V^2,
+    sky baselines in metres, the dominant leak, the uniform-disk fit in mas), ``night_fit``,
+    ``array``, ``target``.
+    """
+    return _pupilxt._calibrate(evaluation, _observation(array, target, telescopes, calibrator))
 
 
 def _to_pandas(self):

@@ -50,5 +50,6 @@ SearchOptions search_options(int beams, const std::string& grid, const Decimal& 
 
 void bind_layouts(py::module_& m);
 void bind_physics(py::module_& m);
+void bind_assign(py::module_& m);
 
 }  // namespace pupilxt::python

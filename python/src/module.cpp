@@ -1,5 +1,5 @@
 // The _pupilxt extension module: exception translation, JSON conversion, the interruptible
-// runner, and the two halves of the bindings (layouts.cpp, physics.cpp).
+// runner, and the parts of the bindings (layouts.cpp, physics.cpp, assign.cpp).
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -140,4 +140,5 @@ PYBIND11_MODULE(_pupilxt, m) {
   m.def("_decimal", &pupilxt::python::decimal_text, py::arg("value"), py::arg("field"));
   pupilxt::python::bind_layouts(m);
   pupilxt::python::bind_physics(m);
+  pupilxt::python::bind_assign(m);
 }

@@ -71,6 +71,15 @@ DenseLeaks dense(const LeakMatrix& m) {
 
 }  // namespace assign
 
+std::vector<double> object_measured_v2(const LeakMatrix& leaks, const std::function<double(int, int)>& pair_v2) {
+  std::vector<double> v2;
+  for (int p = 0; p < leaks.pairs; ++p) v2.push_back(pair_v2(leaks.position_i[p], leaks.position_j[p]));
+  const assign::DenseLeaks d = assign::dense(leaks);
+  std::vector<double> measured;
+  for (int b = 0; b < leaks.pairs; ++b) measured.push_back(assign::through_leaks(d, b, v2.data()));
+  return measured;
+}
+
 namespace {
 
 using assign::SkyTable;

@@ -48,6 +48,7 @@ struct Combiner::Workspace {
   std::vector<fft::aligned_vector<cfloat>> e;
   std::vector<double> lsf, re, im;
   std::vector<cdouble> term_lsf;                    // one term's LSF, per u
+  std::vector<cdouble> pixel_values;                // weighted image: every beam's value at one pixel
 };
 
 Combiner::Combiner(const CombinerConfig& config)
@@ -55,6 +56,11 @@ Combiner::Combiner(const CombinerConfig& config)
   const int k_count = config_.frequencies;
   for (int lag : config_.term_lags)
     if (lag < 0 || lag >= k_count) throw std::invalid_argument("term lag outside the frequency range");
+  if (!config_.pair_weights.empty() &&
+      config_.pair_weights.size() != static_cast<std::size_t>(beams_) * (beams_ - 1) / 2)
+    throw std::invalid_argument("pair weights: one per pair of beams, or none");
+  for (const cdouble& w : config_.pair_weights)
+    if (!std::isfinite(w.real()) || !std::isfinite(w.imag())) throw std::invalid_argument("pair weight not finite");
   if (!config_.pinhole) {
     corr_length_ = fft::fast_length(2L * n_ - 1);
     row_forward_ = std::make_unique<fft::BatchPlanF>(corr_length_, n_, corr_length_, FFTW_FORWARD);
@@ -184,6 +190,7 @@ Combiner::WorkspacePtr Combiner::make_workspace() const {
     w->re.assign(k_count, 0.0);
     w->im.assign(k_count, 0.0);
     w->term_lsf.assign(nu, cdouble(0, 0));
+    w->pixel_values.assign(beams_, cdouble(0, 0));
   }
   return w;
 }
@@ -216,12 +223,16 @@ template <typename ValueAt>
 void Combiner::deposit(int pair, long o, long t_lo, long t_hi, ValueAt value_at, Workspace& work, cdouble* terms) const {
   // C(t) lands at k = t + o (the mirror term, centred at o = x_i - x_j < 0) and, conjugated, at
   // k = -t - o (the baseline term).
+  // A resolved object weights the baseline landing by w and the mirror by conj(w); a point source
+  // adds C as it is.
   const int k_count = config_.frequencies;
+  const bool weighted = !config_.pair_weights.empty();
+  const cdouble w = weighted ? config_.pair_weights[pair] : cdouble(1, 0);
   for (long t = t_lo; t <= t_hi; ++t) {
     const cdouble c = value_at(t);
     const long k1 = t + o, k2 = -t - o;
-    if (k1 >= 0 && k1 < k_count) work.r[k1] += c;
-    if (k2 >= 0 && k2 < k_count) work.r[k2] += std::conj(c);
+    if (k1 >= 0 && k1 < k_count) work.r[k1] += weighted ? std::conj(w) * c : c;
+    if (k2 >= 0 && k2 < k_count) work.r[k2] += weighted ? w * std::conj(c) : std::conj(c);
   }
   if (!terms) return;
   const std::size_t q_count = config_.term_lags.size();
@@ -334,19 +345,23 @@ void Combiner::beam_images(const std::vector<const cfloat*>& fields, Workspace& 
 void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double* out) const {
   const int nu = 2 * pin_half_ + 1;
   const int k_count = config_.frequencies;
-  for (int i = 0; i < nu; ++i) {
-    const int vmax = pin_rows_[i];
-    double sum = 0;
-    for (int vv = -vmax; vv <= vmax; ++vv) {
-      const int v = vv + pin_half_;
-      cfloat total(0, 0);
-      for (int b = 0; b < beams_; ++b) {
-        const cfloat* f = beam_phase_[b].data();
-        total += fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]);
+  if (!config_.pair_weights.empty()) {
+    weighted_lsf(work);
+  } else {
+    for (int i = 0; i < nu; ++i) {
+      const int vmax = pin_rows_[i];
+      double sum = 0;
+      for (int vv = -vmax; vv <= vmax; ++vv) {
+        const int v = vv + pin_half_;
+        cfloat total(0, 0);
+        for (int b = 0; b < beams_; ++b) {
+          const cfloat* f = beam_phase_[b].data();
+          total += fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]);
+        }
+        sum += static_cast<double>(total.real()) * total.real() + static_cast<double>(total.imag()) * total.imag();
       }
-      sum += static_cast<double>(total.real()) * total.real() + static_cast<double>(total.imag()) * total.imag();
+      work.lsf[i] = sum;
     }
-    work.lsf[i] = sum;
   }
   if (!out) return;
   // MTF(k) = |sum_u LSF(u) exp(-2 pi i u k / N)| from the symmetric and antisymmetric parts.
@@ -367,13 +382,40 @@ void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double*
   for (int k = 0; k < k_count; ++k) out[k] = work.re[k] * work.re[k] + work.im[k] * work.im[k];
 }
 
+cdouble Combiner::beam_value(const Workspace& work, int b, int i, int v) const {
+  const int nu = 2 * pin_half_ + 1;
+  const cfloat* f = beam_phase_[b].data();
+  return cdouble(fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]));
+}
+
+void Combiner::weighted_lsf(Workspace& work) const {
+  // The object's image on the pinhole: I = sum_b |e_b|^2 + 2 Re sum_{i<j} w_ij e_i conj(e_j), in
+  // double from the same products as image_terms (pair (i < j): e_i conj(e_j) is the baseline term),
+  // so the slice is sum_t w_t X_t to rounding.
+  const int nu = 2 * pin_half_ + 1;
+  std::vector<cdouble>& values = work.pixel_values;
+  for (int i = 0; i < nu; ++i) {
+    double sum = 0;
+    for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv) {
+      const int v = vv + pin_half_;
+      double own = 0;
+      for (int b = 0; b < beams_; ++b) {
+        own += std::norm(work.e[b][static_cast<std::size_t>(i) * nu + v]);
+        values[b] = beam_value(work, b, i, v);
+      }
+      double fringes = 0;
+      for (int bi = 0; bi < beams_; ++bi)
+        for (int bj = bi + 1; bj < beams_; ++bj)
+          fringes += (config_.pair_weights[pair_index(bi, bj, beams_)] * values[bi] * std::conj(values[bj])).real();
+      sum += own + 2 * fringes;
+    }
+    work.lsf[i] = sum;
+  }
+}
+
 void Combiner::image_terms(Workspace& work, cdouble* terms) const {
   const int nu = 2 * pin_half_ + 1;
   const std::size_t q_count = config_.term_lags.size();
-  auto beam_value = [&](int b, int i, int v) {
-    const cfloat* f = beam_phase_[b].data();
-    return cdouble(fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]));
-  };
   // Own terms: LSF = sum over the pinhole column of |E_b|^2 (real, so its mirror is itself).
   for (int b = 0; b < beams_; ++b) {
     for (int i = 0; i < nu; ++i) {
@@ -389,7 +431,7 @@ void Combiner::image_terms(Workspace& work, cdouble* terms) const {
       for (int i = 0; i < nu; ++i) {
         cdouble sum(0, 0);
         for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv)
-          sum += beam_value(bi, i, vv + pin_half_) * std::conj(beam_value(bj, i, vv + pin_half_));
+          sum += beam_value(work, bi, i, vv + pin_half_) * std::conj(beam_value(work, bj, i, vv + pin_half_));
         work.term_lsf[i] = sum;
       }
       cdouble* plus = terms + static_cast<std::size_t>(beams_ + 2 * pair_index(bi, bj, beams_)) * q_count;

@@ -9,6 +9,7 @@
 // The slice is also available term by term (each beam's own term, each pair's baseline term and its
 // mirror), because a term depends only on the fields of its beams: that is what the crosstalk
 // breakdown and the screening curves are made of.
+#include <complex>
 #include <memory>
 #include <vector>
 
@@ -32,6 +33,12 @@ struct CombinerConfig {
   int image_grid = 5480;             // N: image sampling 1/N cycles per pupil px
   int frequencies = 2740;            // number of lags k = 0 .. frequencies - 1
   std::vector<int> term_lags;        // lags (each < frequencies) at which terms are resolved
+  // A resolved object: per pair (pair_index order) the weight w of its interference, i.e. the
+  // object's complex visibility on the sky baseline feeding that pair. The slice becomes
+  // X(k) = sum_t w_t X_t(k): 1 for the beams' own terms, w for the baseline term, conj(w) for its
+  // mirror, applied where the slice (or the pinhole image) is formed. The terms stay unweighted.
+  // Empty: a point source (every weight 1), the unweighted code path.
+  std::vector<std::complex<double>> pair_weights;
 };
 
 // What one combination produces; a null pointer skips that output.
@@ -77,6 +84,10 @@ class Combiner {
   void correlations(const std::vector<const fft::cfloat*>& fields, Workspace& work, fft::cdouble* terms) const;
   void image(const std::vector<const fft::cfloat*>& fields, Workspace& work, double* out) const;
   void image_terms(Workspace& work, fft::cdouble* terms) const;
+  // The pinhole's LSF of a resolved object (pair_weights), into work.lsf.
+  void weighted_lsf(Workspace& work) const;
+  // Beam b's image value at pinhole pixel (i, v), its position and propagation phases applied.
+  fft::cdouble beam_value(const Workspace& work, int b, int i, int v) const;
   void beam_images(const std::vector<const fft::cfloat*>& fields, Workspace& work) const;
   // X(lag) = sum_u lsf(u) exp(-2 pi i u lag / N) at every term lag, for lsf and its conjugate.
   void lsf_transform(const fft::cdouble* lsf, fft::cdouble* plus, fft::cdouble* minus) const;

@@ -70,6 +70,7 @@ combination::CombinerConfig combiner_config(const EngineConfig& c, int field_hal
   cc.image_grid = c.image_grid;
   cc.frequencies = c.frequencies;
   cc.term_lags = c.term_lags;
+  cc.pair_weights = c.pair_weights;
   return cc;
 }
 int field_half_of(const EngineConfig& c) {

@@ -2,6 +2,7 @@
 // One realisation of the pipeline, for any number of beams: screens -> Zernike filter -> pupil
 // fields -> propagation + stop -> combination -> |MTF(k)|^2. Read-only after construction, so one
 // Engine serves every thread; each thread owns a Workspace.
+#include <complex>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -33,6 +34,9 @@ struct EngineConfig {
   int image_grid = 5480;
   int frequencies = 2740;
   std::vector<int> term_lags;       // lags at which the MTF terms are resolved (see Combiner)
+  // A resolved object: per pair (Combiner::pair_index order) the object's complex visibility that
+  // weights the pair's interference in the slice (see CombinerConfig); empty = a point source.
+  std::vector<std::complex<double>> pair_weights;
   // Fibre-fed beams: 1/e^2 intensity diameter of a Gaussian amplitude across the pupil disc, px
   // (0 = uniform top-hat beams).
   double gaussian_diameter_px = 0;

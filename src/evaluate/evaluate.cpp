@@ -62,11 +62,18 @@ ProbePlan probe_plan(const Layout& layout, const std::vector<int>& px, bool all_
   return p;
 }
 
-// One realisation's contribution to the sums.
+// One realisation's contribution to the sums. A resolved object (`object`: its visibility per
+// pair; empty = a point source) weights each fringe term as the image does, w_p for pair p's
+// baseline term and conj(w_p) for its mirror, and the direct sum is the simulated slice itself.
 void accumulate_terms(const cdouble* terms, std::size_t q_count, double flux, bool random, const ProbePlan& plan,
-                      const SumLayout& layout, const double* mtf2, double* sums) {
+                      const SumLayout& layout, const double* mtf2, const std::vector<cdouble>& object, double* sums) {
   const int n = layout.beams;
-  auto term = [&](int t, std::size_t q) { return terms[static_cast<std::size_t>(t) * q_count + q]; };
+  auto term = [&](int t, std::size_t q) {
+    const cdouble x = terms[static_cast<std::size_t>(t) * q_count + q];
+    if (object.empty() || t < n) return x;
+    const cdouble w = object[static_cast<std::size_t>(t - n) / 2];
+    return ((t - n) % 2 ? std::conj(w) : w) * x;
+  };
   auto dc_at = [&](std::size_t q) {
     cdouble dc(0, 0);
     for (int b = 0; b < n; ++b) dc += term(b, q);
@@ -90,7 +97,10 @@ void accumulate_terms(const cdouble* terms, std::size_t q_count, double flux, bo
     const std::size_t q = static_cast<std::size_t>(plan.probe[b]);
     double* block = sums + layout.base(b);
     const cdouble dc = dc_at(q);
-    block[0] += random ? std::norm(dc + fringe_sum(q)) : std::norm(dc) + fringe_power(q);
+    if (random)
+      block[0] += object.empty() ? std::norm(dc + fringe_sum(q)) : mtf2[plan.term_lags[q]];
+    else
+      block[0] += std::norm(dc) + fringe_power(q);
     block[1] += std::norm(dc);
     for (int t = n; t < n * n; ++t) block[2 + (t - n)] += std::norm(term(t, q));
   }
@@ -172,9 +182,11 @@ Curve curve_figures(const std::vector<engine::BinSums>& bins, const SumLayout& l
 }
 
 nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, const Condition& c, const Sampling& s,
-                           int image_grid, bool curves) {
-  return {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"sampling", s.numbers_key()},
-          {"image_grid", image_grid}, {"curves", curves}, {"version", kVersion}};
+                           int image_grid, bool curves, const std::vector<cdouble>& object) {
+  nlohmann::json f = {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"sampling", s.numbers_key()},
+                      {"image_grid", image_grid}, {"curves", curves}, {"version", kVersion}};
+  if (!object.empty()) f["object_visibility"] = object_visibility_json(object);  // point-source checkpoints as before
+  return f;
 }
 
 ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<int>& px, const Condition& condition,
@@ -185,6 +197,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   engine::EngineConfig lowered = engine::engine_config(px, condition, s);
   const ProbePlan plan = probe_plan(layout, px, !random, lowered.frequencies);
   lowered.term_lags = plan.term_lags;
+  lowered.pair_weights = control.object_visibility;
   const auto config = std::make_shared<const engine::EngineConfig>(std::move(lowered));
   const std::size_t q_count = plan.term_lags.size();
   const int n = layout.beam_count();
@@ -199,14 +212,15 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   rc.recompute_damaged = control.checkpoint_is_cache;
   rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
   rc.communicator = control.communicator;
-  rc.fingerprint = fingerprint(layout, px, condition, s, config->image_grid, control.curves);
-  const bool need_mtf = random && control.curves;
+  rc.fingerprint = fingerprint(layout, px, condition, s, config->image_grid, control.curves, control.object_visibility);
+  const std::vector<cdouble>& object = control.object_visibility;
+  const bool need_mtf = random && (control.curves || !object.empty());
   auto make_worker = [&]() -> engine::Accumulate {
     auto terms = std::make_shared<std::vector<cdouble>>(q_count * n * n);
     auto mtf2 = std::make_shared<std::vector<double>>(need_mtf ? config->frequencies : 0);
     return [&, terms, mtf2](long r, engine::Engine::Workspace& work, double* sums_out) {
       const double flux = engine->realise(s.seed, r, work, {need_mtf ? mtf2->data() : nullptr, terms->data()});
-      accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), sums_out);
+      accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), object, sums_out);
     };
   };
   const auto bins = engine::run_realisations(*engine, run, make_worker, rc);
@@ -282,11 +296,21 @@ LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Conditi
   for (std::size_t c = 0; c < envelope.size(); ++c)
     envelope[c].validate(layout.beam_count(), envelope.size() == 1 ? "condition." : "conditions[" + std::to_string(c) + "].");
   check_layout_for(layout, envelope, "layout");
+  const std::size_t pairs = static_cast<std::size_t>(layout.beam_count()) * (layout.beam_count() - 1) / 2;
+  const auto& object = control.object_visibility;
+  if (!object.empty() && object.size() != pairs)
+    throw InputError("object_visibility", "has " + std::to_string(object.size()) + " values for " + std::to_string(pairs) +
+                                              " pairs of pupil positions",
+                     "one complex visibility per pair (0,1), (0,2), ..., (n-2,n-1), or none (a point source)");
+  for (const cdouble& v : object)
+    if (!std::isfinite(v.real()) || !std::isfinite(v.imag()))
+      throw InputError("object_visibility", "has a value that is not finite", "finite complex visibilities");
   LayoutEvaluation e;
   e.name = name;
   e.layout = layout;
   e.sampling = s;
   e.curves = control.curves;
+  e.object_visibility = object;
   e.positions_px = positions_in_pixels(layout, s.pupil_px);
   for (std::size_t c = 0; c < envelope.size(); ++c) {
     const std::string stage = "condition " + std::to_string(c + 1) + "/" + std::to_string(envelope.size());

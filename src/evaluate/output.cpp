@@ -26,6 +26,12 @@ const char* mode_of(const LayoutEvaluation& e) {
 
 }  // namespace
 
+nlohmann::json object_visibility_json(const std::vector<std::complex<double>>& visibility) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& v : visibility) list.push_back({v.real(), v.imag()});
+  return list;
+}
+
 nlohmann::json BaselineCrosstalk::to_json() const {
   const BaselineCrosstalk& x = *this;
   return {{"beams", {x.beam_i, x.beam_j}},
@@ -55,10 +61,12 @@ nlohmann::json LayoutEvaluation::to_json() const {
   const int n = e.layout.beam_count();
   nlohmann::json conditions = nlohmann::json::array();
   for (const auto& c : e.per_condition) conditions.push_back(c.condition.to_json(n));
-  nlohmann::json j = document_head("evaluate", {{"layout", e.layout.positions_in_beam_diameters()},
-                                                {"conditions", conditions},
-                                                {"sampling", e.sampling.to_json()},
-                                                {"curves", e.curves}});
+  nlohmann::json query = {{"layout", e.layout.positions_in_beam_diameters()},
+                          {"conditions", conditions},
+                          {"sampling", e.sampling.to_json()},
+                          {"curves", e.curves}};
+  if (!e.object_visibility.empty()) query["object_visibility"] = object_visibility_json(e.object_visibility);
+  nlohmann::json j = document_head("evaluate", query);
   nlohmann::json layout = pupilxt::to_json(e.layout);
   layout["name"] = e.name.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.name);
   layout["positions_px"] = e.positions_px;

@@ -164,6 +164,61 @@ def test_rank_matches_cli(tmp_path):
     assert strip(searched.to_json()) == strip(cli_json(tmp_path, "rank", "--beams", "4", *small))
 
 
+# A resolved target on CHARA with MIRC-X's layout at a tiny size, as tests/test_cli_assign.cpp runs it.
+TINY = ["--pupil-px", "24", "--realisations", "100", "--bins", "4", "--quiet"]
+OBSERVATION = ["--array", "chara", "--target", "ud:2", "--declination", "30", "--hour-angles", "-2:2:3"]
+ASSIGN = ["assign", "--layout", "chara-mirc-x"]
+TARGET = {"model": "ud:2", "declination_deg": 30, "hour_angle_min_h": -2, "hour_angle_max_h": 2, "hour_angles": 3}
+
+
+def tiny_sampling():
+    return pupilxt.Sampling(pupil_px=24, realisations=100, bins=4)
+
+
+@needs_binary
+def test_assign_matches_cli(tmp_path):
+    result = pupilxt.assign("chara-mirc-x", "chara", TARGET, sampling=tiny_sampling())
+    cli = cli_json(tmp_path, "assign", "--layout", "chara-mirc-x", *OBSERVATION, *TINY)
+    mine = result.to_json()
+    for part in ("best", "worst", "ranking"):
+        assert mine[part] == cli[part], part
+    assert strip(mine) == strip(cli)
+    assert (result.method, result.permutations, result.scored) == ("exhaustive", 720, 720)
+    assert result.best_telescopes == cli["best"]["telescopes"]
+    assert result.worst_telescopes == cli["worst"]["telescopes"]
+    assert result.best_worst_error == cli["best"]["worst_error"] <= result.worst_worst_error
+    np.testing.assert_array_equal(result.hour_angles_h, cli["hour_angles_h"])
+    assert "S1" in result.brief_report()
+    # The best assignment through calibrate gives the search's figures (no new simulation).
+    again = pupilxt.calibrate(result.evaluations[0], "chara", TARGET, telescopes=result.best_telescopes)
+    assert again["worst_error"] == cli["best"]["worst_error"]
+    assert again["snapshots"] == cli["best"]["snapshots"]
+
+
+@needs_binary
+def test_assign_calibrator_alpha_factor_matches_cli(tmp_path):
+    result = pupilxt.assign("chara-mirc-x", "chara", "ud:2", calibrator="ud:0.5", calibrator_alpha_factor=1.2,
+                            metric="relative", top=3, sampling=tiny_sampling())
+    cli = cli_json(tmp_path, "assign", "--layout", "chara-mirc-x", "--array", "chara", "--target", "ud:2",
+                   "--calibrator", "ud:0.5", "--calibrator-alpha-factor", "1.2", "--metric", "relative",
+                   "--top", "3", *TINY)
+    assert strip(result.to_json()) == strip(cli)
+    assert len(cli["ranking"]) == 3 and cli["query"]["calibrator_conditions"]
+
+
+@needs_binary
+def test_calibrate_matches_cli_evaluate(tmp_path):
+    evaluation = pupilxt.evaluate("chara-mirc-x", sampling=tiny_sampling())
+    calibrated = pupilxt.calibrate(evaluation, "chara", TARGET)
+    cli = cli_json(tmp_path, "evaluate", "--layout", "chara-mirc-x", *OBSERVATION, *TINY)
+    assert calibrated == cli["calibrated"]
+    assert calibrated["telescopes"] == ["S1", "S2", "E1", "E2", "W1", "W2"]  # the default, k on position k
+    reordered = pupilxt.calibrate(evaluation, "chara", TARGET, telescopes="W2,W1,E2,E1,S2,S1")
+    cli = cli_json(tmp_path, "evaluate", "--layout", "chara-mirc-x", *OBSERVATION,
+                   "--telescopes", "W2,W1,E2,E1,S2,S1", *TINY)
+    assert reordered == cli["calibrated"]
+
+
 # Run in the installed copy: every file Python opens (imports included, through the "open" audit
 # event) and every file mapped into the process must lie outside the build and source trees.
 INSTALLED_CHECK = r"""
@@ -260,6 +315,22 @@ def test_physical_conditions_match_cli(tmp_path):
     (["simulate", "--realisations", "10", "--bins", "3"], lambda: pupilxt.Sampling(realisations=10, bins=3)),
     (["evaluate", "--layout", "0,2,4"], lambda: pupilxt.evaluate(pupilxt.Layout([0, 2, 4]))),
     (["rank", "--beams", "4", "--top", "0"], lambda: pupilxt.rank(beams=4, top=0)),
+    # Observations: checked before any simulation, named by the CLI's flags.
+    (ASSIGN + OBSERVATION + ["--telescopes", "S1,S2,E1,E2,W1,X9"],
+     lambda: pupilxt.assign("chara-mirc-x", "chara", TARGET, telescopes=["S1", "S2", "E1", "E2", "W1", "X9"])),
+    (ASSIGN + OBSERVATION + ["--telescopes", "S1,S2,E1,E2,W1"],
+     lambda: pupilxt.assign("chara-mirc-x", "chara", TARGET, telescopes="S1,S2,E1,E2,W1")),
+    (ASSIGN + ["--array", "chara", "--target", "ud:x"], lambda: pupilxt.assign("chara-mirc-x", "chara", "ud:x")),
+    (ASSIGN + ["--array", "vlt", "--target", "ud:2"], lambda: pupilxt.assign("chara-mirc-x", "vlt", "ud:2")),
+    (ASSIGN + ["--array", "chara", "--target", "ud:2", "--declination", "-80"],
+     lambda: pupilxt.assign("chara-mirc-x", "chara", {"model": "ud:2", "declination_deg": -80})),
+    (ASSIGN + ["--array", "chara", "--target", "point", "--metric", "bias"],
+     lambda: pupilxt.assign("chara-mirc-x", "chara", "point", metric="bias")),
+    (ASSIGN + ["--array", "chara", "--target", "ud:2", "--calibrator-alpha-factor", "20"],
+     lambda: pupilxt.assign("chara-mirc-x", "chara", "ud:2", calibrator_alpha_factor=20)),
+    (["evaluate", "--layout", "chara-mirc-x", "--array", "chara", "--target", "ud:2", "--telescopes", "S1,S2,X9"],
+     lambda: pupilxt.calibrate(pupilxt.evaluate("chara-mirc-x", sampling=small_sampling(16)), "chara", "ud:2",
+                               telescopes=["S1", "S2", "X9"])),
 ])
 def test_bad_values_raise_value_error_with_cli_message(cli, call):
     message = cli_error(*cli)
@@ -303,6 +374,10 @@ def test_wrong_types_raise_type_error():
         pupilxt.Sampling(pupil_px="many")
     with pytest.raises(TypeError):
         pupilxt.Layout([0, "x", 3])
+    with pytest.raises(TypeError):
+        pupilxt.assign("chara-mirc-x", "chara", "ud:2", telescopes=["S1", 2])
+    with pytest.raises(TypeError):
+        pupilxt.assign("chara-mirc-x", "chara", 2.0)
 
 
 def test_help_states_units():

@@ -1,0 +1,154 @@
+// Bindings of assign (which telescope feeds which pupil position, ranked by the calibrated error on
+// a resolved target) and of the calibrated figures of one assignment from an evaluation.
+// Units: V^2 dimensionless, diameters in mas, baselines in metres, hour angles in hours.
+#include <filesystem>
+
+#include <pybind11/numpy.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "pupilxt/assign.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt::python {
+
+namespace {
+
+// A target as --target reads it: a short form ("ud:2"), a JSON file, or an object of target keys
+// (whose "model" may also be a short form with its numbers: {"model": "ud:2", "declination_deg": 30}).
+Target target_of(const nlohmann::json& value, const std::string& field) {
+  Target t;
+  if (value.is_string()) {
+    const std::string text = value.get<std::string>();
+    if (text.find('/') != std::string::npos || std::filesystem::path(text).extension() == ".json")
+      t.set_from_json(read_json_file(text), "target.");
+    else t.set_model_from_text(text, field);
+    return t;
+  }
+  nlohmann::json keys = value;
+  if (keys.is_object() && keys.contains("model") && keys["model"].is_string() &&
+      keys["model"].get<std::string>().find(':') != std::string::npos) {
+    t.set_model_from_text(keys["model"].get<std::string>(), "target.model");
+    keys.erase("model");
+  }
+  t.set_from_json(keys, "target.");
+  return t;
+}
+
+// The observation {"array", "telescopes", "target", "calibrator"} (a dict or its JSON text);
+// errors name the command line's flags.
+AssignOptions observation_of(const py::object& observation) {
+  const nlohmann::json o = py::isinstance<py::str>(observation) ? nlohmann::json::parse(observation.cast<std::string>())
+                                                                : from_python(observation, "observation");
+  AssignOptions options;
+  const nlohmann::json& array = o.at("array");
+  if (!array.is_object() && !array.is_string()) throw py::type_error("--array: expected a name, a file or a dict, got " + array.dump());
+  options.array = array.is_object() ? Array::from_json(array, "--array") : resolve_array(array.get<std::string>(), "--array");
+  std::vector<std::string> names;
+  for (const auto& t : o.value("telescopes", nlohmann::json::array())) {
+    if (!t.is_string()) throw py::type_error("--telescopes: expected station names, got " + t.dump());
+    names.push_back(t.get<std::string>());
+  }
+  options.telescopes = options.array.telescopes(names, "--telescopes");
+  options.target = target_of(o.at("target"), "--target");
+  options.target.validate("target.");
+  if (o.contains("calibrator") && !o["calibrator"].is_null()) {
+    options.calibrator = target_of(o["calibrator"], "--calibrator");
+    options.calibrator.name = "calibrator";
+  }
+  return options;
+}
+
+// --metric's words, or the JSON's names ("absolute_error", "relative_error", "diameter_bias").
+AssignMetric metric_of(const std::string& text) {
+  if (text == "absolute" || text == "absolute_error") return AssignMetric::absolute_error;
+  if (text == "relative" || text == "relative_error") return AssignMetric::relative_error;
+  if (text == "bias" || text == "diameter_bias") return AssignMetric::diameter_bias;
+  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative or bias");
+}
+
+py::list names_of(const Array& array, const std::vector<int>& stations) {
+  py::list out;
+  for (int s : stations) out.append(array.stations.at(static_cast<std::size_t>(s)).name);
+  return out;
+}
+
+}  // namespace
+
+void bind_assign(py::module_& m) {
+  py::class_<AssignResult>(m, "AssignResult",
+                           "Telescope-to-position assignments ranked by calibrated error; V^2, mas, metres, hours.")
+      .def_property_readonly(
+          "best_telescopes", [](const AssignResult& r) { return names_of(r.options.array, r.best.assignment.telescope_of_position); },
+          "station names by pupil position, best assignment")
+      .def_property_readonly(
+          "worst_telescopes", [](const AssignResult& r) { return names_of(r.options.array, r.worst.assignment.telescope_of_position); },
+          "station names by pupil position, worst assignment scored")
+      .def_property_readonly("best_worst_error", [](const AssignResult& r) { return r.best.assignment.worst_error; },
+                             "largest |calibrated - true V^2| of the best assignment")
+      .def_property_readonly("worst_worst_error", [](const AssignResult& r) { return r.worst.assignment.worst_error; },
+                             "largest |calibrated - true V^2| of the worst assignment scored")
+      .def_property_readonly("hour_angles_h", [](const AssignResult& r) {
+        return py::array_t<double>(static_cast<py::ssize_t>(r.hour_angles_h.size()), r.hour_angles_h.data()); })
+      .def_readonly("method", &AssignResult::method, "\"exhaustive\" or \"local search\"")
+      .def_readonly("permutations", &AssignResult::permutations, "n!")
+      .def_readonly("scored", &AssignResult::scored)
+      .def_readonly("evaluations", &AssignResult::evaluations, "the point-source LayoutEvaluations (target, calibrator)")
+      .def("brief_report", &AssignResult::brief_report)
+      .def("to_json", [](const AssignResult& r) { return to_python(r.to_json()); });
+
+  // The calibrator seen with alpha x factor, as --calibrator-alpha-factor (the name says so).
+  m.def("_calibrator_conditions", [](std::vector<Condition> envelope, const std::string& factor) {
+    const double f = parse_real(factor, "--calibrator-alpha-factor", "a factor in [0.1, 10]");
+    check_range("--calibrator-alpha-factor", f, 0.1, 10);
+    for (auto& c : envelope) {
+      c.alpha *= f;
+      c.name = (c.name.empty() ? "" : c.name + ", ") + "calibrator alpha x " + factor;
+    }
+    return envelope;
+  });
+
+  m.def("_assign",
+        [](const Layout& layout, const std::vector<Condition>& envelope, const std::vector<Condition>& calibrator_envelope,
+           const Sampling& sampling, const py::object& observation, const std::string& metric, int top,
+           int exhaustive_beams, int restarts, const std::string& name, const std::string& checkpoint,
+           const py::object& progress) {
+          if (!calibrator_envelope.empty() && calibrator_envelope.size() != envelope.size())
+            throw InputError("--calibrator-conditions", "has " + std::to_string(calibrator_envelope.size()) + " conditions",
+                             "as many as the target's (" + std::to_string(envelope.size()) + ")");
+          AssignOptions o = observation_of(observation);
+          o.metric = metric_of(metric);
+          o.top = top;
+          o.exhaustive_beams = exhaustive_beams;
+          o.restarts = restarts;
+          o.seed = sampling.seed;
+          o.threads = sampling.threads;
+          o.validate(layout.beam_count());
+          AssignResult result;
+          run_interruptible(
+              [&](const std::atomic<bool>* cancel, ProgressState& state) {
+                EvaluateControl control;
+                control.cancel = cancel;
+                control.checkpoint_path = checkpoint;
+                control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
+                result = assign_telescopes(layout, envelope, calibrator_envelope, sampling, o, control, name);
+              },
+              progress);
+          return result;
+        });
+
+  // evaluate --array/--target's "calibrated" section: telescope k on position k.
+  m.def("_calibrate", [](const LayoutEvaluation& evaluation, const py::object& observation) {
+    const AssignOptions o = observation_of(observation);
+    o.validate(evaluation.layout.beam_count());
+    const std::vector<double> hour_angles = observable_hour_angles(o.array, o.target);
+    std::vector<LeakMatrix> leaks;
+    for (const auto& c : evaluation.per_condition) leaks.push_back(LeakMatrix::from(c));
+    nlohmann::json j = calibrate_assignment(leaks, {}, o, o.telescopes, hour_angles).to_json(o.array);
+    j["array"] = o.array.to_json();
+    j["target"] = o.target.to_json();
+    return to_python(j);
+  });
+}
+
+}  // namespace pupilxt::python
