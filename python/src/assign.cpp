@@ -127,11 +127,8 @@ void bind_assign(py::module_& m) {
           AssignResult result;
           run_interruptible(
               [&](const std::atomic<bool>* cancel, ProgressState& state) {
-                EvaluateControl control;
-                control.cancel = cancel;
-                control.checkpoint_path = checkpoint;
-                control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
-                result = assign_telescopes(layout, envelope, calibrator_envelope, sampling, o, control, name);
+                result = assign_telescopes(layout, envelope, calibrator_envelope, sampling, o,
+                                           evaluate_control(cancel, state, checkpoint), name);
               },
               progress);
           return result;

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <pybind11/pybind11.h>
 
+#include "pupilxt/evaluate.hpp"
 #include "pupilxt/layout.hpp"
 #include "pupilxt/search.hpp"
 
@@ -40,6 +41,10 @@ struct ProgressState {
 // Interrupted) and raises KeyboardInterrupt. Library exceptions are rethrown here.
 void run_interruptible(const std::function<void(const std::atomic<bool>*, ProgressState&)>& work,
                        const py::object& progress);
+
+// The control of a verb run inside run_interruptible: its cancel flag, progress into `state`, and
+// the checkpoint path ("" = none).
+EvaluateControl evaluate_control(const std::atomic<bool>* cancel, ProgressState& state, const std::string& checkpoint = "");
 
 // An optional limit as the decimal text the user gave (None: unset).
 using Decimal = std::optional<std::string>;

@@ -66,6 +66,14 @@ void ProgressState::set(const std::string& stage, long d, long t) {
   changed = true;
 }
 
+EvaluateControl evaluate_control(const std::atomic<bool>* cancel, ProgressState& state, const std::string& checkpoint) {
+  EvaluateControl control;
+  control.cancel = cancel;
+  control.checkpoint_path = checkpoint;
+  control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
+  return control;
+}
+
 void run_interruptible(const std::function<void(const std::atomic<bool>*, ProgressState&)>& work,
                        const py::object& progress) {
   std::atomic<bool> cancel{false};

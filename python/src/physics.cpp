@@ -251,11 +251,8 @@ A bad value raises ValueError naming the field and the accepted range.)doc")
           LayoutEvaluation result;
           run_interruptible(
               [&](const std::atomic<bool>* cancel, ProgressState& state) {
-                EvaluateControl control;
-                control.cancel = cancel;
+                EvaluateControl control = evaluate_control(cancel, state, checkpoint);
                 control.curves = curves;
-                control.checkpoint_path = checkpoint;
-                control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
                 result = evaluate_layout(layout, envelope, sampling, control, name);
               },
               progress);
@@ -307,10 +304,7 @@ A bad value raises ValueError naming the field and the accepted range.)doc")
           RankResult result;
           run_interruptible(
               [&](const std::atomic<bool>* cancel, ProgressState& state) {
-                EvaluateControl control;
-                control.cancel = cancel;
-                control.progress = [&state](const std::string& what, long done, long total) { state.set(what, done, total); };
-                result = rank_layouts(o, control);
+                result = rank_layouts(o, evaluate_control(cancel, state));
               },
               progress);
           return result;
