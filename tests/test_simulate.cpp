@@ -258,7 +258,9 @@ TEST_CASE("bad input: one error naming the parameter and the accepted range") {
       // Beams of a 2-d stop would overlap.
       {"separation", [](TwoBeam& o) { o.separation = 1.5; }},
   };
-  for (const auto& [field, spoil] : cases) {
+  for (const auto& spoiled : cases) {
+    const std::string& field = spoiled.first;   // not a structured binding: clang 14 cannot capture one
+    const auto& spoil = spoiled.second;
     CAPTURE(field);
     auto o = small(3.0);
     spoil(o);

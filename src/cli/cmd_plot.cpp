@@ -53,12 +53,12 @@ void add_passthrough(CLI::App& app, const std::string& name, const std::string& 
 }  // namespace
 
 void add_plot_command(CLI::App& app, CommandContext& context) {
-  add_passthrough(app, "plot", "Plot pupilxt JSON: plot {layout,curve,evaluate,rank} IN.json... -o OUT.png|svg",
+  add_passthrough(app, "plot", "Plot pupilxt JSON: plot {layout,curve,evaluate,rank,assign} IN.json... -o OUT.png|svg",
                   "pupilxt_plot.py", context);
 }
 
 void add_report_command(CLI::App& app, CommandContext& context) {
-  add_passthrough(app, "report", "One self-contained HTML report of a rank (or evaluate) JSON: report RANK.json -o OUT.html",
+  add_passthrough(app, "report", "One self-contained HTML report of a rank (or evaluate, assign) JSON: report RANK.json -o OUT.html",
                   "pupilxt_report.py", context);
 }
 
