@@ -83,6 +83,10 @@ TEST_CASE("sky: disk visibilities agree with a numerical Hankel transform") {
     const double b = baseline_for(x, 2, wavelength_um);
     const double u = 0.6 * b, v = -0.8 * b;
     CHECK(std::abs(uniform.visibility(u, v, wavelength_um) - hankel_disk(x, 0)) < 1e-9);
+    // The Airy formula itself, V = 2 J1(x) / x, on V and on V^2.
+    const double airy = 2 * std::cyl_bessel_j(1.0, x) / x;
+    CHECK(std::abs(uniform.visibility(u, v, wavelength_um) - airy) < 1e-12);
+    CHECK(std::abs(std::norm(uniform.visibility(u, v, wavelength_um)) - airy * airy) < 1e-12);
     CHECK(std::abs(darkened_uniform.visibility(u, v, wavelength_um) - uniform.visibility(u, v, wavelength_um)) < 1e-12);
     CHECK(std::abs(darkened.visibility(u, v, wavelength_um) - hankel_disk(x, 1.5)) < 1e-7);
   }

@@ -48,6 +48,8 @@ class Communicator {
   virtual void broadcast(std::string& bytes) const = 0;
   // Every process's `bytes` at the root, in rank order (root's own first); empty elsewhere.
   virtual std::vector<std::string> gather(const std::string& bytes) const = 0;
+  // Every process's `bytes` joined in rank order, on every process (a gather, then a broadcast).
+  std::string gather_to_all(const std::string& bytes) const;
   // True everywhere when `value` is true on any process.
   virtual bool any(bool value) const = 0;
   // The sum (integers: order-free) and the largest value over processes, everywhere.
@@ -83,10 +85,7 @@ std::vector<T> map_items(const Communicator& processes, std::size_t count, Compu
     const T value = compute(i);
     mine.append(reinterpret_cast<const char*>(&value), sizeof value);
   }
-  std::string all;
-  const std::vector<std::string> parts = processes.gather(mine);
-  for (const auto& part : parts) all += part;  // rank r's items r, r + k, ... in turn
-  processes.broadcast(all);
+  const std::string all = processes.gather_to_all(mine);  // rank r's items r, r + k, ... in turn
   std::size_t at = 0;
   for (std::size_t r = 0; r < k; ++r)
     for (std::size_t i = r; i < count; i += k, at += sizeof(T)) std::memcpy(&results[i], all.data() + at, sizeof(T));

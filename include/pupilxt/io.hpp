@@ -3,10 +3,12 @@
 // Bad input is reported as an InputError naming the field and the accepted range; outputs are
 // written to a temporary file in the same folder and renamed, so a reader never sees half a file.
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -118,5 +120,9 @@ void check_distinct_files(const std::vector<std::pair<std::string, std::string>>
 
 // Reads a whole JSON file; InputError names the file and what is wrong with it.
 nlohmann::json read_json_file(const std::filesystem::path& path);
+
+// The 64-bit FNV-1a hash of `text`: a fixed, platform-independent fingerprint (cache file names,
+// checkpoint checksums), not a cryptographic one.
+std::uint64_t fnv1a_64(std::string_view text);
 
 }  // namespace pupilxt

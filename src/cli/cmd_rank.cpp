@@ -70,7 +70,10 @@ int run_rank(RankCommand& a, const CommandContext& context) {
   const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
     control.cancel = cancel;
     result = rank_layouts(o, control);
-  }, "nothing written (screening curves already finished are cached)", root);
+  }, o.cache_directory.empty() ? std::string("nothing written")
+                                : "nothing written; finished screening curves and verification bins are cached in " +
+                                      o.cache_directory + ", rerun to resume",
+     root);
   if (!finished) return 130;
   if (!root) return 0;  // the root alone writes
   if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());

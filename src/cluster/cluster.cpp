@@ -303,6 +303,13 @@ const Communicator& Communicator::single_process() {
   return one;
 }
 
+std::string Communicator::gather_to_all(const std::string& bytes) const {
+  std::string all;
+  for (const auto& part : gather(bytes)) all += part;
+  broadcast(all);
+  return all;
+}
+
 std::string read_on_root(const Communicator& communicator, const std::function<std::string()>& read,
                          const std::string& field) {
   if (communicator.size() == 1) return read();

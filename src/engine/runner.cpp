@@ -37,10 +37,8 @@ bool nested_within(const nlohmann::json& doc, int levels) {
 }
 
 std::string checkpoint_checksum(const nlohmann::json& bins) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char ch : bins.dump()) h = (h ^ ch) * 1099511628211ULL;
   char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(fnv1a_64(bins.dump())));
   return text;
 }
 
@@ -98,26 +96,32 @@ void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::s
   bins = std::move(read);
 }
 
+std::string read_entry_on_root(const std::string& path, const cluster::Communicator& processes,
+                               bool damaged_is_absent, const std::string& field) {
+  return cluster::read_on_root(processes, [&]() -> std::string {
+    auto damaged = [&](const std::string& why) -> std::string {
+      if (damaged_is_absent) return "";
+      throw InputError(field, path + " is damaged (" + why + ")", "an intact " + field + ", or a new file");
+    };
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) return "";
+    nlohmann::json doc;
+    try {
+      doc = read_json_file(path);
+    } catch (const InputError&) {
+      return damaged("not JSON");
+    }
+    // dump() recurses: a file nested far deeper than any checkpoint would overflow the stack.
+    return nested_within(doc, kMaxCheckpointNesting) ? doc.dump() : damaged("nested too deeply");
+  }, field);
+}
+
 namespace {
 
 void read_checkpoint(const RunControl& c, const cluster::Communicator& processes, std::size_t width, long per_bin,
                      std::vector<BinSums>& bins) {
-  // The root reads; every process parses the same text, so all resume the same bins (or all stop).
-  const std::string text = cluster::read_on_root(processes, [&]() -> std::string {
-    std::error_code ec;
-    if (!std::filesystem::exists(c.checkpoint_path, ec)) return "";
-    nlohmann::json doc;
-    try {
-      doc = read_json_file(c.checkpoint_path);
-    } catch (const InputError&) {
-      if (c.recompute_damaged) return "";
-      throw InputError("checkpoint", c.checkpoint_path + " is damaged (not JSON)", "an intact checkpoint, or a new file");
-    }
-    // dump() recurses: a file nested far deeper than any checkpoint would overflow the stack.
-    if (nested_within(doc, kMaxCheckpointNesting)) return doc.dump();
-    if (c.recompute_damaged) return "";
-    throw InputError("checkpoint", c.checkpoint_path + " is damaged (nested too deeply)", "an intact checkpoint, or a new file");
-  }, "checkpoint");
+  // Every process parses the root's text, so all resume the same bins (or all stop).
+  const std::string text = read_entry_on_root(c.checkpoint_path, processes, c.recompute_damaged, "checkpoint");
   if (text.empty()) return;
   try {
     bins_from_checkpoint(nlohmann::json::parse(text), c, width, per_bin, bins);

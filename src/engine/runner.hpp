@@ -80,6 +80,13 @@ void bins_from_checkpoint(const nlohmann::json& doc, const RunControl& c, std::s
 bool nested_within(const nlohmann::json& doc, int levels);
 inline constexpr int kMaxCheckpointNesting = 64;
 
+// The JSON text of a checkpoint or cache entry, read on the root and shared with every process so
+// that all resume alike: "" when there is no such file. A damaged file (not JSON, or nested deeper
+// than kMaxCheckpointNesting) is "" too when `damaged_is_absent` (an entry computed again);
+// otherwise InputError(field, "PATH is damaged (why)").
+std::string read_entry_on_root(const std::string& path, const cluster::Communicator& processes,
+                               bool damaged_is_absent, const std::string& field);
+
 // Mean and standard error of the mean over bins of per-bin estimates est[bin].
 struct MeanError {
   double mean = 0;

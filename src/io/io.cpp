@@ -206,6 +206,12 @@ nlohmann::json read_json_file(const std::filesystem::path& path) {
   }
 }
 
+std::uint64_t fnv1a_64(std::string_view text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char ch : text) h = (h ^ ch) * 1099511628211ULL;
+  return h;
+}
+
 std::string range_text(double lo, double hi) {
   std::ostringstream s;
   s << "[" << lo << ", " << hi << "]";

@@ -93,16 +93,8 @@ nlohmann::json cache_key(const Condition& condition, const Sampling& o, const Sc
 // The root reads the entry and every process checks the same text, so all agree on a hit.
 bool read_cache(const std::string& path, const nlohmann::json& key, ScreeningCurves& c,
                 const cluster::Communicator& processes) {
-  const std::string text = cluster::read_on_root(processes, [&]() -> std::string {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) return "";
-    try {
-      const nlohmann::json doc = read_json_file(path);
-      return engine::nested_within(doc, engine::kMaxCheckpointNesting) ? doc.dump() : "";
-    } catch (const std::exception&) {
-      return "";  // a damaged entry is simulated again and overwritten
-    }
-  }, "cache");
+  // A damaged entry is simulated again and overwritten.
+  const std::string text = engine::read_entry_on_root(path, processes, true, "cache");
   if (text.empty()) return false;
   nlohmann::json doc;
   try {

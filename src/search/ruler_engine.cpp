@@ -459,10 +459,7 @@ std::vector<std::vector<std::int64_t>> rulers_of_all(std::vector<std::vector<std
     for (const auto& ruler : rulers) bytes.append(reinterpret_cast<const char*>(ruler.data()), record);
     return bytes;
   };
-  std::string all;
-  const std::vector<std::string> parts = processes.gather(pack(mine));
-  for (const auto& part : parts) all += part;
-  processes.broadcast(all);
+  const std::string all = processes.gather_to_all(pack(mine));
   std::vector<std::vector<std::int64_t>> rulers(all.size() / record, std::vector<std::int64_t>(marks));
   for (std::size_t i = 0; i < rulers.size(); ++i) std::memcpy(rulers[i].data(), all.data() + i * record, record);
   return rulers;
