@@ -5,12 +5,14 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 #include <set>
 #include <stdexcept>
 #include <system_error>
 
+#include <vector>
 #include <unistd.h>
 
 #ifdef PUPILXT_HAVE_CFITSIO
@@ -77,8 +79,20 @@ std::string cfitsio_message(int status) {
   char text[FLEN_STATUS] = {};
   fits_get_errstatus(status, text);
   std::string message = std::string(text) + " (cfitsio status " + std::to_string(status) + ")";
+  // cfitsio stacks a long message as pieces of FLEN_ERRMSG - 1 characters and a path as its own
+  // message after "...file:"; each layer of a failed write says the same again. One line, each
+  // message whole and once.
+  std::vector<std::string> said;
   char line[FLEN_ERRMSG] = {};
-  while (fits_read_errmsg(line)) message += std::string("; ") + line;
+  bool continues = false;
+  while (fits_read_errmsg(line)) {
+    if (continues) said.back() += line;
+    else if (!said.empty() && !said.back().empty() && said.back().back() == ':') said.back() += std::string(" ") + line;
+    else said.emplace_back(line);
+    continues = std::strlen(line) == FLEN_ERRMSG - 1;
+  }
+  for (auto m = said.begin(); m != said.end(); ++m)
+    if (std::find(said.begin(), m, *m) == m) message += "; " + *m;
   return message;
 }
 

@@ -319,6 +319,8 @@ def full_disk_cases(binary, scratch, tmpfs, env):
             wrong.append("exit %d, expected 4" % done.returncode)
         if len(lines) != 1 or "error" not in lines[0]:
             wrong.append("stderr is not one error line: %r" % done.stderr[-400:])
+        elif len(set(lines[0].split("; "))) != len(lines[0].split("; ")):
+            wrong.append("the error line says a part twice: %r" % lines[0])  # cfitsio's stacked messages
         if after:
             wrong.append("left %s in the full file system" % after)
         if elsewhere and os.path.exists(elsewhere):
