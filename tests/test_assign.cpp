@@ -79,6 +79,7 @@ TEST_CASE("assign: a point-source target calibrates to exactly V^2 = 1 whatever 
     CHECK(x.v2_true == 1.0);
     CHECK(x.v2_calibrated == 1.0);    // exactly: target and calibrator go through the same sums
     CHECK(x.error == 0.0);
+    CHECK(x.dominant.term == "none");
     for (const auto& c : x.contributions) CHECK(c.error == 0.0);
   }
 }
@@ -104,6 +105,7 @@ TEST_CASE("assign: one leak between two baselines gives the closed-form calibrat
   CHECK(b[0].dominant.error == doctest::Approx(b[0].error).epsilon(1e-14));
   CHECK(b[1].error == 0.0);
   CHECK(b[2].error == 0.0);
+  CHECK(b[1].dominant.term == "none");
   // The parts add up to the error.
   double sum = 0;
   for (const auto& c : b[0].contributions) sum += c.error;

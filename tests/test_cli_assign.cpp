@@ -37,7 +37,10 @@ TEST_CASE("cli assign: the best of 720 CHARA assignments, its JSON agrees with i
   CHECK(std::filesystem::file_size(dir / "best.fits") > 2880);
   // The same assignment through evaluate gives the same calibrated figures.
   std::string telescopes;
-  for (const auto& t : doc["best"]["telescopes"]) telescopes += (telescopes.empty() ? "" : ",") + t.get<std::string>();
+  for (const auto& t : doc["best"]["telescopes"]) {
+    if (!telescopes.empty()) telescopes += ',';
+    telescopes += t.get<std::string>();
+  }
   const auto ejson = dir / "evaluate.json";
   const auto e = run_pupilxt("evaluate --layout chara-mirc-x --no-curves" + kObservation + kTiny + " --telescopes " +
                              telescopes + " --json " + ejson.string());

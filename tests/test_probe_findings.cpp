@@ -40,7 +40,10 @@ std::filesystem::path write_file(const std::filesystem::path& folder, const std:
 // for a prime p >= beams; as a comma list.
 std::string sidon_list(int beams, long long p) {
   std::string list;
-  for (long long k = 0; k < beams; ++k) list += (k ? "," : "") + std::to_string(2 * p * k + k * k % p);
+  for (long long k = 0; k < beams; ++k) {
+    if (k) list += ',';
+    list += std::to_string(2 * p * k + k * k % p);
+  }
   return list;
 }
 
@@ -95,7 +98,10 @@ TEST_CASE("probe 3: a position list longer than a file name is read as a list") 
 TEST_CASE("probe 4: a layout of more than kMaxLayoutBeams beams is refused at once") {
   const auto folder = fresh_temp_folder("probe_beams");
   std::string positions;
-  for (int k = 0; k < 5000; ++k) positions += (k ? "," : "") + std::to_string(k);
+  for (int k = 0; k < 5000; ++k) {
+    if (k) positions += ',';
+    positions += std::to_string(k);
+  }
   const auto file = write_file(folder, "many.json", "{\"positions\": [" + positions + "]}");
   const auto start = std::chrono::steady_clock::now();
   const auto r = run_pupilxt("check --layout " + file.string());

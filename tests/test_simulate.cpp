@@ -73,7 +73,7 @@ TEST_CASE("separable propagation equals the 2-D FFT on the periodic grid and con
   prop.apply(in.data(), out.data(), work.data());
   // Reference: place on the G grid, FFT, transfer function, inverse FFT (double).
   std::vector<cd> grid(static_cast<std::size_t>(g) * g, 0.0);
-  auto at = [g](int x, int y) { return static_cast<std::size_t>(((x % g) + g) % g) * g + ((y % g) + g) % g; };
+  auto at = [](int x, int y) { return static_cast<std::size_t>(((x % g) + g) % g) * g + ((y % g) + g) % g; };
   double energy_in = 0;
   for (int x = -h; x <= h; ++x)
     for (int y = -h; y <= h; ++y) {

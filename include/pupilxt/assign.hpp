@@ -62,7 +62,7 @@ struct CalibratedBaseline {
   double v2_calibrator_true = 1;          // the calibrator's model |V|^2 (1: point source)
   double v2_calibrated = 0, v2_calibrated_stderr = 0;
   double error = 0, relative_error = 0;   // calibrated - true; / true (0 when true = 0)
-  ErrorContribution dominant;             // the largest |part| of the error
+  ErrorContribution dominant;             // the largest |part| of the error ("none" when the error is 0)
   std::vector<ErrorContribution> contributions;   // every part, largest |error| first (details only)
 };
 

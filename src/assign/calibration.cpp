@@ -173,7 +173,8 @@ Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrat
     x.error = x.v2_calibrated - x.v2_true;
     x.relative_error = x.v2_true != 0 ? x.error / x.v2_true : 0;
     x.contributions = contributions(target, calibrator, b, v2, v2c, x.v2_calibrator);
-    x.dominant = x.contributions.front();
+    // No part leaves an error (a point source, a peak no leak reaches): no leak dominates.
+    x.dominant = x.contributions.front().error != 0 ? x.contributions.front() : ErrorContribution{"none", -1, -1, 0.0};
     standard_errors(target, calibrator, shared, b, v2, v2c, x.v2_measured, x.v2_calibrator, x);
     if (std::abs(x.error) > s.worst_error) {
       s.worst_error = std::abs(x.error);

@@ -97,7 +97,8 @@ std::string AssignmentDetail::brief_report(const Array& array) const {
   s << line << "  pos    telescopes  B (m)     V2 true     measured    calibrated  error       rel.        dominant\n";
   for (const auto& x : worst->baselines) {
     std::string dominant = x.dominant.term;
-    if (x.dominant.position_i >= 0) dominant += " " + std::to_string(x.dominant.position_i) + "-" + std::to_string(x.dominant.position_j);
+    if (x.dominant.position_i >= 0)  // appended piece by piece: GCC 12 warns (-Wrestrict, PR 105651) on " " + to_string(...)
+      dominant.append(" ").append(std::to_string(x.dominant.position_i)).append("-").append(std::to_string(x.dominant.position_j));
     std::snprintf(line, sizeof line, "  %d-%d    %-5s %-5s  %7.2f  %.4e  %.4e  %.4e  %+.3e  %+.3e  %s\n", x.position_i, x.position_j,
                   array.stations[x.telescope_i].name.c_str(), array.stations[x.telescope_j].name.c_str(), x.sky_baseline_m,
                   x.v2_true, x.v2_measured, x.v2_calibrated, x.error, x.relative_error, dominant.c_str());
