@@ -316,7 +316,7 @@ std::string read_on_root(const Communicator& communicator, const std::function<s
   std::string message;
   if (communicator.is_root()) {
     try {
-      message = "+" + read();
+      message.assign(1, '+').append(read());  // not "+" + read(): GCC 12 warns on that (-Wrestrict, PR 105651)
     } catch (const std::exception& error) {
       message = std::string("!") + error.what();
       communicator.broadcast(message);
