@@ -11,8 +11,8 @@
 #include <set>
 #include <stdexcept>
 #include <system_error>
-
 #include <vector>
+
 #include <unistd.h>
 
 #ifdef PUPILXT_HAVE_CFITSIO

@@ -17,7 +17,6 @@
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
 #include "pupilxt/version.hpp"
-#include "engine/runner.hpp"
 
 namespace pupilxt::rank {
 
