@@ -317,6 +317,12 @@ if(PUPILXT_PYTHON_TESTS)
   add_test(NAME schemas COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/schema/test_schemas.py
     $<TARGET_FILE:pupilxt> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR}/python)
   set_tests_properties(schemas PROPERTIES LABELS unit TIMEOUT 300)
+  # The floors of docs/architecture.md against every include of src/ and include/ (no arrow up).
+  add_test(NAME floors COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/check_floors.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(floors PROPERTIES LABELS unit TIMEOUT 60)
+  # The hostile probes of issues #13 and #21 replayed against the binary: every case clean.
+  add_test(NAME probe_findings COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/probe_findings.py $<TARGET_FILE:pupilxt>)
+  set_tests_properties(probe_findings PROPERTIES LABELS faults TIMEOUT 600)
   # Python values (conversions, pickling, reprs, threads) and the former interpreter crashes.
   pupilxt_pytest(python_values test_python_values.py)
   # Every public function's arguments swept by hypothesis, 2,000 examples each; a crash of this

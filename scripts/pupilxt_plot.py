@@ -848,12 +848,33 @@ def figure_bytes(fig, fmt_):
     return buf.getvalue()
 
 
+def output_target(path):
+    """Where a file written at `path` lands: a symlink is followed as pupilxt's own outputs follow
+    it (docs/reliability.md), except another account's link in a sticky world-writable folder."""
+    at = path
+    for _ in range(40):
+        try:
+            link = os.lstat(at)
+        except OSError:
+            return at
+        if not stat.S_ISLNK(link.st_mode):
+            return at
+        folder = os.path.dirname(os.path.abspath(at))
+        owner = os.stat(folder)
+        shared = owner.st_mode & stat.S_ISVTX and owner.st_mode & stat.S_IWOTH
+        if shared and link.st_uid not in (os.geteuid(), owner.st_uid):
+            raise OutputError(path, "is a symlink that another account owns in a shared folder: not followed")
+        at = os.path.join(folder, os.readlink(at))
+    raise OutputError(path, "cannot be followed: more than 40 symlinks")
+
+
 def check_output(path, inputs):
     """Fails before any drawing when the output could not be written anyway, or would replace an
     input or something that is not a regular file (a device such as /dev/null, a FIFO, a folder)."""
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):  # an output problem: exit 4, as pupilxt's own outputs (README)
         raise OutputError(path, "cannot write (no such folder)")
+    output_target(path)
     if os.path.lexists(path) and not os.path.isfile(path) and os.path.exists(path):
         raise InputError("-o", f"{path} is not a regular file (accepted: a regular file or a new name)")
     for name in inputs:
@@ -872,6 +893,7 @@ def output_format(path, inputs):
 def write_atomic(path, data):
     """Writes bytes via a temporary file in the same folder, so a reader never sees a partial
     file and an error leaves any previous file untouched."""
+    path = output_target(path)
     folder = os.path.dirname(os.path.abspath(path))
     try:
         fd, tmp = tempfile.mkstemp(dir=folder, prefix=".tmp-", suffix=os.path.basename(path))

@@ -59,7 +59,7 @@ TEST_CASE("search command: bad input is one line naming the option, exit 2") {
                        Case{"search --beams 5 --max-length 9", "--max-length"},
                        Case{"search --beams 5 --max-length 10", "--max-length"},  // exhausted: none fits
                        Case{"search --beams 5 --limit 0", "--limit"},
-                       Case{"search --beams 16", "--max-length"},  // hours: asks for a bound
+                       Case{"search --beams 16", "bound it with max_length"},  // hours: asks for a bound (by its key)
                        Case{"search --beams 5 --slack 1 --max-length 12", "--slack"}}) {
     CAPTURE(c.arguments);
     const auto result = run_pupilxt(std::string(c.arguments) + " --quiet");

@@ -64,7 +64,7 @@ TEST_CASE("simulate: bad input is a one-line error naming the parameter, exit 2"
   for (const Case& c : {Case{"--alpha 25", "alpha"}, Case{"--beta 0.5", "beta"}, Case{"--beta wide", "--beta"},
                         Case{"--delta 2", "delta"}, Case{"--gamma 5", "gamma"}, Case{"--tiptilt 2", "tiptilt"},
                         Case{"--realisations 10 --bins 3", "bins"},
-                        Case{"--remove-modes 9..3", "remove_modes"}}) {
+                        Case{"--remove-modes 9..3", "--remove-modes"}}) {
     const bool counts = c.args.find("--bins") != std::string::npos;
     const auto r = run_pupilxt("simulate --pupil-px 24 " + std::string(counts ? "" : "--realisations 4 --bins 2 ") + c.args);
     INFO(c.args << " -> " << r.output);
@@ -79,7 +79,7 @@ TEST_CASE("simulate: a run that cannot fit in memory is exit 5, naming the grid"
   INFO(r.output);
   CHECK(r.status == 5);
   CHECK(count_lines(r.output) == 1);
-  CHECK(r.output.find("propagation_grid") != std::string::npos);
+  CHECK(r.output.find("--propagation-grid: needs about") != std::string::npos);  // the key said as the flag typed
 }
 
 TEST_CASE("simulate --no-atmosphere gives the deterministic curve and a summary") {

@@ -70,3 +70,29 @@ TEST_CASE("bad physical conditions name the field") {
   CHECK_THROWS_WITH_AS(physical_conditions_from_json({{"wavelenght_um", 2.2}}, "conditions"),
                        doctest::Contains("conditions.wavelenght_um"), InputError);
 }
+
+TEST_CASE("a condition giving physical and alpha, delta, gamma or deltas is refused, naming the key (#21 item 9)") {
+  const nlohmann::json physical = {{"telescope_diameter_m", 1.4},
+                                   {"legs", {{{"beam_diameter_m", 0.095}, {"length_per_beam_m", {100, 50, 20}}}}}};
+  for (const char* key : {"alpha", "delta", "gamma", "deltas"}) {
+    nlohmann::json doc = {{"physical", physical}, {key, key == std::string("deltas") ? nlohmann::json{0.1, 0.2} : nlohmann::json(0.5)}};
+    const std::string says = std::string("conditions[0].") + key + ": is given together with \"physical\"";
+    CHECK_THROWS_WITH_AS(Condition::from_json(doc, "conditions[0]"), doctest::Contains(says.c_str()), InputError);
+  }
+  CHECK_NOTHROW(Condition::from_json({{"physical", physical}, {"beta", 3}}, "c"));
+  CHECK_NOTHROW(Condition::from_json({{"alpha", 2}, {"delta", 0.3}}, "c"));
+}
+
+TEST_CASE("a preset's name labels the preset only: a changed member gives the parameters (#21 item 9)") {
+  Condition c = Condition::mroi_worst_case();
+  CHECK(c.label() == "MROI worst case");
+  c.alpha = 5;
+  CHECK(c.label().rfind("atmosphere alpha 5 beta 2", 0) == 0);
+  CHECK(c.to_json(2)["name"] == c.label());
+  c.alpha = Condition{}.alpha;
+  CHECK(c.label() == "MROI worst case");
+  c.pinhole = true;
+  CHECK(c.label() != "MROI worst case");
+  c.name = "my site";  // a user's own name stays whatever the physics
+  CHECK(c.label() == "my site");
+}

@@ -19,6 +19,8 @@
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
 #include "engine/engine.hpp"
+#include "engine/lowering.hpp"
+#include "pupilxt/fields.hpp"
 
 using namespace pupilxt;
 using namespace pupilxt::testing;
@@ -33,19 +35,19 @@ const BaselineCrosstalk& baseline_at(const LayoutEvaluation& e, double f) {
 
 // |sum of the terms|^2 against the combiner's own |MTF|^2 at every resolved lag.
 double worst_term_sum_error(bool pinhole, bool stop) {
-  engine::EngineConfig c;
-  c.pupil_px = 16;
-  c.alpha = 4;
-  c.stop = stop;
-  c.beta = stop ? 2 : 0;
-  c.beams = {{0, propagation::lambda_z_px2(0.4, 16)}, {32, propagation::lambda_z_px2(0.2, 16)},
-             {80, propagation::lambda_z_px2(0.3, 16)}};
-  c.image_grid = 5080;
-  c.frequencies = 400;
-  c.pinhole = pinhole;
-  c.pinhole_radius_px = 1.22 * 5080 / 16.0;
-  c.grid = engine::automatic_propagation_grid(c);
-  for (int k = 0; k < 400; k += 3) c.term_lags.push_back(k);
+  Condition condition;  // alpha 4, three propagations, no tip/tilt removal
+  condition.alpha = 4;
+  condition.tiptilt = 0;
+  condition.beta = stop ? 2 : kInfinity;
+  condition.deltas = {0.4, 0.2, 0.3};
+  condition.pinhole = pinhole;
+  Sampling sampling;
+  sampling.pupil_px = 16;
+  sampling.image_grid = 5080;
+  engine::LoweringRequest request;
+  request.frequencies = 400;
+  for (int k = 0; k < 400; k += 3) request.term_lags.push_back(k);
+  const engine::EngineConfig c = engine::engine_config({0, 32, 80}, condition, sampling, request);
   const engine::Engine engine(c);
   auto ws = engine.make_workspace();
   std::vector<double> mtf2(400);

@@ -15,6 +15,8 @@
 #include "images/snapshot.hpp"
 #include "pupilxt/io.hpp"
 #include "engine/engine.hpp"
+#include "engine/lowering.hpp"
+#include "pupilxt/fields.hpp"
 
 using namespace pupilxt;
 using images::FitsCard;
@@ -34,18 +36,18 @@ fs::path fresh_dir(const std::string& name) {
 // d = 24 px, beams at 0 and 48 px, no atmosphere, no propagation (lambda z = 0). N = 129 image
 // pixels per period, so a 129-pixel PSF is one whole period of the discrete transform.
 engine::EngineConfig small_config(bool stop, bool pinhole) {
-  engine::EngineConfig c;
-  c.pupil_px = 24;
-  c.atmosphere = false;
-  c.stop = stop;
-  c.beta = 2;
-  c.beams = {{0, 0.0}, {48, 0.0}};
-  c.grid = 256;
-  c.pinhole = pinhole;
-  c.pinhole_radius_px = 10.5;
-  c.image_grid = 129;
-  c.frequencies = 64;
-  return c;
+  Condition condition;
+  condition.mode = BeamModel::classical;
+  condition.beta = stop ? 2 : kInfinity;
+  condition.pinhole = pinhole;
+  condition.pinhole_radius = 10.5 * 24 / 129.0;  // 10.5 image px
+  Sampling sampling;
+  sampling.pupil_px = 24;
+  sampling.propagation_grid = 256;
+  sampling.image_grid = 129;
+  engine::LoweringRequest request;
+  request.frequencies = 64;
+  return engine::engine_config({0, 48}, condition, sampling, request);
 }
 
 bool inside_pupil(int x, int y, int d) { return static_cast<double>(x) * x + static_cast<double>(y) * y < d * d / 4.0; }

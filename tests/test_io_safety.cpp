@@ -332,3 +332,30 @@ TEST_CASE("state: a cache entry carries a checksum; an implausible one is recomp
   CHECK_FALSE(reads(mended([](auto& c) { c.realisations = 1; })));        // not the key's 100
   CHECK(reads(mended([](auto& c) { c.pair_v2[2][1] = 900.0; })));          // large but possible
 }
+
+TEST_CASE("io: an output symlink is followed (the link stays, its target gets the file); another account's link in a sticky shared folder is refused before any work") {
+  const fs::path folder = fresh_temp_folder("io_follow");
+  fs::create_directories(folder / "results");
+  put(folder / "results" / "latest.json", "old");
+  fs::create_symlink("results/latest.json", folder / "out.json");
+  const CliResult r = run_pupilxt("simulate" + kSmall + " --json " + (folder / "out.json").string());
+  CAPTURE(r.output);
+  CHECK(r.status == 0);
+  CHECK(fs::symlink_status(folder / "out.json").type() == fs::file_type::symlink);
+  CHECK(has(read(folder / "results" / "latest.json"), "\"command\": \"simulate\""));
+  CHECK(temporaries_in(folder) == 0);
+  if (::geteuid() == 0) {  // only root can make a link another account owns
+    const fs::path shared = folder / "shared";
+    fs::create_directories(shared);
+    fs::permissions(shared, fs::perms::all | fs::perms::sticky_bit);
+    put(folder / "victim", "precious");
+    fs::create_symlink(folder / "victim", shared / "o.json");
+    REQUIRE(::lchown((shared / "o.json").c_str(), 65534, 65534) == 0);
+    const std::string checkpoint = (folder / "run.ckpt").string();
+    expect_refusal(run_pupilxt("simulate" + kSmall + " --checkpoint " + checkpoint + " --json " + (shared / "o.json").string()), 4,
+                   "o.json", "another account owns");
+    CHECK(read(folder / "victim") == "precious");
+    CHECK_FALSE(fs::exists(checkpoint));
+  }
+  fs::remove_all(folder);
+}

@@ -140,7 +140,7 @@ TEST_CASE("probe 6: --threads -1 and a directory as --config say what is accepte
 TEST_CASE("probe 8: an explicit image grid smaller than the layout needs is refused") {
   const std::string run = "evaluate --layout 0,2,6 --no-atmosphere --pinhole --pupil-px 16 --quiet --image-grid ";
   const auto r = run_pupilxt(run + "64");
-  check_one_line_error(r, "image_grid", "px is smaller than this layout needs");
+  check_one_line_error(r, "--image-grid", "px is smaller than this layout needs");
   CHECK(has(r.output, ">= 386 px"));
   CHECK(run_pupilxt(run + "386").status == 0);
 }

@@ -82,7 +82,7 @@ TEST_CASE("rank: a search listing more candidates than the memory limit holds is
   o.sampling = small_options(8, 16);
   o.sampling.memory_limit_gib = 0.15;  // the engine fits; ~17,000 candidates do
   o.cache_directory = "";
-  CHECK_THROWS_WITH_AS(rank_layouts(o), doctest::Contains("--max-length: lists more than"), ResourceError);
+  CHECK_THROWS_WITH_AS(rank_layouts(o), doctest::Contains("max_length: lists more than"), ResourceError);
 }
 
 TEST_CASE("screening curves are cached and read back identically") {

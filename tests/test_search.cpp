@@ -296,7 +296,7 @@ TEST_CASE("search: --max-length lists every length up to it, and a too short one
   CHECK_THROWS_AS(options.validate(), pupilxt::InputError);
 }
 
-TEST_CASE("search: a listing beyond the memory limit is refused at once, naming --max-length (issue #21)") {
+TEST_CASE("search: a listing beyond the memory limit is refused at once, naming max_length (issue #21)") {
   // 4 beams up to 300 steps: about a million layouts, GBs of JSON. A 20 MiB limit holds ~2,300.
   SearchOptions options = plain(4);
   options.max_length = decimal("300");
@@ -308,7 +308,7 @@ TEST_CASE("search: a listing beyond the memory limit is refused at once, naming 
   } catch (const pupilxt::ResourceError& e) {
     message = e.what();
   }
-  CHECK(message.starts_with("--max-length: lists more than "));
+  CHECK(message.starts_with("max_length: lists more than "));  // the key: each front end spells it
   CHECK(message.find("--memory-limit") != std::string::npos);
   CHECK(message.find('\n') == std::string::npos);
   // Refused from the first windows, not after listing everything (which takes minutes).
@@ -322,7 +322,7 @@ TEST_CASE("search: a listing beyond the memory limit is refused at once, naming 
   CHECK(marks_of(pupilxt::search_layouts(options)) == brute_force(4, {}, 14));  // the optimum 6 + 14
   options.max_length.reset();
   options.slack = decimal("300");
-  CHECK_THROWS_WITH_AS(pupilxt::search_layouts(options), doctest::Contains("--slack: lists more than"),
+  CHECK_THROWS_WITH_AS(pupilxt::search_layouts(options), doctest::Contains("slack: lists more than"),
                        pupilxt::ResourceError);
   options.memory_limit_gib = -1;
   CHECK_THROWS_AS(options.validate(), pupilxt::InputError);
@@ -338,30 +338,30 @@ TEST_CASE("search: bad options name the option") {
     return std::string("(accepted)");
   };
   SearchOptions options = plain(1);
-  CHECK(field_of(options) == "--beams");
+  CHECK(field_of(options) == "beams");
   options = plain(pupilxt::kMaxSearchBeams + 1);
-  CHECK(field_of(options) == "--beams");
+  CHECK(field_of(options) == "beams");
   options = plain(5);
   options.grid_step = Rational{0, 1};
-  CHECK(field_of(options) == "--grid");
+  CHECK(field_of(options) == "grid");
   options = plain(5);
   options.min_spacing = decimal("1.5");
-  CHECK(field_of(options) == "--min-spacing");
+  CHECK(field_of(options) == "min_spacing");
   options = plain(5);
   options.max_length = decimal("20");
   options.slack = decimal("1");
-  CHECK(field_of(options) == "--slack");
+  CHECK(field_of(options) == "slack");
   options = plain(5);
   options.limit = 0;
-  CHECK(field_of(options) == "--limit");
+  CHECK(field_of(options) == "limit");
   // An unbounded search that would run for hours is refused; --max-length lifts the refusal.
   options = plain(16);
-  CHECK(field_of(options) == "--beams");
+  CHECK(field_of(options) == "beams");
   options.max_length = decimal("200");
   CHECK(field_of(options) == "(accepted)");
   options = plain(14);
   options.gap = decimal("8");
-  CHECK(field_of(options) == "--beams");
+  CHECK(field_of(options) == "beams");
   CHECK(field_of(plain(14)) == "(accepted)");
 }
 

@@ -178,7 +178,12 @@ def silent_cases(work):
     legs = path("legs.json", '{"legs": [{"beam_diameter_m": 0.1, "length_per_beam_m": [10, 20], "lenght": 3}]}')
     nan = path("nan.json", '{"positions": [0, NaN, 3]}')
     text = path("text.json", '{"positions": [0, "2", 3]}')
+    physical = '{"legs": [{"beam_diameter_m": 0.095, "length_per_beam_m": [100, 50, 20]}]}'
+    both = path("both.json", '{"physical": %s, "alpha": 5}' % physical)
+    envelope = path("envelope.json", '[{"physical": %s, "deltas": [0.1, 0.2, 0.3]}]' % physical)
     return [
+        ("silent", ["evaluate", "--layout", "0,2,5", "--config", both] + SMALL, 2, {}),
+        ("silent", ["evaluate", "--layout", "0,2,5", "--conditions", envelope] + SMALL, 2, {}),
         ("silent", ["conditions", "--wavelength", "0x10"], 2, {}),
         ("silent", ["conditions", "--r0", "-0.1"], 2, {}),
         ("silent", ["conditions", "--r0", "nan"], 2, {}),

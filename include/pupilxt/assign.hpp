@@ -108,6 +108,9 @@ constexpr double kDefaultSpectralResolution = 50;
 // leak cancelled by the calibrator) would otherwise get an infinite weight in a fit.
 constexpr double kVis2ErrFloor = 1e-5;
 const char* to_string(AssignMetric metric);
+// A metric from its short word (absolute, relative, bias: the flag's and keyword's) or its JSON
+// name (to_string's); InputError(field) for any other text.
+AssignMetric assign_metric_from_text(const std::string& text, const std::string& field = "metric");
 
 struct AssignOptions {
   Array array;

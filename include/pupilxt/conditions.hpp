@@ -48,11 +48,15 @@ struct Condition {
   // InputError naming `prefix` + the JSON key and the accepted range; `beams` checks the deltas'
   // count. An empty prefix names the bare key.
   void validate(int beams, const std::string& prefix = "condition.") const;
-  std::string label() const;        // name, or "atmosphere alpha 3.14 beta 2 ..." when unnamed
+  // name, or "atmosphere alpha 3.14 beta 2 ..." when unnamed or a preset's name whose physics changed
+  std::string label() const;
   nlohmann::json to_json(int beams) const;
   // Keys as in to_json (deltas, delta + gamma, ...); a "physical" object is converted with
   // to_dimensionless. Unknown keys are an InputError naming `field`.key.
   static Condition from_json(const nlohmann::json& document, const std::string& field);
+  // "physical" sets alpha, delta, gamma and the deltas: an object giving it with any of them is
+  // contradictory, an InputError naming `prefix` + the key.
+  static void check_physical_alone(const nlohmann::json& object, const std::string& prefix);
   // Sets the one key `key` from `value`; false when `key` is not a condition key.
   bool set_from_json(const std::string& key, const nlohmann::json& value, const std::string& field);
   // The keys from_json accepts, for error messages.

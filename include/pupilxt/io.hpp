@@ -43,6 +43,10 @@ class OutputError : public std::runtime_error {
 class ResourceError : public std::runtime_error {
  public:
   ResourceError(const std::string& field, const std::string& problem, const std::string& remedy = "");
+  const std::string& field() const { return field_; }
+
+ private:
+  std::string field_;
 };
 
 // Thrown by a long run (simulate, evaluate, rank) stopped through its cancel flag; the finished

@@ -14,6 +14,9 @@ namespace pupilxt {
 
 // Threads of any run: 0 = all cores (threads_used), else a count; never changes a result bit.
 inline constexpr Range kThreadsRange{.lo = 1, .hi = 1024, .special = 0, .special_text = "all cores"};
+// Every memory limit's range (a run's, a listing's): 0 stands for 90 % of the memory available.
+inline constexpr Range kMemoryLimitRange{.lo = 0, .lo_open = true, .unit = "GiB", .special = 0,
+                                         .special_text = "90 % of what is available"};
 
 struct Sampling {
   int pupil_px = 120;               // d, pixels across a beam, [8, 1024]

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pupilxt/cluster.hpp"
+#include "pupilxt/fields.hpp"
 #include "pupilxt/layout.hpp"
 
 namespace pupilxt {
@@ -48,9 +49,12 @@ struct SearchOptions {
   // them as they ask; the result is the same for any count. Null: this process alone.
   const cluster::Communicator* communicator = nullptr;
 
-  // Throws InputError(field, problem, accepted range) for anything the search cannot run, including
-  // a search that would obviously take hours (it then asks for --max-length).
+  // Throws InputError(key, problem, accepted range) for anything the search cannot run, including
+  // a search that would obviously take hours (it then asks for max_length).
   void validate() const;
+  // Every parameter once (key, member, range, help): validate's range checks, the search flags'
+  // help, the docs' table (`pupilxt schema --table search`).
+  static Table<SearchOptions> field_table();
   // The query echoed in the JSON document, in beam diameters: beams, grid, min_spacing,
   // min_baseline, gap (unset limits as the one grid step they mean), max_length, slack, limit
   // (null when unset). InputError when a limit is off the grid (as validate()).

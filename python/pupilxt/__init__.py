@@ -95,6 +95,16 @@ __all__ = [
 ]
 
 
+def _optional_module(name, needed_by):
+    """The optional module `name` (pandas, xarray: not dependencies of pupilxt), or an ImportError
+    saying which call needs it and the Debian package that provides it."""
+    import importlib
+    try:
+        return importlib.import_module(name)
+    except ImportError as error:
+        raise ImportError("%s needs %s (apt-get install python3-%s)" % (needed_by, name, name)) from error
+
+
 def _decimal(value, field, grid="0.01"):
     # Exact decimal text; a computed real within 1e-9 of a multiple of `grid` is that multiple.
     return None if value is None else _pupilxt._decimal(value, field, grid)
@@ -120,13 +130,13 @@ def _real(value, field):
 
 def _search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack):
     # The limits as the exact decimal text the library parses, named by the CLI's flags.
-    step = _decimal(grid, "--grid")
-    return (_integer(beams, "--beams"), step, _decimal(min_spacing, "--min-spacing", step),
-            _decimal(min_baseline, "--min-baseline", step), _decimal(gap, "--gap", step),
-            _decimal(max_length, "--max-length", step), _decimal(slack, "--slack", step))
+    step = _decimal(grid, "grid")
+    return (_integer(beams, "beams"), step, _decimal(min_spacing, "min_spacing", step),
+            _decimal(min_baseline, "min_baseline", step), _decimal(gap, "gap", step),
+            _decimal(max_length, "max_length", step), _decimal(slack, "slack", step))
 
 
-def _as_layout(value, field="--layout"):
+def _as_layout(value, field="layout"):
     if isinstance(value, Layout):
         return value
     if isinstance(value, (str, _os.PathLike)):
@@ -184,8 +194,8 @@ def search(beams, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     ------
     ValueError
         A bad value, e.g. `beams` outside 2..24 or a length that is not a multiple of `grid`: the
-        command line's one-line message, naming the parameter by its flag (``--beams``, ``--grid``,
-        ``--min-spacing``, ...) and the accepted range.
+        the library's one-line message, naming the parameter by its keyword (``beams``, ``grid``,
+        ``min_spacing``, ...) and the accepted range.
     TypeError
         A wrong type, e.g. a non-integral `beams`, `limit` or `threads`.
 
@@ -204,7 +214,7 @@ def search(beams, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     [[0.0, 1.0, 4.0, 6.0]]
     """
     return _pupilxt._search(*_search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack),
-                            _integer(limit, "--limit"), _integer(threads, "--threads"))
+                            _integer(limit, "limit"), _integer(threads, "threads"))
 
 
 def check(layout, *, grid=1, min_spacing=None, min_baseline=None, gap=None, optimum="auto", threads=0):
@@ -245,7 +255,7 @@ def check(layout, *, grid=1, min_spacing=None, min_baseline=None, gap=None, opti
     ------
     ValueError
         A bad value (an unreadable layout, a position off the grid, an unknown `optimum`): the
-        one-line message naming the parameter (``--layout``, ``--grid``, ``--optimum``, ...) and the
+        one-line message naming the parameter (``layout``, ``grid``, ``optimum``, ...) and the
         accepted range.
     TypeError
         A wrong type, e.g. a non-integral `threads`.
@@ -264,13 +274,13 @@ def check(layout, *, grid=1, min_spacing=None, min_baseline=None, gap=None, opti
     ['baseline 1 is repeated: beams 0-1 and beams 1-2']
     """
     given = layout if isinstance(layout, Layout) else None
-    step = _decimal(grid, "--grid")
+    step = _decimal(grid, "grid")
     argument = "" if given is not None else (
         _os.fspath(layout) if isinstance(layout, (str, _os.PathLike))
-        else ",".join(_pupilxt._decimal(x, "--layout", step) for x in layout))
-    return _pupilxt._check(argument, given, step, _decimal(min_spacing, "--min-spacing", step),
-                           _decimal(min_baseline, "--min-baseline", step), _decimal(gap, "--gap", step),
-                           optimum, _integer(threads, "--threads"))
+        else ",".join(_pupilxt._decimal(x, "layout", step) for x in layout))
+    return _pupilxt._check(argument, given, step, _decimal(min_spacing, "min_spacing", step),
+                           _decimal(min_baseline, "min_baseline", step), _decimal(gap, "gap", step),
+                           optimum, _integer(threads, "threads"))
 
 
 def layout(argument, *, grid=None):
@@ -314,7 +324,7 @@ def layout(argument, *, grid=None):
     'mroi-fourier'
     """
     argument = _os.fspath(argument)
-    result = _pupilxt._resolve_layout(argument, grid, "--layout")
+    result = _pupilxt._resolve_layout(argument, grid, "layout")
     result.name = argument if ("," not in argument and not _os.path.exists(argument)) else ""
     return result
 
@@ -549,7 +559,7 @@ def simulate(condition=None, sampling=None, *, separation=0.0, progress=False, c
     sampling = Sampling() if sampling is None else sampling
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._simulate(
-        condition, sampling, _real(separation, "--separation"), reporter, handle)), comm)
+        condition, sampling, _real(separation, "separation"), reporter, handle)), comm)
 
 
 def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=False, checkpoint=None, comm=None):
@@ -726,7 +736,7 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     limits = _search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack)
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._rank(
-        *limits, layouts, names, conditions, sampling, _integer(top, "--top"), _integer(verify, "--verify"),
+        *limits, layouts, names, conditions, sampling, _integer(top, "top"), _integer(verify, "verify"),
         cache_directory, reporter, handle)), comm)
 
 
@@ -815,7 +825,7 @@ def assign(layout, array, target, *, telescopes=None, calibrator=None, condition
     ValueError
         A bad value, e.g. both `calibrator_conditions` and `calibrator_alpha_factor`, an unknown
         station, array or target model: the one-line message naming the parameter
-        (``--calibrator-alpha-factor``, ``--telescopes``, ...) and the accepted range.
+        (``calibrator_alpha_factor``, ``telescopes``, ...) and the accepted range.
     TypeError
         A wrong type, e.g. a station name that is not a string, a number as `target`, `comm` not an
         mpi4py communicator.
@@ -839,11 +849,11 @@ def assign(layout, array, target, *, telescopes=None, calibrator=None, condition
     layout_value = _as_layout(layout)
     envelope = _envelope(conditions)
     if calibrator_conditions is not None and calibrator_alpha_factor is not None:
-        raise ValueError("--calibrator-alpha-factor: excludes --calibrator-conditions "
+        raise ValueError("calibrator_alpha_factor: excludes calibrator_conditions "
                          "(accepted: one of the two)")
     if calibrator_alpha_factor is not None:
         calibrator_envelope = _pupilxt._calibrator_conditions(
-            envelope, _pupilxt._decimal(calibrator_alpha_factor, "--calibrator-alpha-factor"))
+            envelope, _pupilxt._decimal(calibrator_alpha_factor, "calibrator_alpha_factor"))
     else:
         calibrator_envelope = [] if calibrator_conditions is None else _envelope(calibrator_conditions)
     sampling = Sampling() if sampling is None else sampling
@@ -851,8 +861,8 @@ def assign(layout, array, target, *, telescopes=None, calibrator=None, condition
     observation = _observation(array, target, telescopes, calibrator)
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._assign(
-        layout_value, envelope, calibrator_envelope, sampling, observation, metric, _integer(top, "--top"),
-        _integer(exhaustive_beams, "--exhaustive-beams"), _integer(restarts, "--restarts"), name,
+        layout_value, envelope, calibrator_envelope, sampling, observation, metric, _integer(top, "top"),
+        _integer(exhaustive_beams, "exhaustive_beams"), _integer(restarts, "restarts"), name,
         "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle)), comm)
 
 
@@ -932,10 +942,7 @@ _BASELINE_COLUMNS = ("spatial_frequency", "u_m", "v_m", "sky_baseline_m", "v2_tr
 
 def _calibration_frame(document):
     # One row per snapshot x baseline of a calibrate() document.
-    try:
-        import pandas
-    except ImportError as error:
-        raise ImportError("calibrate(as_frame=True) needs pandas (apt-get install python3-pandas)") from error
+    pandas = _optional_module("pandas", "calibrate(as_frame=True)")
     nan = float("nan")
     rows = []
     for snapshot in document["snapshots"]:
@@ -982,10 +989,7 @@ def _to_pandas(self):
     >>> frame = evaluation.to_pandas()  # doctest: +SKIP
     >>> frame["delta_v2"].max()  # doctest: +SKIP
     """
-    try:
-        import pandas
-    except ImportError as error:
-        raise ImportError("LayoutEvaluation.to_pandas needs pandas (apt-get install python3-pandas)") from error
+    pandas = _optional_module("pandas", "LayoutEvaluation.to_pandas")
     pairs = self.beam_pairs
     return pandas.DataFrame({
         "beam_i": [p[0] for p in pairs], "beam_j": [p[1] for p in pairs],
@@ -1144,10 +1148,7 @@ def _to_xarray(self):
     >>> dataset = evaluation.to_xarray()  # doctest: +SKIP
     >>> dataset["delta_v2"].max()  # doctest: +SKIP
     """
-    try:
-        import xarray
-    except ImportError as error:
-        raise ImportError("LayoutEvaluation.to_xarray needs xarray (apt-get install python3-xarray)") from error
+    xarray = _optional_module("xarray", "LayoutEvaluation.to_xarray")
     pairs = self.beam_pairs
     columns = ("v2_own", "v2_measured", "delta_v2", "delta_v2_stderr", "dc")
     return xarray.Dataset(

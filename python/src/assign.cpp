@@ -43,30 +43,24 @@ AssignOptions observation_of(const py::object& observation) {
                                                                 : from_python(observation, "observation");
   AssignOptions options;
   const nlohmann::json& array = o.at("array");
-  if (!array.is_object() && !array.is_string()) throw py::type_error("--array: expected a name, a file or a dict, got " + array.dump());
-  options.array = array.is_object() ? Array::from_json(array, "--array") : resolve_array(array.get<std::string>(), "--array");
+  if (!array.is_object() && !array.is_string()) throw py::type_error("array: expected a name, a file or a dict, got " + array.dump());
+  options.array = array.is_object() ? Array::from_json(array, "array") : resolve_array(array.get<std::string>(), "array");
   std::vector<std::string> names;
   for (const auto& t : o.value("telescopes", nlohmann::json::array())) {
-    if (!t.is_string()) throw py::type_error("--telescopes: expected station names, got " + t.dump());
+    if (!t.is_string()) throw py::type_error("telescopes: expected station names, got " + t.dump());
     names.push_back(t.get<std::string>());
   }
-  options.telescopes = options.array.telescopes(names, "--telescopes");
-  options.target = target_of(o.at("target"), "--target");
+  options.telescopes = options.array.telescopes(names, "telescopes");
+  options.target = target_of(o.at("target"), "target");
   options.target.validate("target.");
   if (o.contains("calibrator") && !o["calibrator"].is_null()) {
-    options.calibrator = target_of(o["calibrator"], "--calibrator");
+    options.calibrator = target_of(o["calibrator"], "calibrator");
     options.calibrator.name = "calibrator";
   }
   return options;
 }
 
-// --metric's words, or the JSON's names ("absolute_error", "relative_error", "diameter_bias").
-AssignMetric metric_of(const std::string& text) {
-  if (text == "absolute" || text == "absolute_error") return AssignMetric::absolute_error;
-  if (text == "relative" || text == "relative_error") return AssignMetric::relative_error;
-  if (text == "bias" || text == "diameter_bias") return AssignMetric::diameter_bias;
-  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative or bias");
-}
+AssignMetric metric_of(const std::string& text) { return assign_metric_from_text(text); }
 
 // evaluate --array/--target's "calibrated" section: telescope k on position k.
 AssignmentDetail calibrated_of(const LayoutEvaluation& evaluation, const AssignOptions& o) {
@@ -150,7 +144,7 @@ void bind_assign(py::module_& m) {
            int exhaustive_beams, int restarts, const std::string& name, const std::string& checkpoint,
            const py::object& progress, const std::optional<long long>& comm) {
           if (!calibrator_envelope.empty() && calibrator_envelope.size() != envelope.size())
-            throw InputError("--calibrator-conditions", "has " + std::to_string(calibrator_envelope.size()) + " conditions",
+            throw InputError("calibrator_conditions", "has " + std::to_string(calibrator_envelope.size()) + " conditions",
                              "as many as the target's (" + std::to_string(envelope.size()) + ")");
           AssignOptions o = observation_of(observation);
           o.metric = metric_of(metric);

@@ -19,7 +19,7 @@ std::optional<Rational> optional_rational(const Decimal& text, const std::string
   return Rational::parse(*text, field);
 }
 
-Rational grid_step(const std::string& text) { return parse_grid_step(text, "--grid"); }
+Rational grid_step(const std::string& text) { return parse_grid_step(text, "grid"); }
 
 std::int64_t limit_in_steps(const std::optional<std::string>& text, const Rational& step, const std::string& field) {
   if (!text) return 1;
@@ -39,20 +39,23 @@ SearchOptions search_options(int beams, const std::string& grid, const Decimal& 
   SearchOptions o;
   o.beams = beams;
   o.grid_step = grid_step(grid);
-  o.min_spacing = optional_rational(min_spacing, "--min-spacing");
-  o.min_baseline = optional_rational(min_baseline, "--min-baseline");
-  o.gap = optional_rational(gap, "--gap");
-  o.max_length = optional_rational(max_length, "--max-length");
-  o.slack = optional_rational(slack, "--slack");
+  o.min_spacing = optional_rational(min_spacing, "min_spacing");
+  o.min_baseline = optional_rational(min_baseline, "min_baseline");
+  o.gap = optional_rational(gap, "gap");
+  o.max_length = optional_rational(max_length, "max_length");
+  o.slack = optional_rational(slack, "slack");
   return o;
 }
 
-void bind_layouts(py::module_& m) {
+namespace {
+
+// Layout: positions on an exact grid, its figures, value semantics; the catalogue's readers.
+void bind_layout_type(py::module_& m) {
   py::class_<Layout>(m, "Layout", py::dynamic_attr(),
                     "Beam positions of a combiner, in beam diameters d, on a grid of rational step; first beam at 0.")
       .def(py::init([](const py::object& positions, const py::object& grid) {
              std::string text;
-             const std::string grid_text = grid.is_none() ? "0.01" : decimal_text(grid, "--grid");
+             const std::string grid_text = grid.is_none() ? "0.01" : decimal_text(grid, "grid");
              if (py::isinstance<py::str>(positions)) {
                text = positions.cast<std::string>();
              } else {
@@ -124,7 +127,7 @@ void bind_layouts(py::module_& m) {
   });
   m.def("_resolve_layout", [](const std::string& argument, const py::object& grid, const std::string& field) {
     if (grid.is_none()) return resolve_layout_on_any_grid(argument, field);
-    return resolve_layout(argument, grid_step(decimal_text(grid, "--grid")), field);
+    return resolve_layout(argument, grid_step(decimal_text(grid, "grid")), field);
   });
   m.def("_catalogue", [](const std::filesystem::path& directory) {
     py::list out;
@@ -141,7 +144,9 @@ void bind_layouts(py::module_& m) {
     }
     return out;
   });
+}
 
+py::class_<SearchResult> bind_search(py::module_& m) {
   py::class_<SearchResult> search(m, "SearchResult", "The layouts a search found; lengths in beam diameters.");
   search.def_property_readonly("optimal_length", &SearchResult::optimal_length_in_beam_diameters,
                              "shortest length found under the limits, beam diameters")
@@ -171,7 +176,10 @@ void bind_layouts(py::module_& m) {
           }, py::none());
           return result;
         });
+  return search;
+}
 
+py::class_<CheckResult> bind_check(py::module_& m) {
   py::class_<CheckResult> check(m, "CheckResult", "A proposed layout checked against the limits; lengths in beam diameters.");
   check.def_readonly("layout", &CheckResult::layout, "the Layout checked")
       .def_readonly("violations", &CheckResult::violations, "each limit it breaks, one line each (empty: none)")
@@ -185,7 +193,6 @@ void bind_layouts(py::module_& m) {
       .def("brief_report", &CheckResult::brief_report, "What `pupilxt check` prints.")
       .def("to_json", [](const CheckResult& r) { return to_python(r.to_json()); },
            "The document `pupilxt check --json` writes.");
-  add_search_pickling(search, check);
 
   m.def("_check",
         [](const std::string& layout_argument, const Layout* layout, const std::string& grid,
@@ -193,20 +200,30 @@ void bind_layouts(py::module_& m) {
            const std::optional<std::string>& gap, const std::string& optimum, int threads) {
           CheckOptions o;
           o.grid_step = grid_step(grid);
-          o.limits = {limit_in_steps(min_spacing, o.grid_step, "--min-spacing"),
-                      limit_in_steps(min_baseline, o.grid_step, "--min-baseline"),
-                      limit_in_steps(gap, o.grid_step, "--gap")};
+          o.limits = {limit_in_steps(min_spacing, o.grid_step, "min_spacing"),
+                      limit_in_steps(min_baseline, o.grid_step, "min_baseline"),
+                      limit_in_steps(gap, o.grid_step, "gap")};
           if (optimum == "auto") o.optimum = OptimumSearch::automatic;
           else if (optimum == "always") o.optimum = OptimumSearch::always;
           else if (optimum == "never") o.optimum = OptimumSearch::never;
-          else throw InputError("--optimum", "'" + optimum + "' is not a choice", "auto, always, never");
+          else throw InputError("optimum", "'" + optimum + "' is not a choice", "auto, always, never");
           o.threads = threads;
-          const Layout resolved = layout ? *layout : resolve_layout(layout_argument, o.grid_step, "--layout");
+          const Layout resolved = layout ? *layout : resolve_layout(layout_argument, o.grid_step, "layout");
           py::gil_scoped_release release;
           return check_layout(resolved, o);
         },
         py::arg("layout_argument"), py::arg("layout").none(true), py::arg("grid"), py::arg("min_spacing"),
         py::arg("min_baseline"), py::arg("gap"), py::arg("optimum"), py::arg("threads"));
+  return check;
+}
+
+}  // namespace
+
+void bind_layouts(py::module_& m) {
+  bind_layout_type(m);
+  py::class_<SearchResult> search = bind_search(m);
+  py::class_<CheckResult> check = bind_check(m);
+  add_search_pickling(search, check);
 }
 
 }  // namespace pupilxt::python

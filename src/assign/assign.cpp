@@ -56,6 +56,17 @@ const char* to_string(AssignMetric metric) {
   return "absolute_error";
 }
 
+AssignMetric assign_metric_from_text(const std::string& text, const std::string& field) {
+  struct Word {
+    AssignMetric metric;
+    const char* word;
+  };
+  for (const Word w : {Word{AssignMetric::absolute_error, "absolute"}, Word{AssignMetric::relative_error, "relative"},
+                       Word{AssignMetric::diameter_bias, "bias"}})
+    if (text == w.word || text == to_string(w.metric)) return w.metric;
+  throw InputError(field, "'" + text + "' is not a metric", "absolute, relative or bias");
+}
+
 Target AssignOptions::point_calibrator() {
   Target t;
   t.name = "calibrator";

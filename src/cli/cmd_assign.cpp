@@ -1,11 +1,8 @@
 // `pupilxt assign`: which telescope feeds which pupil position. The layout's point-source
 // breakdown (evaluate), then every assignment scored by the calibrated error on a resolved
 // target; JSON (docs/assign.md) and OIFITS of the best assignment.
-#include <iostream>
 #include <memory>
 #include <string>
-
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
@@ -70,28 +67,23 @@ int run_assign(AssignCommand& a, const CommandContext& context) {
     (void)mjd_at_midnight(a.date, "--date");
     SkyArguments::require_coordinates(options.target, "--oifits");
   }
-  const bool root = context.is_root();
-  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
-  EvaluateControl control;
-  control.communicator = &context.processes;
-  control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
-  control.checkpoint_path = a.checkpoint_path;
   AssignResult result;
-  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+  const std::string survives = a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*";
+  return run_verb({context.is_root(), a.quiet, survives}, [&](const std::atomic<bool>* cancel, Progress& progress) {
+    EvaluateControl control;
+    control.communicator = &context.processes;
+    control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
+    control.checkpoint_path = a.checkpoint_path;
     control.cancel = cancel;
     result = assign_telescopes(layout, envelope, calibrator, sampling, options, control, name);
-  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
-  if (!finished) return kInterrupted;
-  if (!root) return 0;  // the root alone writes
-  OutputBatch outputs;  // all or none
-  if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
-  if (!a.oifits_path.empty()) {
-    const OifitsFile file = oifits_of(result.best, result.options, a.date);
-    outputs.stage(a.oifits_path, oifits_bytes(a.oifits_path, file));
-  }
-  outputs.commit();
-  if (!a.quiet) std::cout << result.brief_report();
-  return 0;
+  }, [&](OutputBatch& outputs) {
+    if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+    if (!a.oifits_path.empty()) {
+      const OifitsFile file = oifits_of(result.best, result.options, a.date);
+      outputs.stage(a.oifits_path, oifits_bytes(a.oifits_path, file));
+    }
+    return result.brief_report();
+  });
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
+#include "cli/field_flags.hpp"
 #include "cli/options.hpp"
 #include "pupilxt/conditions.hpp"
 #include "pupilxt/io.hpp"
@@ -17,6 +18,7 @@ namespace {
 
 struct ConditionsArguments {
   PhysicalConditions conditions = PhysicalConditions::mroi_worst_case();
+  FieldFlags<PhysicalConditions> flags;  // one flag per plain field of the table
   double beam_diameter_m = conditions.legs[0].beam_diameter_m;
   double compressed_beam_diameter_m = conditions.legs[1].beam_diameter_m;
   std::string paths_m, compressed_paths_m;  // comma lists; empty: the preset's
@@ -28,6 +30,7 @@ PhysicalConditions conditions_of(const ConditionsArguments& arguments) {
   if (!arguments.config_path.empty())
     return physical_conditions_from_json(read_json_file(arguments.config_path), arguments.config_path);
   PhysicalConditions conditions = arguments.conditions;
+  arguments.flags.apply_to(conditions);
   auto paths = [](const std::string& text, const std::vector<double>& preset, const char* field) {
     return text.empty() ? preset : parse_list(text, field, "comma-separated lengths in m");
   };
@@ -46,18 +49,7 @@ void add_conditions_command(CLI::App& app, CommandContext& context) {
   CLI::App* command = app.add_subcommand(
       "conditions", "Convert physical observing conditions to alpha, per-beam delta and gamma "
                     "(defaults: the paper's MROI worst case)");
-  command->add_option("--telescope-diameter", c.telescope_diameter_m, "Telescope diameter D in m")
-      ->capture_default_str()->check(plain_real());
-  command->add_option("--seeing", c.seeing_fwhm_arcsec, "Seeing FWHM at 0.5 um at zenith, arcsec")
-      ->capture_default_str()->check(plain_real());
-  command->add_option("--r0", c.r0_at_500nm_m, "Fried parameter at 0.5 um at zenith, m (overrides --seeing)")
-      ->check(plain_real());
-  command->add_option("--seeing-factor", c.seeing_factor,
-                      "FWHM = factor * lambda/r0 (0.98 Kolmogorov; the paper used 1.0)")
-      ->capture_default_str()->check(plain_real());
-  command->add_option("--wavelength", c.wavelength_um, "Wavelength in um")->capture_default_str()->check(plain_real());
-  command->add_option("--zenith-angle", c.zenith_angle_deg, "Zenith angle in degrees")
-      ->capture_default_str()->check(plain_real());
+  arguments->flags.add_to(*command, PhysicalConditions::field_table(), c);
   command->add_option("--beam-diameter", arguments->beam_diameter_m, "Beam diameter before compression, m")
       ->capture_default_str()->check(plain_real());
   command->add_option("--compressed-beam-diameter", arguments->compressed_beam_diameter_m,

@@ -1,10 +1,7 @@
 // `pupilxt evaluate`: the full n-beam crosstalk simulation of one layout over a condition or an
 // envelope, with the per-baseline breakdown; JSON in the format of docs/evaluate.md.
-#include <iostream>
 #include <memory>
 #include <string>
-
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
@@ -62,48 +59,42 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
     }
   }
   const Detector detector = a.detector.resolve(a.sky.resolution);
-  const bool root = context.is_root();
-  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
-  EvaluateControl control;
-  control.communicator = &context.processes;
-  control.curves = !a.no_curves;
-  control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
-  control.checkpoint_path = a.checkpoint_path;
   LayoutEvaluation result;
-  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+  const std::string survives = a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*";
+  return run_verb({context.is_root(), a.quiet, survives}, [&](const std::atomic<bool>* cancel, Progress& progress) {
+    EvaluateControl control;
+    control.communicator = &context.processes;
+    control.curves = !a.no_curves;
+    control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
+    control.checkpoint_path = a.checkpoint_path;
     control.cancel = cancel;
     result = evaluate_layout(layout, envelope, sampling, control, name);
-  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
-  if (!finished) return kInterrupted;
-  if (!root) return 0;  // the root alone writes
-  AssignmentDetail calibrated;
-  nlohmann::json document = result.to_json();
-  if (a.sky.given()) {
-    std::vector<LeakMatrix> leaks;
-    for (const auto& c : result.per_condition) leaks.push_back(LeakMatrix::from(c));
-    calibrated = calibrate_assignment(leaks, {}, observation, observation.telescopes, hour_angles);
-    document["calibrated"] = calibrated.to_json(observation.array);   // docs/assign.md
-    document["calibrated"]["array"] = observation.array.to_json();
-    document["calibrated"]["target"] = observation.target.to_json();
-  }
-  std::string noise_report;
-  if (a.detector.given()) {
-    const LayoutError error = layout_error(result, detector);
-    document["detector"] = error.to_json();  // docs/detector.md
-    noise_report = error.brief_report();
-  }
-  OutputBatch outputs;  // all or none
-  if (!a.json_path.empty()) outputs.stage_json(a.json_path, document);
-  if (!a.oifits_path.empty()) {
-    const OifitsFile file = oifits_of(calibrated, observation, a.date);
-    outputs.stage(a.oifits_path, oifits_bytes(a.oifits_path, file));
-  }
-  if (!a.images_path.empty())
-    outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_evaluation_images(result, folder); });
-  outputs.commit();
-  if (!a.quiet)
-    std::cout << result.brief_report() << (a.sky.given() ? calibrated.brief_report(observation.array) : "") << noise_report;
-  return 0;
+  }, [&](OutputBatch& outputs) {
+    AssignmentDetail calibrated;
+    nlohmann::json document = result.to_json();
+    if (a.sky.given()) {
+      std::vector<LeakMatrix> leaks;
+      for (const auto& c : result.per_condition) leaks.push_back(LeakMatrix::from(c));
+      calibrated = calibrate_assignment(leaks, {}, observation, observation.telescopes, hour_angles);
+      document["calibrated"] = calibrated.to_json(observation.array);   // docs/assign.md
+      document["calibrated"]["array"] = observation.array.to_json();
+      document["calibrated"]["target"] = observation.target.to_json();
+    }
+    std::string noise_report;
+    if (a.detector.given()) {
+      const LayoutError error = layout_error(result, detector);
+      document["detector"] = error.to_json();  // docs/detector.md
+      noise_report = error.brief_report();
+    }
+    if (!a.json_path.empty()) outputs.stage_json(a.json_path, document);
+    if (!a.oifits_path.empty()) {
+      const OifitsFile file = oifits_of(calibrated, observation, a.date);
+      outputs.stage(a.oifits_path, oifits_bytes(a.oifits_path, file));
+    }
+    if (!a.images_path.empty())
+      outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_evaluation_images(result, folder); });
+    return result.brief_report() + (a.sky.given() ? calibrated.brief_report(observation.array) : "") + noise_report;
+  });
 }
 
 }  // namespace

@@ -1,11 +1,8 @@
 // `pupilxt rank`: candidates from the search (or a JSON list) screened with cached term curves,
 // the best verified by the full n-beam simulation; ranking, Pareto front, JSON (docs/evaluate.md).
 #include <filesystem>
-#include <iostream>
 #include <memory>
 #include <string>
-
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
@@ -68,24 +65,21 @@ int run_rank(RankCommand& a, const CommandContext& context) {
     (void)observable_hour_angles(o.assignment->array, o.assignment->target);
   }
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
-  const bool root = context.is_root();
-  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
-  EvaluateControl control;
-  control.communicator = &context.processes;
-  control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
   RankResult result;
-  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+  const std::string survives =
+      o.cache_directory.empty() ? std::string("nothing written")
+                                : "nothing written; finished screening curves and verification bins are cached in " +
+                                      o.cache_directory + ", rerun to resume";
+  return run_verb({context.is_root(), a.quiet, survives}, [&](const std::atomic<bool>* cancel, Progress& progress) {
+    EvaluateControl control;
+    control.communicator = &context.processes;
+    control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
     control.cancel = cancel;
     result = rank_layouts(o, control);
-  }, o.cache_directory.empty() ? std::string("nothing written")
-                                : "nothing written; finished screening curves and verification bins are cached in " +
-                                      o.cache_directory + ", rerun to resume",
-     root);
-  if (!finished) return kInterrupted;
-  if (!root) return 0;  // the root alone writes
-  if (!a.json_path.empty()) write_json_atomically(a.json_path, result.to_json());
-  if (!a.quiet) std::cout << result.brief_report();
-  return 0;
+  }, [&](OutputBatch& outputs) {
+    if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+    return result.brief_report();
+  });
 }
 
 }  // namespace

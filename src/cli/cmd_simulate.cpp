@@ -1,11 +1,8 @@
 // `pupilxt simulate`: the two-beam crosstalk simulator on the command line (condition and sampling
 // flags, config file, progress, Ctrl-C, checkpoint, outputs). All physics lives in the library.
 #include <atomic>
-#include <iostream>
 #include <memory>
 #include <string>
-
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
@@ -42,29 +39,23 @@ int run_simulate(SimulateArguments& a, const CommandContext& context) {
   a.sampling.apply_to(sampling);
   if (!a.separation.empty()) separation = parse_real(a.separation, "--separation", "beam diameters, 0 for the paper's default");
 
-  const bool root = context.is_root();
-  Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
-  SimulationControl control;
-  control.communicator = &context.processes;
-  control.progress = [&progress](long done, long total) { progress.update("", done, total); };
-  control.checkpoint_path = a.checkpoint_path;
   SimulationResult result;
-  const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
+  const std::string survives = a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path;
+  return run_verb({context.is_root(), a.quiet, survives}, [&](const std::atomic<bool>* cancel, Progress& progress) {
+    SimulationControl control;
+    control.communicator = &context.processes;
+    control.progress = [&progress](long done, long total) { progress.update("", done, total); };
+    control.checkpoint_path = a.checkpoint_path;
     control.cancel = cancel;
     result = simulate(condition, sampling, separation, control);
-  }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path, root);
-  if (!finished) return kInterrupted;
-  if (!root) return 0;  // the root alone writes
-
-  OutputBatch outputs;  // all or none
-  if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
-  if (!a.csv_path.empty()) outputs.stage(a.csv_path, result.to_csv());
-  if (!a.paper_csv_path.empty()) outputs.stage(a.paper_csv_path, result.to_paper_csv());
-  if (!a.images_path.empty())
-    outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_simulation_images(result, folder); });
-  outputs.commit();
-  if (!a.quiet) std::cout << result.brief_report();
-  return 0;
+  }, [&](OutputBatch& outputs) {
+    if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
+    if (!a.csv_path.empty()) outputs.stage(a.csv_path, result.to_csv());
+    if (!a.paper_csv_path.empty()) outputs.stage(a.paper_csv_path, result.to_paper_csv());
+    if (!a.images_path.empty())
+      outputs.stage_folder(a.images_path, [&](const std::string& folder) { write_simulation_images(result, folder); });
+    return result.brief_report();
+  });
 }
 
 }  // namespace

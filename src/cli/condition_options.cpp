@@ -115,6 +115,7 @@ void read_config(const std::string& path, Condition& condition, Sampling& sampli
     throw InputError("--config", path + " is a directory, not a file", "a JSON file with condition and sampling keys");
   const nlohmann::json doc = read_json_file(path);
   if (!doc.is_object()) throw InputError(path, "must be a JSON object", "{\"alpha\": 9, \"pupil_px\": 120, ...}");
+  Condition::check_physical_alone(doc, path + ".");
   Condition read = condition;
   for (const auto& [key, value] : doc.items()) {
     const std::string field = path + "." + key;

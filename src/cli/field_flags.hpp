@@ -19,6 +19,10 @@ std::vector<double> parse_list(const std::string& text, const std::string& field
 // A whole integer as typed (no sign for an unsigned target is checked by the range).
 long long parse_integer(const std::string& text, const std::string& field, const std::string& accepted);
 
+// The flags a parameter key may be typed as on some subcommand: "--" + the dashed key, and the
+// spelling any parameter table gives that key (memory_limit_gib: --memory-limit).
+std::vector<std::string> flags_of_key(const std::string& key);
+
 template <class Owner>
 class FieldFlags {
  public:

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "cli/commands.hpp"
+#include "cli/field_flags.hpp"
 #include "pupilxt/cluster.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
@@ -35,6 +36,16 @@ int reported(const std::string& message, int status) {
   return status;
 }
 
+// The library names a parameter by its key ("max_length: ..."); the command line says it as the flag
+// of the subcommand run ("--max-length: ..."): the dashed key, or the spelling a table gives it.
+std::string as_typed(const CLI::App& app, const std::string& message, const std::string& field) {
+  if (field.empty() || field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") != std::string::npos) return message;
+  for (const CLI::App* command : app.get_subcommands())
+    for (const std::string& flag : pupilxt::cli::flags_of_key(field))
+      if (command->get_option_no_throw(flag)) return flag + message.substr(field.size());
+  return message;
+}
+
 // The exit status and one-line message of the exception in flight (or of CLI11's help/version,
 // which print themselves and exit 0).
 int failure(CLI::App& app, std::string& message) {
@@ -52,13 +63,13 @@ int failure(CLI::App& app, std::string& message) {
     message.pop_back();
     return kBadInput;
   } catch (const pupilxt::InputError& error) {
-    message = std::string("pupilxt: error: ") + error.what();
+    message = "pupilxt: error: " + as_typed(app, error.what(), error.field());
     return kBadInput;
   } catch (const pupilxt::OutputError& error) {
     message = std::string("pupilxt: error: ") + error.what();
     return kOutputFailed;
   } catch (const pupilxt::ResourceError& error) {
-    message = std::string("pupilxt: error: ") + error.what();
+    message = "pupilxt: error: " + as_typed(app, error.what(), error.field());
     return kOutOfMemory;
   } catch (const pupilxt::Interrupted&) {
     message = "pupilxt: interrupted";

@@ -3,6 +3,9 @@
 #include <cstdio>
 #include <iostream>
 
+#include <unistd.h>
+
+#include "cli/commands.hpp"
 #include "pupilxt/io.hpp"
 
 namespace pupilxt::cli {
@@ -66,6 +69,10 @@ InterruptGuard::~InterruptGuard() {
 
 const std::atomic<bool>* InterruptGuard::flag() const { return &g_interrupted; }
 
+namespace {
+
+// `work` with Ctrl-C as its cancel flag and `progress` finished afterwards; false (after printing
+// "pupilxt: interrupted; <what_survives>" when `announce`) when it was interrupted.
 bool run_interruptible(Progress& progress, const std::function<void(const std::atomic<bool>*)>& work,
                        const std::string& what_survives, bool announce) {
   const InterruptGuard interrupt;
@@ -81,6 +88,21 @@ bool run_interruptible(Progress& progress, const std::function<void(const std::a
   }
   progress.finish();
   return true;
+}
+
+}  // namespace
+
+int run_verb(const VerbTail& tail, const std::function<void(const std::atomic<bool>* cancel, Progress& progress)>& work,
+             const std::function<std::string(OutputBatch& outputs)>& finish) {
+  Progress progress(tail.root && !tail.quiet && isatty(STDERR_FILENO));
+  const auto run = [&](const std::atomic<bool>* cancel) { work(cancel, progress); };
+  if (!run_interruptible(progress, run, tail.what_survives, tail.root)) return kInterrupted;
+  if (!tail.root) return 0;  // the root alone writes
+  OutputBatch outputs;       // all or none
+  const std::string report = finish(outputs);
+  outputs.commit();
+  if (!tail.quiet) std::cout << report;
+  return 0;
 }
 
 }  // namespace pupilxt::cli

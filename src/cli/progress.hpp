@@ -6,6 +6,8 @@
 #include <functional>
 #include <string>
 
+#include "pupilxt/io.hpp"
+
 namespace pupilxt::cli {
 
 class Progress {
@@ -39,9 +41,17 @@ class InterruptGuard {
   void (*previous_term_)(int);
 };
 
-// Runs `work` with Ctrl-C as its cancel flag and `progress` finished afterwards. Returns false
-// (after printing "pupilxt: interrupted; <what_survives>" when `announce`) when it was interrupted.
-bool run_interruptible(Progress& progress, const std::function<void(const std::atomic<bool>* cancel)>& work,
-                       const std::string& what_survives, bool announce = true);
+// The tail of every long verb (simulate, evaluate, rank, assign), said once: progress on stderr
+// (a terminal, the root, no --quiet), `work` run with Ctrl-C / SIGTERM as its cancel flag, then on
+// the root alone `finish` stages every output into one batch, committed all or none, and returns
+// the brief report, printed unless quiet. The exit status: 0, or kInterrupted (after "pupilxt:
+// interrupted; <what_survives>" on the root) when the run was stopped.
+struct VerbTail {
+  bool root = true;
+  bool quiet = false;
+  std::string what_survives = "nothing written";
+};
+int run_verb(const VerbTail& tail, const std::function<void(const std::atomic<bool>* cancel, Progress& progress)>& work,
+             const std::function<std::string(OutputBatch& outputs)>& finish);
 
 }  // namespace pupilxt::cli

@@ -80,11 +80,6 @@ void SkyArguments::require_coordinates(const Target& target, const std::string& 
                                    "declination_deg in the --target file");
 }
 
-AssignMetric assign_metric_of(const std::string& text) {
-  if (text == "absolute") return AssignMetric::absolute_error;
-  if (text == "relative") return AssignMetric::relative_error;
-  if (text == "bias") return AssignMetric::diameter_bias;
-  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative or bias");
-}
+AssignMetric assign_metric_of(const std::string& text) { return assign_metric_from_text(text, "--metric"); }
 
 }  // namespace pupilxt::cli

@@ -26,18 +26,18 @@ namespace pupilxt::combination {
 inline bool inside_pinhole(double u, double v, double radius_px) { return u * u + v * v < radius_px * radius_px; }
 
 struct CombinerConfig {
-  int half = 59;                     // fields are (2 half + 1)^2, [y][x], centred on their beam, px
+  int half{};                        // fields are (2 half + 1)^2, [y][x], centred on their beam, px
   std::vector<int> positions_px;     // beam offsets along the baseline axis, px
   // No stop (beta = infinity): the fields are the unpropagated pupils and each beam's propagation
   // (lambda_z, px^2) is applied exactly where it matters: in the image plane, or between the two
   // beams of a pair through their relative propagation.
-  bool no_stop = false;
+  bool no_stop{};
   std::vector<double> lambda_z;
-  long grid = 0;                     // periodic grid of the relative propagation kernels, px
-  bool pinhole = false;
-  double pinhole_radius_px = 55.7;   // image pixels; disc u^2 + v^2 < r^2
-  int image_grid = 5480;             // N: image sampling 1/N cycles per pupil px
-  int frequencies = 2740;            // number of lags k = 0 .. frequencies - 1
+  long grid{};                       // periodic grid of the relative propagation kernels, px
+  bool pinhole{};
+  double pinhole_radius_px{};        // image pixels; disc u^2 + v^2 < r^2
+  int image_grid{};                  // N: image sampling 1/N cycles per pupil px
+  int frequencies{};                 // number of lags k = 0 .. frequencies - 1
   std::vector<int> term_lags;        // lags (each < frequencies) at which terms are resolved
   // A resolved object: per pair (pair_index order) the weight w of its interference, i.e. the
   // object's complex visibility on the sky baseline feeding that pair. The slice becomes

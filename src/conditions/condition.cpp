@@ -51,6 +51,15 @@ void apply_physical(Condition& c, const nlohmann::json& v, const std::string& fi
   if (d.deltas.size() > 1) c.deltas = d.deltas;
 }
 
+// Every physics member, the name left out: what a preset's name stands for.
+nlohmann::json physics_of(const Condition& c) {
+  nlohmann::json j = fields::write(Condition::field_table(), c);
+  j.erase("name");
+  j["mode"] = beam_model_name(c.mode);
+  j["remove_modes"] = {c.remove_modes_first, c.remove_modes_last};
+  return j;
+}
+
 BeamModel beam_model_from_json(const nlohmann::json& v, const std::string& field) {
   const std::string m = v.is_string() ? v.get<std::string>() : "";
   for (BeamModel model : {BeamModel::atmosphere, BeamModel::classical, BeamModel::gaussian})
@@ -107,7 +116,10 @@ void Condition::validate(int beams, const std::string& prefix) const {
 }
 
 std::string Condition::label() const {
-  if (!name.empty()) return name;
+  // A preset's name describes the preset only: once its physics changed (a Python attribute, a
+  // config key, a flag), the condition is described by its parameters.
+  const Condition preset = mroi_worst_case();
+  if (!name.empty() && (name != preset.name || physics_of(*this) == physics_of(preset))) return name;
   std::ostringstream s;
   s << beam_model_name(mode);
   if (mode == BeamModel::atmosphere) s << " alpha " << alpha;
@@ -166,8 +178,17 @@ bool Condition::set_from_json(const std::string& key, const nlohmann::json& v, c
   return true;
 }
 
+void Condition::check_physical_alone(const nlohmann::json& doc, const std::string& field) {
+  if (!doc.is_object() || !doc.contains("physical")) return;
+  for (const char* key : {"alpha", "delta", "gamma", "deltas"})
+    if (doc.contains(key))
+      throw InputError(field + key, "is given together with \"physical\", which sets it",
+                       "either \"physical\" or alpha/delta/gamma/deltas, not both");
+}
+
 Condition Condition::from_json(const nlohmann::json& doc, const std::string& field) {
   if (!doc.is_object()) throw InputError(field, "must be a JSON object", "{\"alpha\": 3.14, \"beta\": 2, ...}");
+  check_physical_alone(doc, field + ".");
   Condition c;
   for (const auto& [key, v] : doc.items())
     if (!c.set_from_json(key, v, field + "." + key)) throw InputError(field + "." + key, "unknown condition key", json_keys());

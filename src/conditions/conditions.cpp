@@ -22,16 +22,18 @@ bool seeing_from_fwhm(const PhysicalConditions& c) { return !(c.r0_at_500nm_m > 
 // Every field of the physical conditions and of a path leg, once (keys: snake case, units in them).
 constexpr Field<PhysicalConditions> kFields[] = {
     {"telescope_diameter_m", &PhysicalConditions::telescope_diameter_m, {.lo = 1e-3, .hi = 100, .unit = "m"},
-     "D, the telescope (beam) diameter on the sky"},
+     "D, the telescope (beam) diameter on the sky", "", false, "--telescope-diameter"},
     {"seeing_fwhm_arcsec", &PhysicalConditions::seeing_fwhm_arcsec, {.lo = 0.05, .hi = 10, .unit = "arcsec"},
-     "seeing FWHM at 0.5 um at zenith (used when r0_at_500nm_m is 0)", "", false, nullptr, &seeing_from_fwhm},
+     "seeing FWHM at 0.5 um at zenith (used when r0_at_500nm_m is 0)", "", false, "--seeing", &seeing_from_fwhm},
     {"r0_at_500nm_m", &PhysicalConditions::r0_at_500nm_m,
      {.lo = 1e-3, .hi = 10, .unit = "m", .special = 0, .special_text = "from the seeing"},
-     "Fried parameter at 0.5 um at zenith (> 0: wins over the seeing)"},
+     "Fried parameter at 0.5 um at zenith (> 0: wins over the seeing)", "", false, "--r0"},
     {"seeing_factor", &PhysicalConditions::seeing_factor, {.lo = 0.5, .hi = 1.5},
      "FWHM = factor lambda / r0 (0.98 for Kolmogorov turbulence; the paper's MROI numbers use 1.0)"},
-    {"wavelength_um", &PhysicalConditions::wavelength_um, {.lo = 0.3, .hi = 30, .unit = "um"}, "wavelength"},
-    {"zenith_angle_deg", &PhysicalConditions::zenith_angle_deg, {.lo = 0, .hi = 80, .unit = "deg"}, "zenith angle"},
+    {"wavelength_um", &PhysicalConditions::wavelength_um, {.lo = 0.3, .hi = 30, .unit = "um"}, "wavelength", "", false,
+     "--wavelength"},
+    {"zenith_angle_deg", &PhysicalConditions::zenith_angle_deg, {.lo = 0, .hi = 80, .unit = "deg"}, "zenith angle", "", false,
+     "--zenith-angle"},
     {"legs", {}, {}, "the stretches of the beams' paths, each at one beam diameter",
      R"({"type": "array", "minItems": 1, "items": {"$ref": "#/$defs/path_leg"}})", false, ""},
 };

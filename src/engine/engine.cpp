@@ -35,26 +35,6 @@ struct Engine::Workspace {
   combination::Combiner::WorkspacePtr combine;
 };
 
-long propagation_grid_bound(const EngineConfig& c) {
-  double lz_max = 0, lz_min = 0;
-  for (std::size_t b = 0; b < c.beams.size(); ++b) {
-    lz_max = b == 0 ? c.beams[b].lambda_z : std::max(lz_max, c.beams[b].lambda_z);
-    lz_min = b == 0 ? c.beams[b].lambda_z : std::min(lz_min, c.beams[b].lambda_z);
-  }
-  double bound;
-  if (c.stop) {
-    bound = propagation::no_wrap_grid(lz_max, c.beta, c.pupil_px);
-  } else {
-    const int n = 2 * disc_half(c.pupil_px / 2.0) + 1;
-    bound = (lz_max - lz_min) / 2.0 + 2.0 * c.frequencies + 2.0 * n;
-  }
-  return static_cast<long>(std::ceil(bound));
-}
-
-long automatic_propagation_grid(const EngineConfig& c) {
-  return fft::fast_length(std::max<long>(16L * propagation_grid_bound(c), 8192));
-}
-
 namespace {
 combination::CombinerConfig combiner_config(const EngineConfig& c, int field_half) {
   combination::CombinerConfig cc;

@@ -15,31 +15,33 @@
 namespace pupilxt::engine {
 
 struct BeamSpec {
-  int position_px = 0;   // offset along the baseline axis, px
-  double lambda_z = 0;   // propagation, px^2 (pi delta_j d^2 / 4)
+  int position_px{};   // offset along the baseline axis, px
+  double lambda_z{};   // propagation, px^2 (pi delta_j d^2 / 4)
 };
 
+// The lowered plan of one run, made only by engine_config (engine/lowering.hpp): every member is
+// derived there from the Condition and the Sampling, so it has no defaults of its own (zero here).
 struct EngineConfig {
-  int pupil_px = 120;
-  bool atmosphere = true;
-  double alpha = 9;                 // D / r0
-  double outer_scale_d = 58;        // L0 / D
+  int pupil_px{};                   // d, px
+  bool atmosphere{};                // random phase screens
+  double alpha{};                   // D / r0
+  double outer_scale_d{};           // L0 / D
   std::vector<atmosphere::ZernikeFilter::Mode> modes;   // removed per beam
-  bool stop = true;
-  double beta = 2;                  // stop diameter / d (ignored without stop)
+  bool stop{};
+  double beta{};                    // stop diameter / d (0 without stop)
   std::vector<BeamSpec> beams;
-  long grid = 3000;                 // propagation grid G, px
-  bool pinhole = false;
-  double pinhole_radius_px = 55.7;
-  int image_grid = 5480;
-  int frequencies = 2740;
+  long grid{};                      // propagation grid G, px
+  bool pinhole{};
+  double pinhole_radius_px{};       // image pixels
+  int image_grid{};                 // N: image sampling 1/N cycles per pupil px
+  int frequencies{};                // lags 0 .. frequencies - 1
   std::vector<int> term_lags;       // lags at which the MTF terms are resolved (see Combiner)
   // A resolved object: per pair (Combiner::pair_index order) the object's complex visibility that
   // weights the pair's interference in the slice (see CombinerConfig); empty = a point source.
   std::vector<std::complex<double>> pair_weights;
   // Fibre-fed beams: 1/e^2 intensity diameter of a Gaussian amplitude across the pupil disc, px
   // (0 = uniform top-hat beams).
-  double gaussian_diameter_px = 0;
+  double gaussian_diameter_px{};
 };
 
 struct StageTimes {
@@ -50,13 +52,6 @@ struct StageTimes {
 int disc_row_half(double radius, int y);
 // Largest integer offset strictly inside radius r: ceil(r) - 1.
 int disc_half(double radius);
-
-// The no-wrap bound of the periodic propagation grid for these beams, px (DESIGN.md): with a stop
-// pi delta d^2 / 8 + (beta + 1) d / 2 for the most propagated beam; without one, what the largest
-// relative propagation between two beams needs over the output lags.
-long propagation_grid_bound(const EngineConfig& config);
-// 16x the bound (the cost does not depend on G), at least 8192, rounded up to a fast length.
-long automatic_propagation_grid(const EngineConfig& config);
 
 class Engine {
  public:

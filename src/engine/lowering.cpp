@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fft/fft.hpp"
 #include "propagation/fresnel.hpp"
 #include "pupilxt/io.hpp"
 
@@ -39,13 +40,33 @@ void check_image_grid(const Sampling& s, int grid, int frequencies, int span_px,
     throw InputError("image_grid", std::to_string(grid) + " px is smaller than this layout needs",
                      ">= " + std::to_string(2LL * frequencies) + " px (twice the MTF reach), or 0 (5000 + L d)");
   if (s.image_grid == 0 && grid > kMaxImageGrid)
-    throw InputError("--layout", "is " + std::to_string(span_px / pupil_px) + " beam diameters long: its image grid 5000 + L d = " +
+    throw InputError("layout", "is " + std::to_string(span_px / pupil_px) + " beam diameters long: its image grid 5000 + L d = " +
                                      std::to_string(grid) + " px is above " + std::to_string(kMaxImageGrid),
                      "a length of at most " + std::to_string((kMaxImageGrid - 5000) / pupil_px) +
                          " beam diameters at pupil_px " + std::to_string(pupil_px));
 }
 
 }  // namespace
+
+long propagation_grid_bound(const EngineConfig& c) {
+  double lz_max = 0, lz_min = 0;
+  for (std::size_t b = 0; b < c.beams.size(); ++b) {
+    lz_max = b == 0 ? c.beams[b].lambda_z : std::max(lz_max, c.beams[b].lambda_z);
+    lz_min = b == 0 ? c.beams[b].lambda_z : std::min(lz_min, c.beams[b].lambda_z);
+  }
+  double bound;
+  if (c.stop) {
+    bound = propagation::no_wrap_grid(lz_max, c.beta, c.pupil_px);
+  } else {
+    const int n = 2 * disc_half(c.pupil_px / 2.0) + 1;
+    bound = (lz_max - lz_min) / 2.0 + 2.0 * c.frequencies + 2.0 * n;
+  }
+  return static_cast<long>(std::ceil(bound));
+}
+
+long automatic_propagation_grid(const EngineConfig& c) {
+  return fft::fast_length(std::max<long>(16L * propagation_grid_bound(c), 8192));
+}
 
 bool is_random(const Condition& c) { return c.mode == BeamModel::atmosphere && c.alpha > 0; }
 
@@ -54,6 +75,15 @@ int image_grid(const Sampling& s, int span_px) { return s.image_grid > 0 ? s.ima
 double two_beam_separation(const Condition& c, double requested) {
   if (requested > 0) return requested;
   return (c.has_stop() && c.beta > 4) ? c.beta : 4.0;
+}
+
+Range two_beam_separation_range(const Condition& c) {
+  const double min_sep = c.has_stop() ? std::max(1.0, c.beta) : 1.0;
+  return Range{.lo = min_sep, .hi = 50, .special = 0, .special_text = "the paper's default"};
+}
+
+int stop_support_lags(const Condition& c, int pupil_px) {
+  return 2 * disc_half(c.beta * pupil_px / 2.0) + 1;
 }
 
 EngineConfig engine_config(const std::vector<int>& positions_px, const Condition& c, const Sampling& s,

@@ -236,7 +236,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   if (control.progress) rc.progress = [&](long done, long all) { control.progress(stage, done, all); };
   rc.cancel = control.cancel;
   rc.checkpoint_path = checkpoint;
-  rc.recompute_damaged = control.checkpoint_is_cache;
+  rc.checkpoint_is_cache = control.checkpoint_is_cache;
   rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
   rc.communicator = control.communicator;
   rc.implausible = [sums](const engine::BinSums& b) { return implausible_bin(b, sums); };

@@ -37,7 +37,7 @@ OutputError::OutputError(const std::string& path, const std::string& problem)
     : std::runtime_error(path + ": " + problem), path_(path) {}
 
 ResourceError::ResourceError(const std::string& field, const std::string& problem, const std::string& remedy)
-    : std::runtime_error(field + ": " + problem + (remedy.empty() ? "" : " (" + remedy + ")")) {}
+    : std::runtime_error(field + ": " + problem + (remedy.empty() ? "" : " (" + remedy + ")")), field_(field) {}
 
 nlohmann::json document_head(const std::string& command, const nlohmann::json& query) {
   return {{"schema_version", kSchemaVersion},
@@ -128,6 +128,29 @@ mode_t kind_at(const fs::path& path) {
   if (::lstat(path.c_str(), &s) != 0) return 0;
   if (!S_ISLNK(s.st_mode)) return s.st_mode;
   return ::stat(path.c_str(), &s) == 0 ? s.st_mode : S_IFLNK;
+}
+
+// Where a file written at `path` lands: a symlink there is followed, as `>` in a shell follows it,
+// under the kernel's protected_symlinks rule: in a sticky world-writable folder (/tmp) only a link
+// that this account or the folder's owner made, so another account's planted link never turns
+// this run's output into a write onto its target.
+fs::path output_target(const fs::path& path) {
+  fs::path at = path;
+  for (int hop = 0; hop < 40; ++hop) {
+    struct stat link{};
+    if (::lstat(at.c_str(), &link) != 0 || !S_ISLNK(link.st_mode)) return at;
+    const fs::path folder = at.has_parent_path() ? at.parent_path() : fs::path(".");
+    struct stat owner{};
+    const bool shared = ::stat(folder.c_str(), &owner) == 0 && (owner.st_mode & S_ISVTX) && (owner.st_mode & S_IWOTH);
+    if (shared && link.st_uid != ::geteuid() && link.st_uid != owner.st_uid)
+      throw OutputError(path.string(), "is a symlink that another account owns in a shared folder: not followed "
+                                       "(remove it, or choose another name)");
+    std::error_code error;
+    const fs::path next = fs::read_symlink(at, error);
+    if (error) throw OutputError(path.string(), "cannot be followed: " + error.message());
+    at = next.is_absolute() ? next : folder / next;
+  }
+  throw OutputError(path.string(), "cannot be followed: more than 40 symlinks");
 }
 
 // The deepest of `path` and its ancestors that exists ("/" at worst): a folder output's missing
@@ -237,7 +260,8 @@ void OutputBatch::discard() noexcept {
 
 void OutputBatch::stage(const std::filesystem::path& path, const std::string& text) {
   try {
-    files_.emplace_back(write_temporary(path, text), path);
+    const fs::path target = output_target(path);
+    files_.emplace_back(write_temporary(target, text), target);
   } catch (...) {
     discard();
     throw;
@@ -295,6 +319,7 @@ void check_outputs(const std::vector<std::pair<std::string, std::string>>& input
   for (std::size_t o = 0; o < outputs.size(); ++o) {
     const OutputPath& output = outputs[o];
     if (output.path.empty()) continue;
+    if (!output.folder) (void)output_target(output.path);  // an unfollowable link: said before any work
     if (const std::string why = unfit_target(output.path, output.folder); !why.empty())
       throw InputError(output.flag, output.path + " " + why,
                        output.folder ? "a folder or a new name" : "a regular file or a new name");

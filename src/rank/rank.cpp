@@ -54,7 +54,7 @@ Candidates searched_candidates(const RankOptions& o, const EvaluateControl& cont
   const double beta = largest_stop(o.envelope);
   const std::int64_t spacing = steps_at_least(beta, step);
   if (s.min_spacing && s.min_spacing->to_double() + 1e-9 < beta)
-    throw InputError("--min-spacing", "is below the stop diameter beta = " + Rational::from_double(beta, "beta").to_string(),
+    throw InputError("min_spacing", "is below the stop diameter beta = " + Rational::from_double(beta, "beta").to_string(),
                      ">= the largest beta of the conditions");
   if (!s.min_spacing) s.min_spacing = in_beam_diameters(spacing, step);
   Candidates c;

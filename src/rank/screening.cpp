@@ -108,7 +108,7 @@ int curve_lags(const Condition& condition, const Sampling& o, const ScreeningReq
   long lags = r.max_offset_px + 1;
   if (condition.pinhole) return static_cast<int>(std::min<long>(lags, r.image_grid / 2 + 1));
   // With a stop every term lies within the stop's autocorrelation support.
-  if (condition.has_stop()) lags = std::min<long>(lags, 2L * engine::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
+  if (condition.has_stop()) lags = std::min<long>(lags, engine::stop_support_lags(condition, o.pupil_px));
   return static_cast<int>(lags);
 }
 

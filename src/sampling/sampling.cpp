@@ -27,9 +27,8 @@ constexpr Field<Sampling> kFields[] = {
      R"({"type": "integer", "minimum": 0, "maximum": 18446744073709551615, "default": 1})"},
     {"threads", &Sampling::threads, kThreadsRange,
      "threads; never changes a result bit"},
-    {"memory_limit_gib", &Sampling::memory_limit_gib,
-     {.lo = 0, .lo_open = true, .unit = "GiB", .special = 0, .special_text = "90 % of what is available"},
-     "memory the run may use", "", false, "--memory-limit"},
+    {"memory_limit_gib", &Sampling::memory_limit_gib, kMemoryLimitRange, "memory the run may use", "", false,
+     "--memory-limit"},
 };
 
 }  // namespace

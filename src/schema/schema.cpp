@@ -11,6 +11,7 @@
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
 #include "pupilxt/sampling.hpp"
+#include "pupilxt/search.hpp"
 #include "pupilxt/sky.hpp"
 
 namespace pupilxt {
@@ -116,6 +117,7 @@ const std::map<std::string, std::function<std::string()>>& tables() {
       {"assign", [] { return fields::markdown(AssignOptions::field_table(), AssignOptions{}); }},
       {"detector", [] { return fields::markdown(Detector::field_table(), Detector{}); }},
       {"rank", [] { static const RankOptions kDefaults; return fields::markdown(RankOptions::field_table(), kDefaults); }},
+      {"search", [] { static const SearchOptions kDefaults; return fields::markdown(SearchOptions::field_table(), kDefaults); }},
   };
   return kTables;
 }

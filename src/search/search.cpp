@@ -14,6 +14,7 @@
 
 #include <omp.h>
 
+#include "pupilxt/fields.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/sampling.hpp"
 #include "search/ruler_engine.hpp"
@@ -29,18 +30,18 @@ using search_detail::SpanBounds;
 std::int64_t constraint_steps(const std::optional<Rational>& value, const Rational& grid,
                               const std::string& field) {
   if (!value) return 1;
-  if (value->numerator <= 0) throw InputError(field, "must be positive", "a positive multiple of --grid");
+  if (value->numerator <= 0) throw InputError(field, "must be positive", "a positive multiple of the grid step");
   return steps_of(*value, grid, field);
 }
 
 RulerProblem ruler_problem(const SearchOptions& options) {
   RulerProblem problem;
   problem.marks = options.beams;
-  problem.gap = constraint_steps(options.gap, options.grid_step, "--gap");
+  problem.gap = constraint_steps(options.gap, options.grid_step, "gap");
   // The shortest baseline is always an adjacent spacing, and the gap keeps every baseline >= gap
   // away from the DC term, so all three are one limit on the adjacent spacing.
-  problem.min_spacing = std::max({constraint_steps(options.min_spacing, options.grid_step, "--min-spacing"),
-                                  constraint_steps(options.min_baseline, options.grid_step, "--min-baseline"),
+  problem.min_spacing = std::max({constraint_steps(options.min_spacing, options.grid_step, "min_spacing"),
+                                  constraint_steps(options.min_baseline, options.grid_step, "min_baseline"),
                                   problem.gap});
   return problem;
 }
@@ -175,50 +176,67 @@ std::vector<Layout> canonical_layouts(const std::vector<std::vector<std::int64_t
 
 }  // namespace
 
+namespace {
+
+// The search's parameters, once. The lengths and spacings are exact rationals (a value the grid
+// holds), read by their front ends: their rows give the key, help and schema only.
+constexpr Field<SearchOptions> kFields[] = {
+    {"beams", &SearchOptions::beams, {.lo = 2, .hi = kMaxSearchBeams}, "number of beams (marks of the ruler)"},
+    {"grid", {}, {}, "grid step of the positions, beam diameters (e.g. 1 or 0.5)", R"({"type": "number", "exclusiveMinimum": 0})"},
+    {"min_spacing", {}, {}, "smallest adjacent spacing, beam diameters (unset: one grid step)", R"({"type": "number", "exclusiveMinimum": 0})"},
+    {"min_baseline", {}, {}, "shortest baseline, beam diameters (unset: one grid step)", R"({"type": "number", "exclusiveMinimum": 0})"},
+    {"gap", {}, {}, "smallest distance between MTF terms, DC included, beam diameters (unset: one grid step)",
+     R"({"type": "number", "exclusiveMinimum": 0})"},
+    {"max_length", {}, {}, "list every layout up to this length, beam diameters", R"({"type": "number", "exclusiveMinimum": 0})"},
+    {"slack", {}, {}, "or: every layout up to the optimal length + this, beam diameters", R"({"type": "number", "minimum": 0})"},
+    {"limit", {}, {}, "at most this many layouts, shortest first", R"({"type": "integer", "minimum": 1})"},
+    {"threads", &SearchOptions::threads, kThreadsRange, "threads of the search; never changes a result"},
+    {"memory_limit_gib", &SearchOptions::memory_limit_gib, kMemoryLimitRange, "memory the listing may hold", "", false,
+     "--memory-limit"},
+};
+
+}  // namespace
+
+Table<SearchOptions> SearchOptions::field_table() { return kFields; }
+
 void SearchOptions::validate() const {
-  if (beams < 2 || beams > kMaxSearchBeams)
-    throw InputError("--beams", std::to_string(beams) + " is outside the supported range",
-                     "2.." + std::to_string(kMaxSearchBeams));
+  fields::check(field_table(), *this, "");
   if (grid_step.numerator <= 0 || grid_step.denominator <= 0)
-    throw InputError("--grid", "must be positive", "a grid step > 0 beam diameters, e.g. 1 or 0.5");
+    throw InputError("grid", "must be positive", "a grid step > 0 beam diameters, e.g. 1 or 0.5");
   const RulerProblem problem = ruler_problem(*this);
   const std::int64_t shortest = search_detail::trivial_length_bound(problem);
   if (shortest > kMaxLengthInSteps)
-    throw InputError("--beams", std::to_string(beams) + " beams need more than " +
-                                    std::to_string(kMaxLengthInSteps) + " grid steps",
-                     "fewer beams, smaller constraints or a coarser --grid");
-  if (max_length && slack) throw InputError("--slack", "cannot be combined with --max-length", "one of them");
+    throw InputError("beams", std::to_string(beams) + " beams need more than " +
+                                  std::to_string(kMaxLengthInSteps) + " grid steps",
+                     "fewer beams, smaller constraints or a coarser grid");
+  if (max_length && slack) throw InputError("slack", "cannot be combined with max_length", "one of them");
   if (max_length) {
-    if (max_length->numerator <= 0) throw InputError("--max-length", "must be positive", "a length > 0");
-    const std::int64_t steps = steps_of(*max_length, grid_step, "--max-length");
+    if (max_length->numerator <= 0) throw InputError("max_length", "must be positive", "a length > 0");
+    const std::int64_t steps = steps_of(*max_length, grid_step, "max_length");
     if (steps < shortest)
-      throw InputError("--max-length", "shorter than any possible " + std::to_string(beams) + "-beam layout",
+      throw InputError("max_length", "shorter than any possible " + std::to_string(beams) + "-beam layout",
                        ">= " + steps_text(shortest, grid_step) + " beam diameters");
     if (steps > kMaxLengthInSteps)
-      throw InputError("--max-length", "longer than the search supports",
+      throw InputError("max_length", "longer than the search supports",
                        "<= " + steps_text(kMaxLengthInSteps, grid_step) + " beam diameters");
   }
   if (slack) {
-    if (slack->numerator < 0) throw InputError("--slack", "must not be negative", ">= 0");
-    steps_of(*slack, grid_step, "--slack");
+    if (slack->numerator < 0) throw InputError("slack", "must not be negative", ">= 0");
+    steps_of(*slack, grid_step, "slack");
   }
-  if (limit && *limit < 1) throw InputError("--limit", "must be at least 1", ">= 1");
-  if (threads < 0 || threads > 1024)  // the limit of every verb's threads (Sampling)
-    throw InputError("--threads", std::to_string(threads) + " is out of range", "0 (all cores) or [1, 1024]");
-  if (!(memory_limit_gib >= 0) || !std::isfinite(memory_limit_gib))
-    throw InputError("--memory-limit", "out of range", ">= 0 GiB (0 = 90 % of what is available)");
+  if (limit && *limit < 1) throw InputError("limit", "must be at least 1", ">= 1");
   if (!max_length && (beams >= kUnboundedSearchBeamLimit || estimated_seconds(problem) > kRefusedSeconds))
-    throw InputError("--beams", "an exhaustive search for " + std::to_string(beams) +
-                                    " beams under these constraints would run for hours; bound it with --max-length",
+    throw InputError("beams", "an exhaustive search for " + std::to_string(beams) +
+                                  " beams under these constraints would run for hours; bound it with max_length",
                      "<= " + std::to_string(kUnboundedSearchBeamLimit - 1) +
-                         " plain beams (fewer with wide gaps), or --max-length L");
+                         " plain beams (fewer with wide gaps), or max_length L");
 }
 
 nlohmann::json SearchOptions::to_json() const {
   auto optional = [](const auto& value) { return value ? nlohmann::json(value->to_double()) : nlohmann::json(); };
-  const LayoutLimits limits{constraint_steps(min_spacing, grid_step, "--min-spacing"),
-                            constraint_steps(min_baseline, grid_step, "--min-baseline"),
-                            constraint_steps(gap, grid_step, "--gap")};
+  const LayoutLimits limits{constraint_steps(min_spacing, grid_step, "min_spacing"),
+                            constraint_steps(min_baseline, grid_step, "min_baseline"),
+                            constraint_steps(gap, grid_step, "gap")};
   nlohmann::json query = pupilxt::to_json(limits, grid_step);
   query["beams"] = beams;
   query["max_length"] = optional(max_length);
@@ -301,7 +319,7 @@ std::uint64_t layouts_within(double memory_limit_gib, int beams) {
 }
 
 [[noreturn]] void refuse_listing(const SearchOptions& options, std::uint64_t most) {
-  const std::string field = options.max_length ? "--max-length" : options.slack ? "--slack" : "--beams";
+  const std::string field = options.max_length ? "max_length" : options.slack ? "slack" : "beams";
   const long long mib = static_cast<long long>(memory_limit_bytes(options.memory_limit_gib) / 1048576.0);
   throw ResourceError(field, "lists more than " + std::to_string(most) + " layouts, more than fit in the memory limit (" +
                                  std::to_string(mib) + " MiB)",
@@ -314,8 +332,8 @@ std::uint64_t layouts_within(double memory_limit_gib, int beams) {
 Listing list_by_length(SearchRun& run, const SearchOptions& options, const SpanBounds& bounds,
                        std::int64_t lower) {
   std::optional<std::int64_t> max_steps;
-  if (options.max_length) max_steps = steps_of(*options.max_length, options.grid_step, "--max-length");
-  const std::int64_t slack_steps = options.slack ? steps_of(*options.slack, options.grid_step, "--slack") : 0;
+  if (options.max_length) max_steps = steps_of(*options.max_length, options.grid_step, "max_length");
+  const std::int64_t slack_steps = options.slack ? steps_of(*options.slack, options.grid_step, "slack") : 0;
   Listing listing;
   // With --limit the listing stops there (with a window's rulers beyond it); without, within memory.
   const std::uint64_t most = layouts_within(options.memory_limit_gib, options.beams);

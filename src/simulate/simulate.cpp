@@ -21,8 +21,7 @@ namespace {
 
 // Beam 2's offset, px; InputError where the beams would overlap (or beyond 50 d).
 int separation_px(const Condition& c, const Sampling& s, double separation) {
-  const double min_sep = c.has_stop() ? std::max(1.0, c.beta) : 1.0;
-  const Range accepted{.lo = min_sep, .hi = 50, .special = 0, .special_text = "the paper's default"};
+  const Range accepted = engine::two_beam_separation_range(c);
   if (!accepted.holds(separation)) throw InputError("separation", "out of range (beams may not overlap)", accepted.text());
   return static_cast<int>(std::lround(engine::two_beam_separation(c, separation) * s.pupil_px));
 }

@@ -366,8 +366,8 @@ def test_more_bad_values():
     with pytest.raises(ValueError, match="^pupil_px: 4 is out of range"):
         pupilxt.Sampling(pupil_px=4)
     # The CLI's own parser words a bad --optimum choice differently ("sometimes not in
-    # {auto,always,never} (see --help)"), so only the flag name is compared here.
-    with pytest.raises(ValueError, match="^--optimum: "):
+    # {auto,always,never} (see --help)"), so only the keyword is compared here: Python names the key.
+    with pytest.raises(ValueError, match="^optimum: "):
         pupilxt.check("0,1,4", optimum="sometimes")
 
 

@@ -404,6 +404,16 @@ class Errors(TempDirCase):
         self.assertIn("error: -o: ", err)
         self.assertIn("not a regular file", err)
         self.assertTrue(os.path.islink(self.path("to-null.svg")))
+        # A link to a regular file is followed, as pupilxt's own outputs follow it: the link stays.
+        os.makedirs(self.path("results"))
+        with open(self.path("results/latest.svg"), "w") as f:
+            f.write("old")
+        os.symlink("results/latest.svg", self.path("latest.svg"))
+        rc, err = run_main(plot, ["layout", layout, "-o", self.path("latest.svg")])
+        self.assertEqual(rc, 0, err)
+        self.assertTrue(os.path.islink(self.path("latest.svg")))
+        with open(self.path("results/latest.svg")) as f:
+            self.assertIn("<svg", f.read())
         fifo = self.path("fifo.json")
         os.mkfifo(fifo)
         self.assert_error(["layout", fifo, "-o", self.path("f.svg")], fifo, "not a regular file")

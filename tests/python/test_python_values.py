@@ -140,6 +140,17 @@ def test_equality_is_by_value():
     assert len({pupilxt.Layout([0, 2, 6]), pupilxt.Layout([0, 2, 6]), pupilxt.Layout([0, 1, 3])}) == 2
 
 
+def test_a_mutated_preset_is_no_longer_labelled_by_its_name():
+    # Issue #21 item 9: the preset's name describes the preset only.
+    worst = pupilxt.Condition.mroi_worst_case()
+    assert worst.label() == "MROI worst case"
+    worst.alpha = 5.0
+    assert worst.label().startswith("atmosphere alpha 5 beta 2")
+    assert worst.to_json()["name"] == worst.label()
+    worst.alpha = 3.14
+    assert worst.label() == "MROI worst case"
+
+
 def test_reprs_show_the_values_and_rebuild():
     condition = pupilxt.Condition(alpha=3.14, beta=2, deltas=[0.4, 0.3])
     text = repr(condition)
