@@ -319,6 +319,8 @@ if(PUPILXT_PYTHON_TESTS)
   set_tests_properties(schemas PROPERTIES LABELS unit TIMEOUT 300)
   # Python values (conversions, pickling, reprs, threads) and the former interpreter crashes.
   pupilxt_pytest(python_values test_python_values.py)
+  # The detector from Python: Detector(**fields), total_error's arrays against the CLI, rank with a detector.
+  pupilxt_pytest(python_detector test_detector.py)
   # Every public function's arguments swept by hypothesis, 2,000 examples each; a crash of this
   # process fails the test (python3-hypothesis).
   add_test(NAME python_sweep COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/sweep_arguments.py 2000)

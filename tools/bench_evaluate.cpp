@@ -4,7 +4,9 @@
 // 10,000 realisations) with and without the pinhole. (3) How the full evaluation's cost per
 // realisation grows with the number of beams (3, 5, 7). (4) With --closure: the bispectrum's share
 // of the 5-beam evaluation (#23: at most 10 %), its per-realisation triple products timed alone on
-// the same number of beams and lags against the full evaluation's seconds per realisation.
+// the same number of beams and lags against the full evaluation's seconds per realisation. (5) With
+// --detector: the detector's share of the same evaluation (#24: at most 20 %): layout_error (every
+// baseline's noise and its crossover bisection) and rank's per-candidate score at 10 magnitudes.
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -65,6 +67,26 @@ double triangle_seconds_per_realisation(int n, long repeats) {
   return s / repeats;
 }
 
+void detector_cost(const Sampling& o) {
+  const Layout l = Layout::parse("0,3,9,11,16", Rational{1, 1}, "layout");
+  const LayoutEvaluation e = evaluate_layout(l, {mroi(false)}, o);
+  const double full = e.seconds;
+  const Detector d;
+  const int repeats = 20;
+  double checksum = 0;
+  const double error_s = seconds_of([&] {
+    for (int r = 0; r < repeats; ++r) checksum += layout_error(e, d).worst_total();
+  }) / repeats;
+  const double score_s = seconds_of([&] {
+    for (int r = 0; r < repeats; ++r) checksum += layout_error(e, d, false).worst_total();
+  }) / repeats;
+  std::printf("detector of 0,3,9,11,16 (%d px): evaluate %.2f s (%ld realisations, pupil %d px, threads %d); "
+              "layout_error %.2f ms (with the crossovers' bisection) = %.3f %% of it; one magnitude's score without "
+              "crossovers %.3f ms (rank: per candidate per magnitude)  (checksum %g)\n",
+              d.pixels(16), full, o.realisations, o.pupil_px, o.thread_count(), 1e3 * error_s, 100 * error_s / full,
+              1e3 * score_s, checksum);
+}
+
 void closure_cost(const Sampling& o) {
   const Layout l = Layout::parse("0,3,9,11,16", Rational{1, 1}, "layout");
   const double triple = triangle_seconds_per_realisation(l.beam_count(), 200000);
@@ -95,9 +117,15 @@ int main(int argc, char** argv) {
   app.add_option("--candidates", candidates, "six-beam candidates screened")->capture_default_str();
   app.add_flag("--skip-full", skip_full, "skip the 10,000-realisation full evaluations");
   app.add_flag("--closure", closure_only, "only the bispectrum's share of the 5-beam evaluation (#23)");
+  bool detector_only = false;
+  app.add_flag("--detector", detector_only, "only the detector's share of the 5-beam evaluation (#24)");
   CLI11_PARSE(app, argc, argv);
   if (closure_only) {
     closure_cost(o);
+    return 0;
+  }
+  if (detector_only) {
+    detector_cost(o);
     return 0;
   }
 

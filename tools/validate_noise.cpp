@@ -139,8 +139,9 @@ int main(int argc, char** argv) {
       }
     // The triple product of beams 0, 1, 2 (f = 3 + 6 = 9): the unbiased T against m1 m2 conj(m3).
     std::printf("triple product of beams 0,1,2 (f 3 + 6 = 9): z of the unbiased T's real and imaginary parts; the raw "
-                "product's bias in its SE\n");
-    std::printf("  N/beam  read  |m1 m2 m3|   z_re    z_im    raw bias/SE\n");
+                "product's bias in its SE; the sample variances of Re T and Im T against the closed form (moments.cpp)\n");
+    std::printf("  N/beam  read  |m1 m2 m3|   z_re    z_im    raw bias/SE  Var(Re T) closed  Var(Re T) MC  z_var_re  "
+                "z_var_im\n");
     nlohmann::json triples = nlohmann::json::array();
     bool triples_ok = true;
     for (double read : {0.0, 1.0, 3.0, 10.0})
@@ -152,10 +153,17 @@ int main(int argc, char** argv) {
         const double zr = (t.mean.real() - truth.real()) / t.mean_se_real;
         const double zi = (t.mean.imag() - truth.imag()) / t.mean_se_imag;
         const double raw = std::abs(t.raw_mean - truth) / std::hypot(t.raw_se_real, t.raw_se_imag);
-        std::printf("  %-7g %-5g %.4e  %+5.2f   %+5.2f   %.1f\n", photons, read, std::abs(truth), zr, zi, raw);
-        triples_ok = triples_ok && std::fabs(zr) < 3 && std::fabs(zi) < 3;
+        const auto closed = bispectrum_noise(mu, read, s.weights[0], s.weights[4], s.weights[1]);
+        const double zvr = (t.variance_real - closed.variance_real) / t.variance_real_se;
+        const double zvi = (t.variance_imag - closed.variance_imag) / t.variance_imag_se;
+        std::printf("  %-7g %-5g %.4e  %+5.2f   %+5.2f   %-11.1f  %.4e        %.4e    %+5.2f     %+5.2f\n", photons, read,
+                    std::abs(truth), zr, zi, raw, closed.variance_real, t.variance_real, zvr, zvi);
+        triples_ok = triples_ok && std::fabs(zr) < 3 && std::fabs(zi) < 3 && std::fabs(zvr) < 3 && std::fabs(zvi) < 3;
         triples.push_back({{"photons_per_beam", photons}, {"read_noise_e", read}, {"z_real", zr}, {"z_imag", zi},
-                           {"raw_bias_in_se", raw}});
+                           {"raw_bias_in_se", raw}, {"variance_real_closed", closed.variance_real},
+                           {"variance_real_mc", t.variance_real}, {"z_variance_real", zvr},
+                           {"variance_imag_closed", closed.variance_imag}, {"variance_imag_mc", t.variance_imag},
+                           {"z_variance_imag", zvi}});
       }
     std::printf("all baselines: %d of %d tests beyond 3 SE (%.2f expected by chance for normal z: 0.27 %%)\n", beyond,
                 tests, 0.0027 * tests);
@@ -194,6 +202,30 @@ int main(int argc, char** argv) {
     std::printf("  limiting H, SNR(V^2 = 1) = 3 per channel in %g s: %.2f\n", mircx.observation_time_s, data_limit);
     std::printf("  limiting H, SNR = 3 in ONE %g-ms frame, %d channels summed: %.2f   (published best case: 8.2)\n",
                 mircx.frame_time_ms, channels, frame_limit);
+    // The camera as characterised by Lanthermann et al. 2019 (A&A 625, A38: < 0.3 e- equivalent read
+    // noise at kHz frame rates; total camera transmission 48 +- 3 % including the cold filter and QE):
+    // 0.3 e-, 1-ms frames. The star-to-camera throughput of CHARA and MIRC-X itself is not in any text
+    // this project could read, so it is solved for: the throughput at which the one-frame limit is the
+    // published 8.2 (bisection in log throughput; the limit rises with the throughput).
+    Detector camera = one_frame;
+    camera.read_noise_e = 0.3;
+    camera.frame_time_ms = 1;
+    camera.observation_time_s = 1e-3;
+    auto frame_limit_at = [&](double throughput) {
+      Detector d = camera;
+      d.throughput = throughput;
+      return crossover_magnitude(d, 6, 24, 24, 1.0, std::sqrt(channels) / 3.0);
+    };
+    double lo = std::log(1e-4), hi = std::log(1.0);
+    for (int k = 0; k < 60; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (frame_limit_at(std::exp(mid)) < 8.2 ? lo : hi) = mid;
+    }
+    const double needed = std::exp(0.5 * (lo + hi));
+    std::printf("  camera of Lanthermann et al. 2019 (0.3 e-, 1-ms frames): one-frame SNR-3 limit reaches H = 8.2 at a "
+                "star-to-electron throughput of %.4f (%.2f %% ; the camera's own 48 %% leaves %.2f %% for telescopes, "
+                "CHARA's optics, fibres and combiner)\n",
+                needed, 100 * needed, 100 * needed / 0.48);
     const bool ok = longest_ok && triples_ok && beyond <= std::max(3, static_cast<int>(std::ceil(0.0027 * tests * 3))) &&
                     worst_classical < 1e-9;
     std::printf("consistent: %s (longest baseline within 3 SE in every cell; chance exceedances only; classical limit "
@@ -203,7 +235,8 @@ int main(int argc, char** argv) {
       write_json_atomically(json_path, {{"frames", frames}, {"visibility", visibility}, {"detector", detector.to_json()},
                                         {"cells", cells}, {"triple_product", triples}, {"classical_limit", classical},
                                         {"mircx", {{"layout", {0, 2, 9, 14, 20, 24}}, {"limit_observation_snr3", data_limit},
-                                                   {"limit_one_frame_snr3", frame_limit}, {"published", 8.2}}},
+                                                   {"limit_one_frame_snr3", frame_limit}, {"published", 8.2},
+                                                   {"throughput_for_published_limit_1ms_0p3e", needed}}},
                                         {"consistent", ok}});
     return ok ? 0 : 1;
   } catch (const InputError& e) {

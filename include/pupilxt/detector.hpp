@@ -50,6 +50,10 @@ struct Detector {
   // InputError naming `prefix` + the key and the accepted range.
   void validate(const std::string& prefix = "detector.") const;
   static Table<Detector> field_table();  // every field once: pupilxt/fields.hpp
+  // A JSON object of the table's keys (to_json's; any subset, the rest default) read and checked;
+  // InputError naming `field`.key (the key alone for an empty `field`) for an unknown key, a wrong
+  // type or a value out of range.
+  static Detector from_json(const nlohmann::json& json, const std::string& field);
   // Photo-electrons per frame from one telescope in one channel of width lambda/R: F_nu 10^(-0.4 m)
   // / (h R) * area * throughput * frame time. F_nu is taken flat across the band, so every channel
   // gets the same count (a channel spans c/(lambda R) Hz of photons of energy h c / lambda).
@@ -103,6 +107,28 @@ std::complex<double> noiseless_bispectrum(const std::vector<double>& mean_counts
                                           const std::vector<std::complex<double>>& w2,
                                           const std::vector<std::complex<double>>& w3);
 
+// The triple product's noise in closed form (src/detector/moments.cpp): T (unbiased_bispectrum) is a
+// polynomial of degree 3 in the pixels' deviations; its moments follow from the joint cumulants of
+// linear forms of independent pixels (Poisson: every cumulant mu_p; read noise adds sigma^2 to the
+// second) summed over set partitions — the moment method of Gordon & Buscher 2012 to third order.
+// One frame: E T = value (mean_residual = E T - value, zero by construction: a check), E|T - value|^2,
+// and the variances of its real and imaginary parts.
+struct BispectrumNoise {
+  std::complex<double> value;          // m1 m2 conj(m3)
+  std::complex<double> mean_residual;  // E T - value (0 up to rounding)
+  double variance = 0, variance_real = 0, variance_imag = 0;
+};
+BispectrumNoise bispectrum_noise(const std::vector<double>& mean_counts, double read_noise_e,
+                                 const std::vector<std::complex<double>>& w1, const std::vector<std::complex<double>>& w2,
+                                 const std::vector<std::complex<double>>& w3);
+// The power spectrum's Q by the same cumulant expansion: E Q - |m|^2 and Var Q, one frame (a check
+// of power_spectrum_noise's closed form by independent algebra).
+struct PowerSpectrumCheck {
+  double mean_residual = 0, variance = 0;
+};
+PowerSpectrumCheck power_spectrum_by_partitions(const std::vector<double>& mean_counts, double read_noise_e,
+                                                const std::vector<std::complex<double>>& weights);
+
 // The closed forms for one linear estimator on independent pixels (mean mu_p, Poisson cumulants
 // kappa_2..4 = mu_p, plus Gaussian read noise sigma): the moment method of Gordon & Buscher 2012.
 struct PowerSpectrumNoise {
@@ -140,6 +166,8 @@ struct PowerSpectrumSample {
 struct BispectrumSample {
   std::complex<double> mean, raw_mean;
   double mean_se_real = 0, mean_se_imag = 0, raw_se_real = 0, raw_se_imag = 0;
+  // The unbiased T's sample variances of the real and imaginary parts and their standard errors.
+  double variance_real = 0, variance_real_se = 0, variance_imag = 0, variance_imag_se = 0;
 };
 BispectrumSample sample_bispectrum(const std::vector<double>& mean_counts, double read_noise_e,
                                    const std::vector<std::complex<double>>& w1,

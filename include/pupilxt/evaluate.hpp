@@ -181,7 +181,37 @@ struct LayoutError {
   int worst = 0;                             // index of the largest total
   nlohmann::json to_json() const;            // the "detector" section of evaluate's JSON
   std::string brief_report() const;
+  double worst_total() const { return baselines.empty() ? 0 : baselines[worst].total; }
+  double largest_sigma() const;              // the largest sigma(V^2) over the baselines
 };
-LayoutError layout_error(const LayoutEvaluation& evaluation, const Detector& detector);
+// `crossovers` false leaves every crossover_magnitude NaN (a bisection per baseline: rank scores
+// thousands of candidates by their totals alone).
+LayoutError layout_error(const LayoutEvaluation& evaluation, const Detector& detector, bool crossovers = true);
+
+// The band (docs/detector.md, evaluate --channels): every spectral channel of the detector's band
+// with its own physics — channel_conditions from `physical` with each condition of the envelope as
+// the reference (alpha from r0 ∝ lambda^(6/5), every delta ∝ lambda, the pinhole's fixed size, the
+// fibres' Gaussian beams) — simulated in full (the same seed in every channel: one atmosphere seen
+// at every wavelength), and its detector: a fixed pixel grid, Nyquist (pixels_per_fringe) at the
+// shortest channel, so a longer wavelength's fringes are sampled more finely (channel_detector).
+struct ChannelError {
+  double wavelength_um = 0;
+  std::vector<Condition> conditions;  // the channel's envelope
+  LayoutEvaluation evaluation;        // its per-baseline crosstalk (no curves, no images)
+  LayoutError error;                  // its bias, noise and total per baseline
+};
+struct BandError {
+  std::vector<ChannelError> channels;  // shortest wavelength first
+  std::vector<int> worst_channel;      // per baseline (evaluation order): the channel of the largest total
+  int worst_baseline = 0;              // the baseline with the largest total over the band
+  nlohmann::json to_json() const;      // evaluate's "detector"."band" (docs/detector.md)
+  std::string brief_report() const;
+};
+// The detector as channel `wavelength_um` of a band whose shortest channel is `shortest_um` sees it:
+// the same pixels (window and pitch fixed on the detector), pixels_per_fringe * lambda / shortest,
+// window * shortest / lambda (in that channel's lambda/d).
+Detector channel_detector(const Detector& detector, double wavelength_um, double shortest_um);
+BandError band_error(const Layout& layout, const std::vector<Condition>& envelope, const PhysicalConditions& physical,
+                     const Detector& detector, const Sampling& sampling, const EvaluateControl& control = {});
 
 }  // namespace pupilxt

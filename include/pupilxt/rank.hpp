@@ -75,6 +75,13 @@ struct RankOptions {
   // its best telescope-to-position assignment (options.metric, smaller is better) instead of its
   // point-source worst delta V^2; screened from the term curves, verified for the best.
   std::optional<AssignOptions> assignment;
+  // With a detector (docs/detector.md; rank --magnitude, --magnitudes): every candidate's worst total
+  // error sqrt(bias^2 + sigma^2) over its baselines, at the detector's magnitude and at each of
+  // `magnitudes`. `rank_by_total_error`: ranked by it at the detector's magnitude instead of by the
+  // worst delta V^2. The winner at each of `magnitudes` (smallest worst total error) is verified.
+  std::optional<Detector> detector;
+  bool rank_by_total_error = false;
+  std::vector<double> magnitudes;
 
   void validate() const;
   static Table<RankOptions> field_table();  // its own fields once: pupilxt/fields.hpp
@@ -92,6 +99,16 @@ struct RankedLayout {
   int rank = 0;
   bool verified = false;
   std::optional<AssignResult> assignment;   // with RankOptions::assignment
+  std::optional<LayoutError> error;         // with RankOptions::detector: per baseline, at its magnitude
+};
+
+// A candidate's noise at one magnitude (RankOptions::detector): the worst total error over its
+// baselines and the largest sigma(V^2).
+struct CandidateNoise {
+  double magnitude = 0;
+  double worst_total_error = 0;
+  double worst_sigma_v2 = 0;
+  int worst_beam_i = 0, worst_beam_j = 0;   // the baseline of the worst total
 };
 
 struct CandidateSummary {
@@ -101,6 +118,8 @@ struct CandidateSummary {
   int worst_beam_i = 0, worst_beam_j = 0;
   int rank = 0;
   bool verified = false;
+  // With RankOptions::detector: at its magnitude first, then at each of RankOptions::magnitudes.
+  std::vector<CandidateNoise> noise;
 };
 
 struct RankResult {
@@ -111,6 +130,11 @@ struct RankResult {
   std::vector<RankedLayout> ranking;      // the best `top`, best first
   std::vector<CandidateSummary> all;      // every candidate, by rank
   std::vector<int> pareto;                // indices into `all`, by length
+  // With a detector: the candidates no other beats in all of length, worst delta V^2 and worst
+  // sigma(V^2) at the detector's magnitude (indices into `all`, by length); and the winner (index
+  // into `all`) at each of RankOptions::magnitudes.
+  std::vector<int> pareto_noise;
+  std::vector<int> winners;
   double screening_seconds = 0, verification_seconds = 0, search_seconds = 0;
 
   std::string brief_report() const;

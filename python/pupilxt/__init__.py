@@ -76,6 +76,7 @@ from ._pupilxt import (  # noqa: E402,F401
     CandidateSummary,
     CheckResult,
     Condition,
+    Detector,
     Layout,
     LayoutEvaluation,
     RankedLayout,
@@ -84,14 +85,15 @@ from ._pupilxt import (  # noqa: E402,F401
     SearchResult,
     SimulationResult,
     TermLeak,
+    TotalError,
 )
 from ._progress import progress_reporter as _progress_reporter  # noqa: E402
 
 __version__ = _pupilxt.__version__
 __all__ = [
     "search", "check", "layout", "catalogue", "simulate", "evaluate", "rank", "assign", "calibrate",
-    "conditions_from_physical", "physical_to_dimensionless",
-    "Layout", "Condition", "Sampling",
+    "conditions_from_physical", "physical_to_dimensionless", "total_error",
+    "Layout", "Condition", "Sampling", "Detector",
 ]
 
 
@@ -631,7 +633,7 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
 
 def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_length=None,
          slack=None, candidates=None, conditions=None, sampling=None, top=20, verify=3,
-         cache=True, progress=False, comm=None):
+         cache=True, detector=None, magnitudes=None, progress=False, comm=None):
     """Rank candidate layouts by their worst crosstalk, as ``pupilxt rank``.
 
     Candidates: every layout of `beams` beams from the search (`grid`, `min_spacing`, `min_baseline`,
@@ -669,6 +671,13 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     cache : bool, str or path-like, default True
         The screening cache: True: ``$PUPILXT_CACHE`` or ``~/.cache/pupilxt``; a folder; False (or
         None) for none.
+    detector : Detector or dict, optional
+        Rank by the worst total error sqrt(bias^2 + sigma^2) at the detector's magnitude
+        (``pupilxt rank --magnitude``); a dict is ``Detector(**detector)``. Default None: by the
+        worst delta V^2.
+    magnitudes : sequence of float, optional
+        The winner (smallest worst total error, verified) at each magnitude, ``.winners``
+        (``pupilxt rank --magnitudes``); with the default Detector when `detector` is None.
     progress : bool or callable, default False
         True shows a tqdm bar (or a plain stderr line without tqdm); a callable
         ``progress(what, done, total)`` is called instead.
@@ -724,10 +733,71 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     else:
         cache_directory = _os.fspath(cache)
     limits = _search_limits(beams, grid, min_spacing, min_baseline, gap, max_length, slack)
+    detector_value = _detector(detector)
+    magnitude_list = [] if magnitudes is None else [_real(m, "magnitudes") for m in _sequence(magnitudes, "magnitudes")]
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._rank(
         *limits, layouts, names, conditions, sampling, _integer(top, "--top"), _integer(verify, "--verify"),
-        cache_directory, reporter, handle)), comm)
+        cache_directory, detector_value, magnitude_list, reporter, handle)), comm)
+
+
+def _detector(value):
+    if value is None or isinstance(value, Detector):
+        return value
+    if isinstance(value, dict):
+        return Detector(**value)
+    raise TypeError("detector: expected a Detector or a dict, got " + type(value).__name__)
+
+
+def _sequence(value, field):
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+        raise TypeError(field + ": expected a sequence of numbers, got " + type(value).__name__)
+    return list(value)
+
+
+def total_error(evaluation, detector=None, **fields):
+    """Bias and detection noise of an evaluation's baselines, as ``pupilxt evaluate --magnitude``.
+
+    Per baseline: the crosstalk bias (worst condition), the detector's sigma(V^2) per observation
+    at the measured V^2, the total sqrt(bias^2 + sigma^2) and the crossover magnitude (docs/detector.md).
+
+    Parameters
+    ----------
+    evaluation : LayoutEvaluation
+        From :func:`evaluate`.
+    detector : Detector, optional
+        Default ``Detector(**fields)``.
+    **fields
+        Detector fields (magnitude, band, resolution, throughput, read_noise_e, frame_time_ms,
+        observation_time_s, telescope_diameter_m, pixels_per_fringe, window_lambda_over_d), used
+        when `detector` is None.
+
+    Returns
+    -------
+    TotalError
+        numpy arrays per baseline: ``.bias``, ``.sigma_v2``, ``.total_error``,
+        ``.crossover_magnitude``, ``.spatial_frequency`` (beam diameters), ...; ``.to_json()``.
+
+    Raises
+    ------
+    ValueError
+        A detector field out of its range (the message names it).
+    TypeError
+        `evaluation` not a LayoutEvaluation, or `detector` given with fields.
+
+    Examples
+    --------
+    >>> import pupilxt
+    >>> e = pupilxt.evaluate("0,2,6", sampling=pupilxt.Sampling(pupil_px=16, realisations=8, bins=4))
+    >>> float(pupilxt.total_error(e, magnitude=6).sigma_v2[0]) > 0
+    True
+    """
+    if not isinstance(evaluation, LayoutEvaluation):
+        raise TypeError("evaluation: expected a LayoutEvaluation, got " + type(evaluation).__name__)
+    if detector is not None and fields:
+        raise TypeError("detector: given with detector fields; give one of them")
+    value = _detector(detector) if detector is not None else Detector(**fields)
+    return _pupilxt._total_error(evaluation, value)
 
 
 def _observation(array, target, telescopes, calibrator):

@@ -104,6 +104,46 @@ class Sampling:
     def __hash__(self) -> int: ...
 
 
+class Detector:
+    magnitude: float
+    band: str
+    resolution: float
+    throughput: float
+    read_noise_e: float
+    frame_time_ms: float
+    observation_time_s: float
+    telescope_diameter_m: float
+    pixels_per_fringe: float
+    window_lambda_over_d: float
+    def __init__(self, **fields: Any) -> None: ...
+    def photons_per_frame_per_telescope(self) -> float: ...
+    def frames_per_observation(self) -> int: ...
+    def channel_wavelengths_um(self) -> List[float]: ...
+    def pixels(self, longest_baseline_d: float) -> int: ...
+    def validate(self) -> None: ...
+    def to_json(self) -> Dict[str, Any]: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+
+
+class TotalError:
+    detector: Detector
+    beam_pairs: List[Tuple[int, int]]
+    spatial_frequency: FloatArray
+    v2: FloatArray
+    bias: FloatArray
+    sigma_v2: FloatArray
+    sigma_v2_frame: FloatArray
+    total_error: FloatArray
+    crossover_magnitude: FloatArray
+    photon_bias_removed: FloatArray
+    read_bias_removed: FloatArray
+    pixels: int
+    worst_total_error: float
+    def brief_report(self) -> str: ...
+    def to_json(self) -> Dict[str, Any]: ...
+
+
 class SearchResult:
     optimal_length: float
     proven: bool
@@ -210,6 +250,9 @@ class CandidateSummary:
     worst_beams: Tuple[int, int]
     rank: int
     verified: bool
+    worst_total_error: float
+    worst_sigma_v2: float
+    total_error_at_magnitudes: FloatArray
 
 
 class RankedLayout:
@@ -217,12 +260,16 @@ class RankedLayout:
     screened_worst_delta_v2: float
     rank: int
     verified: bool
+    error: Optional[TotalError]
 
 
 class RankResult:
     ranking: List[RankedLayout]
     all: List[CandidateSummary]
     pareto: List[CandidateSummary]
+    pareto_noise: List[CandidateSummary]
+    winners: List[CandidateSummary]
+    magnitudes: FloatArray
     screening_seconds: float
     verification_seconds: float
     def brief_report(self) -> str: ...
@@ -274,7 +321,10 @@ def rank(beams: int = ..., *, grid: Real = ..., min_spacing: Optional[Real] = ..
          gap: Optional[Real] = ..., max_length: Optional[Real] = ..., slack: Optional[Real] = ...,
          candidates: Optional[Iterable[LayoutLike]] = ..., conditions: Conditions = ...,
          sampling: Optional[Sampling] = ..., top: int = ..., verify: int = ...,
-         cache: Union[bool, PathLike, None] = ..., progress: Progress = ..., comm: Any = ...) -> RankResult: ...
+         cache: Union[bool, PathLike, None] = ..., detector: Union[Detector, Mapping[str, Any], None] = ...,
+         magnitudes: Optional[Sequence[Real]] = ..., progress: Progress = ..., comm: Any = ...) -> RankResult: ...
+def total_error(evaluation: LayoutEvaluation, detector: Union[Detector, Mapping[str, Any], None] = ...,
+                **fields: Any) -> TotalError: ...
 def assign(layout: LayoutLike, array: Observation, target: Observation, *,
            telescopes: Union[str, Sequence[str], None] = ..., calibrator: Optional[Observation] = ...,
            conditions: Conditions = ..., calibrator_conditions: Conditions = ...,

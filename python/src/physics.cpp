@@ -209,6 +209,92 @@ void bind_fields(py::class_<Owner>& type, Table<Owner> table) {
     }, f.member);
 }
 
+// A list of a rank's candidates (CandidateSummary) named by their indices into `all`.
+auto candidates_at(std::vector<int> RankResult::*indices) {
+  return [indices](const RankResult& r) {
+    py::list out;
+    for (int i : r.*indices) out.append(py::cast(r.all.at(static_cast<std::size_t>(i))));
+    return out;
+  };
+}
+
+Detector detector_from_kwargs(const py::dict& kwargs) {
+  nlohmann::json document = nlohmann::json::object();
+  for (const auto& [key_handle, value] : kwargs) {
+    const std::string key = key_handle.cast<std::string>();
+    document[key] = from_python(value, key);
+  }
+  return Detector::from_json(document, "");
+}
+
+// A per-baseline column of a TotalError as a numpy array (a copy: a few values).
+template <class Get>
+auto error_column(Get get) {
+  return [get](const LayoutError& e) {
+    py::array_t<double> out(static_cast<py::ssize_t>(e.baselines.size()));
+    auto v = out.mutable_unchecked<1>();
+    for (std::size_t b = 0; b < e.baselines.size(); ++b) v(static_cast<py::ssize_t>(b)) = get(e.baselines[b]);
+    return out;
+  };
+}
+
+// The detector (docs/detector.md): Detector(**fields), the total error of an evaluation
+// (TotalError, numpy columns per baseline) and the band's.
+void bind_detector(py::module_& m) {
+  py::class_<Detector> detector(
+      m, "Detector",
+      class_doc("A detector and an observation (photons, pixels, read noise; docs/detector.md).\n\n"
+                "Detector(**fields): every keyword is a field; left out, the MIRC-X-like defaults:",
+                Detector::field_table(), "A bad value raises ValueError naming the field and the accepted range."));
+  bind_fields(detector, Detector::field_table());
+  detector.def(py::init([](const py::kwargs& kwargs) { return detector_from_kwargs(kwargs); }))
+      .def_property("band", [](const Detector& d) { return std::string(band_zero_point(d.band).name); },
+                    [](Detector& d, const std::string& name) { d.band = band_from_name(name, "band"); },
+                    kept(fields::help(*fields::find(Detector::field_table(), "band"), Detector{})))
+      .def("photons_per_frame_per_telescope", &Detector::photons_per_frame_per_telescope,
+           "Photo-electrons per frame from one telescope in one spectral channel.")
+      .def("frames_per_observation", &Detector::frames_per_observation, "Frames averaged over the observation (at least 1).")
+      .def("channel_wavelengths_um", &Detector::channel_wavelengths_um, "The channels' centres across the band, um.")
+      .def("pixels", &Detector::pixels, py::arg("longest_baseline_d"),
+           "Pixels read along the fringes for a layout whose longest baseline is this many beam diameters.")
+      .def("validate", [](const Detector& d) { d.validate(""); }, "Raise ValueError naming the first field out of its range.")
+      .def("to_json", [](const Detector& d) { return to_python(d.to_json()); }, "Every field as a dict (Detector(**d) rebuilds it).");
+  value_semantics(detector, "Detector", [](const Detector& d) { return d.to_json(); }, detector_from_kwargs);
+
+  py::class_<LayoutError> total(m, "TotalError",
+                                "Bias and detection noise of an evaluation's baselines (numpy arrays, evaluation order).");
+  total.def_readonly("detector", &LayoutError::detector, "the Detector")
+      .def_property_readonly("beam_pairs", [](const LayoutError& e) {
+             py::list out;
+             for (const auto& b : e.baselines) out.append(py::make_tuple(b.beam_i, b.beam_j));
+             return out;
+           }, "(beam_i, beam_j) per baseline")
+      .def_property_readonly("spatial_frequency", error_column([](const BaselineError& b) { return b.noise.spatial_frequency; }),
+                             "per baseline: beam diameters")
+      .def_property_readonly("v2", error_column([](const BaselineError& b) { return b.noise.v2; }),
+                             "per baseline: the V^2 the noise is computed for (the measured one)")
+      .def_property_readonly("bias", error_column([](const BaselineError& b) { return b.bias; }),
+                             "per baseline: the crosstalk bias (worst condition's delta V^2)")
+      .def_property_readonly("sigma_v2", error_column([](const BaselineError& b) { return b.noise.sigma_v2; }),
+                             "per baseline: the observation's sigma(V^2)")
+      .def_property_readonly("sigma_v2_frame", error_column([](const BaselineError& b) { return b.noise.sigma_v2_frame; }),
+                             "per baseline: one frame's sigma(V^2)")
+      .def_property_readonly("total_error", error_column([](const BaselineError& b) { return b.total; }),
+                             "per baseline: sqrt(bias^2 + sigma^2)")
+      .def_property_readonly("crossover_magnitude", error_column([](const BaselineError& b) { return b.crossover_magnitude; }),
+                             "per baseline: the magnitude where sigma = |bias| (NaN: none in [-5, 25])")
+      .def_property_readonly("photon_bias_removed", error_column([](const BaselineError& b) { return b.noise.photon_bias; }),
+                             "per baseline: the photon bias removed, V^2 units")
+      .def_property_readonly("read_bias_removed", error_column([](const BaselineError& b) { return b.noise.read_bias; }),
+                             "per baseline: the read-noise bias removed, V^2 units")
+      .def_property_readonly("pixels", [](const LayoutError& e) { return e.baselines.empty() ? 0 : e.baselines[0].noise.pixels; },
+                             "pixels read along the fringes")
+      .def_property_readonly("worst_total_error", &LayoutError::worst_total, "the largest total error")
+      .def("brief_report", &LayoutError::brief_report, "What `pupilxt evaluate --magnitude` prints after the baselines.")
+      .def("to_json", [](const LayoutError& e) { return to_python(e.to_json()); }, "evaluate's \"detector\" section.");
+  m.def("_total_error", [](const LayoutEvaluation& e, const Detector& d) { return layout_error(e, d); });
+}
+
 }  // namespace
 
 void bind_physics(py::module_& m) {
@@ -262,6 +348,7 @@ void bind_physics(py::module_& m) {
       .def("validate", &Sampling::validate, py::arg("prefix") = "", "Raise ValueError naming the first field out of its range.")
       .def("to_json", [](const Sampling& s) { return to_python(s.to_json()); }, "Every field as a dict (Sampling(**d) rebuilds it).");
   value_semantics(sampling, "Sampling", [](const Sampling& s) { return s.to_json(); }, sampling_from_kwargs);
+  bind_detector(m);
 
   py::class_<SimulationResult> simulation(m, "SimulationResult", "Two-beam V^2 curves; spatial frequency in beam diameters.");
   simulation.def_readonly("condition", &SimulationResult::condition, "the Condition simulated")
@@ -398,22 +485,34 @@ void bind_physics(py::module_& m) {
       .def_property_readonly("worst_beams", [](const CandidateSummary& c) { return py::make_tuple(c.worst_beam_i, c.worst_beam_j); },
                              "(beam_i, beam_j) of its worst baseline")
       .def_readonly("rank", &CandidateSummary::rank, "1 = best")
-      .def_readonly("verified", &CandidateSummary::verified, "True when the full simulation gave the figure");
+      .def_readonly("verified", &CandidateSummary::verified, "True when the full simulation gave the figure")
+      .def_property_readonly("worst_total_error", [](const CandidateSummary& c) { return c.noise.empty() ? std::nan("") : c.noise[0].worst_total_error; },
+                             "with a detector: the worst sqrt(bias^2 + sigma^2) over the baselines at its magnitude (NaN without)")
+      .def_property_readonly("worst_sigma_v2", [](const CandidateSummary& c) { return c.noise.empty() ? std::nan("") : c.noise[0].worst_sigma_v2; },
+                             "with a detector: the largest sigma(V^2) over the baselines at its magnitude (NaN without)")
+      .def_property_readonly("total_error_at_magnitudes", [](const CandidateSummary& c) {
+             std::vector<double> totals;
+             for (std::size_t k = 1; k < c.noise.size(); ++k) totals.push_back(c.noise[k].worst_total_error);
+             return py::array_t<double>(static_cast<py::ssize_t>(totals.size()), totals.data());
+           }, "the worst total error at each of rank's magnitudes (numpy array; empty without)");
   py::class_<RankedLayout>(m, "RankedLayout", "One of the best candidates of a rank, with its evaluation.")
       .def_readonly("evaluation", &RankedLayout::evaluation, "its LayoutEvaluation")
       .def_readonly("screened_worst_delta_v2", &RankedLayout::screened_worst_delta_v2, "worst delta V^2 from the screening curves")
       .def_readonly("rank", &RankedLayout::rank, "1 = best")
-      .def_readonly("verified", &RankedLayout::verified, "True when the full simulation verified it");
+      .def_readonly("verified", &RankedLayout::verified, "True when the full simulation verified it")
+      .def_readonly("error", &RankedLayout::error, "with a detector: its TotalError at the detector's magnitude (None without)");
   py::class_<RankResult> rank(m, "RankResult", "Candidates ranked by worst delta V^2; lengths in beam diameters.");
   rank.def_readonly("ranking", &RankResult::ranking, "the best `top`, best first")
       .def_readonly("all", &RankResult::all, "every candidate, by rank")
-      .def_property_readonly("pareto",
-                             [](const RankResult& r) {
-                               py::list out;
-                               for (int i : r.pareto) out.append(py::cast(r.all.at(static_cast<std::size_t>(i))));
-                               return out;
-                             },
+      .def_property_readonly("pareto", candidates_at(&RankResult::pareto),
                              "the Pareto front of length against worst delta V^2 (CandidateSummary), shortest first")
+      .def_property_readonly("pareto_noise", candidates_at(&RankResult::pareto_noise),
+                             "with a detector: the front of length, worst delta V^2 and worst sigma(V^2) (CandidateSummary)")
+      .def_property_readonly("winners", candidates_at(&RankResult::winners),
+                             "with magnitudes: the candidate of smallest worst total error at each (CandidateSummary)")
+      .def_property_readonly("magnitudes", [](const RankResult& r) {
+             return py::array_t<double>(static_cast<py::ssize_t>(r.options.magnitudes.size()), r.options.magnitudes.data());
+           }, "the magnitudes of `winners` (numpy array)")
       .def_readonly("screening_seconds", &RankResult::screening_seconds, "wall time of the screening, s")
       .def_readonly("verification_seconds", &RankResult::verification_seconds, "wall time of the verification, s")
       .def("brief_report", &RankResult::brief_report, "What `pupilxt rank` prints: the ranking and the Pareto front.")
@@ -427,8 +526,12 @@ void bind_physics(py::module_& m) {
            const Decimal& gap, const Decimal& max_length, const Decimal& slack,
            const std::vector<Layout>& candidates, const std::vector<std::string>& names,
            const std::vector<Condition>& envelope, const Sampling& sampling, int top, int verify,
-           const std::string& cache, const py::object& progress, const std::optional<long long>& comm) {
+           const std::string& cache, const std::optional<Detector>& detector, const std::vector<double>& magnitudes,
+           const py::object& progress, const std::optional<long long>& comm) {
           RankOptions o;
+          if (detector || !magnitudes.empty()) o.detector = detector ? *detector : Detector{};
+          o.rank_by_total_error = detector.has_value();
+          o.magnitudes = magnitudes;
           o.search = search_options(beams, grid, min_spacing, min_baseline, gap, max_length, slack);
           o.candidates = candidates;
           o.candidate_names = names;

@@ -423,12 +423,16 @@ SearchOptions search_options_from(const py::handle& state) {
 }
 
 py::tuple rank_options_state(const RankOptions& o) {
+  // The detector (docs/detector.md) last: states written before it have 9 fields.
+  const py::object detector = o.detector ? py::object(py::str(o.detector->to_json().dump())) : py::object(py::none());
   return py::make_tuple(search_options_state(o.search), o.candidates, o.candidate_names, o.envelope, o.sampling, o.top,
                         o.verify, o.cache_directory,
-                        o.assignment ? py::object(assign_options_state(*o.assignment)) : py::object(py::none()));
+                        o.assignment ? py::object(assign_options_state(*o.assignment)) : py::object(py::none()),
+                        py::make_tuple(detector, o.rank_by_total_error, o.magnitudes));
 }
 RankOptions rank_options_from(const py::handle& state) {
-  const py::tuple s = fields(state, 9, "RankOptions");
+  const auto t = state.cast<py::tuple>();
+  const py::tuple s = fields(state, t.size() == 9 ? 9 : 10, "RankOptions");
   RankOptions o;
   o.search = search_options_from(s[0]);
   o.candidates = s[1].cast<std::vector<Layout>>();
@@ -439,6 +443,12 @@ RankOptions rank_options_from(const py::handle& state) {
   o.verify = s[6].cast<int>();
   o.cache_directory = s[7].cast<std::string>();
   if (!s[8].is_none()) o.assignment = assign_options_from(s[8]);
+  if (s.size() == 10) {
+    const py::tuple d = fields(s[9], 3, "RankOptions detector");
+    if (!d[0].is_none()) o.detector = Detector::from_json(nlohmann::json::parse(d[0].cast<std::string>()), "detector");
+    o.rank_by_total_error = d[1].cast<bool>();
+    o.magnitudes = d[2].cast<std::vector<double>>();
+  }
   return o;
 }
 
@@ -473,27 +483,38 @@ py::tuple ranked_state(const RankedLayout& r) {
 RankedLayout ranked_from(const py::tuple& state) {
   const py::tuple s = fields(state, 5, "RankedLayout");
   RankedLayout r{evaluation_from(s[0].cast<py::tuple>()), s[1].cast<double>(), s[2].cast<int>(), s[3].cast<bool>(),
-                 std::nullopt};
+                 std::nullopt, std::nullopt};
   if (!s[4].is_none()) r.assignment = assign_from(s[4].cast<py::tuple>());
   return r;
 }
 
 py::tuple summary_state(const CandidateSummary& c) {
-  return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified);
+  py::list noise;  // with a detector (states written before it have 7 fields)
+  for (const CandidateNoise& n : c.noise)
+    noise.append(py::make_tuple(n.magnitude, n.worst_total_error, n.worst_sigma_v2, n.worst_beam_i, n.worst_beam_j));
+  return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified,
+                        noise);
 }
 CandidateSummary summary_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 7, "CandidateSummary");
-  return {s[0].cast<Layout>(), s[1].cast<double>(), s[2].cast<double>(), s[3].cast<int>(),
-          s[4].cast<int>(),    s[5].cast<int>(),    s[6].cast<bool>()};
+  const py::tuple s = fields(state, state.size() == 7 ? 7 : 8, "CandidateSummary");
+  CandidateSummary c{s[0].cast<Layout>(), s[1].cast<double>(), s[2].cast<double>(), s[3].cast<int>(),
+                     s[4].cast<int>(),    s[5].cast<int>(),    s[6].cast<bool>(), {}};
+  if (s.size() == 8)
+    for (const py::handle item : s[7].cast<py::list>()) {
+      const py::tuple n = fields(item, 5, "CandidateNoise");
+      c.noise.push_back({n[0].cast<double>(), n[1].cast<double>(), n[2].cast<double>(), n[3].cast<int>(), n[4].cast<int>()});
+    }
+  return c;
 }
 
 py::tuple rank_state(const RankResult& r) {
   return py::make_tuple(rank_options_state(r.options), r.query.dump(), r.min_length_in_steps, r.max_length_in_steps,
                         list_of(r.curves, curves_state), list_of(r.ranking, ranked_state), list_of(r.all, summary_state),
-                        r.pareto, py::make_tuple(r.screening_seconds, r.verification_seconds, r.search_seconds));
+                        r.pareto, py::make_tuple(r.screening_seconds, r.verification_seconds, r.search_seconds),
+                        r.pareto_noise, r.winners);  // states written before the detector have 9 fields
 }
 RankResult rank_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 9, "RankResult");
+  const py::tuple s = fields(state, state.size() == 9 ? 9 : 11, "RankResult");
   RankResult r;
   r.options = rank_options_from(s[0]);
   r.query = nlohmann::json::parse(s[1].cast<std::string>());
@@ -507,6 +528,13 @@ RankResult rank_from(const py::tuple& state) {
   r.screening_seconds = t[0].cast<double>();
   r.verification_seconds = t[1].cast<double>();
   r.search_seconds = t[2].cast<double>();
+  if (s.size() == 11) {
+    r.pareto_noise = s[9].cast<std::vector<int>>();
+    r.winners = s[10].cast<std::vector<int>>();
+  }
+  // The ranking's per-baseline detector figures follow from the evaluation and the detector alone.
+  if (r.options.detector)
+    for (RankedLayout& ranked : r.ranking) ranked.error = layout_error(ranked.evaluation, *r.options.detector);
   return r;
 }
 

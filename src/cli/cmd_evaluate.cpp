@@ -28,6 +28,8 @@ struct EvaluateCommand {
   SkyArguments sky;            // optional: the calibrated V^2 of this assignment (telescope k on position k)
   DetectorArguments detector;  // optional (--magnitude): the detector's noise and the total error
   std::string json_path, checkpoint_path, images_path, config_path, oifits_path, date = "2027-01-01";
+  bool channels = false;       // with the detector: every channel of the band with its own physics
+  std::string physical_path;   // the channels' physical conditions (default: the MROI worst case's)
   bool no_curves = false;
   bool quiet = false;
 };
@@ -35,13 +37,16 @@ struct EvaluateCommand {
 int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   Condition base = a.conditions.preset;
   Sampling sampling;
-  if (!a.config_path.empty()) read_config(a.config_path, base, sampling);
+  if (!a.config_path.empty())
+    read_config(a.config_path, base, sampling, "detector", [&](const std::string& key, const nlohmann::json& value) {
+      return a.detector.read_config_key(key, value, a.config_path);
+    });
   a.sampling.apply_to(sampling);
   const std::vector<Condition> envelope = a.conditions.envelope(base);
   // Nothing is computed yet: every output is checked against the inputs (the layout's file too).
   std::vector<OutputPath> written = checkpoint_outputs(a.checkpoint_path, envelope.size());
   written.insert(written.end(), {{"--json", a.json_path}, {"--save-images", a.images_path, true}, {"--oifits", a.oifits_path}});
-  check_outputs({{"--layout", layout_file(a.layout).string()}, {"--config", a.config_path},
+  check_outputs({{"--layout", layout_file(a.layout).string()}, {"--config", a.config_path}, {"--physical", a.physical_path},
                  {"--conditions", a.conditions.conditions_path}, {"--target", a.sky.target},
                  {"--array", array_file(a.sky.array).string()}},
                 written);
@@ -62,6 +67,13 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
     }
   }
   const Detector detector = a.detector.resolve(a.sky.resolution);
+  if (a.channels && !a.detector.given())
+    throw InputError("--channels", "needs --magnitude", "--magnitude M --channels (the detector's band)");
+  if (!a.physical_path.empty() && !a.channels)
+    throw InputError("--physical", "needs --channels", "--channels --physical FILE");
+  const PhysicalConditions physical = a.physical_path.empty()
+                                          ? PhysicalConditions::mroi_worst_case()
+                                          : physical_conditions_from_json(read_json_file(a.physical_path), a.physical_path);
   const bool root = context.is_root();
   Progress progress(root && !a.quiet && isatty(STDERR_FILENO));
   EvaluateControl control;
@@ -70,9 +82,11 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
   control.checkpoint_path = a.checkpoint_path;
   LayoutEvaluation result;
+  BandError band;
   const bool finished = run_interruptible(progress, [&](const std::atomic<bool>* cancel) {
     control.cancel = cancel;
     result = evaluate_layout(layout, envelope, sampling, control, name);
+    if (a.channels) band = band_error(layout, envelope, physical, detector, sampling, control);
   }, a.checkpoint_path.empty() ? "nothing written" : "finished bins are in " + a.checkpoint_path + ".c*", root);
   if (!finished) return kInterrupted;
   if (!root) return 0;  // the root alone writes
@@ -91,6 +105,10 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
     const LayoutError error = layout_error(result, detector);
     document["detector"] = error.to_json();  // docs/detector.md
     noise_report = error.brief_report();
+    if (a.channels) {
+      document["detector"]["band"] = band.to_json();
+      noise_report += band.brief_report();
+    }
   }
   OutputBatch outputs;  // all or none
   if (!a.json_path.empty()) outputs.stage_json(a.json_path, document);
@@ -114,12 +132,14 @@ void add_evaluate_command(CLI::App& app, CommandContext& context) {
   cmd->add_option("--layout", a->layout, "positions (0,3,9,11,16), a JSON file, or a catalogue name")->required();
   a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
   a->sampling.add_to(*cmd);
-  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys; flags override it");
+  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys (and a \"detector\" object); flags override it");
   cmd->add_option("--json", a->json_path, "write the result as JSON (docs/evaluate.md)");
   cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins to FILE.c<condition>; rerun to resume");
   cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");
   a->sky.add_to(*cmd, false);
   a->detector.add_to(*cmd);
+  cmd->add_flag("--channels", a->channels, "with --magnitude: every channel of the band simulated with its own physics (docs/detector.md)");
+  cmd->add_option("--physical", a->physical_path, "with --channels: the physical conditions (a `conditions --config` file; default the MROI worst case's)");
   cmd->add_option("--oifits", a->oifits_path, "with --array and --target: the calibrated V^2 as OIFITS 2 (docs/assign.md)");
   cmd->add_option("--date", a->date, "observing date of the OIFITS times, YYYY-MM-DD")->capture_default_str();
   cmd->add_flag("--no-curves", a->no_curves, "skip the V^2 curve over all spatial frequencies");

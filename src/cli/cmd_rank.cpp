@@ -9,6 +9,7 @@
 
 #include "cli/commands.hpp"
 #include "cli/condition_options.hpp"
+#include "cli/detector_options.hpp"
 #include "cli/options.hpp"
 #include "cli/progress.hpp"
 #include "cli/sky_options.hpp"
@@ -32,6 +33,8 @@ struct RankCommand {
   std::string json_path;
   SkyArguments sky;                    // optional: rank by the best telescope assignment
   std::string metric = "absolute";
+  DetectorArguments detector;          // optional: rank by the total error (docs/detector.md)
+  std::string magnitudes;              // FROM:TO:COUNT: the winner at each
 };
 
 int run_rank(RankCommand& a, const CommandContext& context) {
@@ -53,7 +56,10 @@ int run_rank(RankCommand& a, const CommandContext& context) {
     o.search.slack = optional_rational(a.slack, "--slack");
   }
   Condition base = a.conditions.preset;
-  if (!a.config_path.empty()) read_config(a.config_path, base, o.sampling);
+  if (!a.config_path.empty())
+    read_config(a.config_path, base, o.sampling, "detector", [&](const std::string& key, const nlohmann::json& value) {
+      return a.detector.read_config_key(key, value, a.config_path);
+    });
   a.sampling.apply_to(o.sampling);
   o.search.threads = o.sampling.threads;
   o.envelope = a.conditions.envelope(base);
@@ -66,6 +72,16 @@ int run_rank(RankCommand& a, const CommandContext& context) {
     o.assignment->threads = o.sampling.threads;
     o.assignment->validate(o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count());
     (void)observable_hour_angles(o.assignment->array, o.assignment->target);
+  }
+  if (a.detector.given() || !a.magnitudes.empty()) {
+    if (a.sky.given())
+      throw InputError(a.detector.given() ? "--magnitude" : "--magnitudes", "is given with --array/--target",
+                       "one of them: the total error is a point source's, the assignment's score its own");
+    o.detector = a.detector.resolve(a.sky.resolution, !a.magnitudes.empty());
+    o.rank_by_total_error = a.detector.given();
+    if (!a.magnitudes.empty()) o.magnitudes = parse_magnitudes(a.magnitudes, "--magnitudes");
+  } else {
+    (void)a.detector.resolve(a.sky.resolution);  // a detector flag alone is refused
   }
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
   const bool root = context.is_root();
@@ -102,7 +118,7 @@ void add_rank_command(CLI::App& app, CommandContext& context) {
   candidates->excludes(max_length)->excludes(slack);
   a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
   a->sampling.add_to(*cmd);
-  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys; flags override it");
+  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys (and a \"detector\" object); flags override it");
   cmd->add_option("--top", a->top, "layouts listed in full")->capture_default_str();
   cmd->add_option("--verify", a->verify, "the ranking's best this many verified by the full simulation (more when verified ones fall)")->capture_default_str();
   cmd->add_option("--cache", a->cache, "screening-curve cache folder (default: ~/.cache/pupilxt or $PUPILXT_CACHE)");
@@ -112,6 +128,9 @@ void add_rank_command(CLI::App& app, CommandContext& context) {
   a->sky.add_to(*cmd, false);
   auto* metric = cmd->add_option("--metric", a->metric, "with --array/--target, rank by: absolute, relative, bias (docs/assign.md)")
       ->capture_default_str();
+  a->detector.add_to(*cmd);
+  cmd->add_option("--magnitudes", a->magnitudes,
+                  "FROM:TO:COUNT (or a list): the layout with the smallest worst total error at each magnitude (docs/detector.md)");
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
   cmd->callback([a, &context, metric] {
     if (metric->count() > 0 && !a->sky.given())  // it would be ignored (issue #21)

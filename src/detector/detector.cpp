@@ -104,6 +104,24 @@ double Detector::cycles_per_pixel(double baseline_d, double longest_baseline_d) 
   return baseline_d / (longest_baseline_d * pixels_per_fringe);
 }
 
+Detector Detector::from_json(const nlohmann::json& j, const std::string& field) {
+  if (!j.is_object()) throw InputError(field, "must be a JSON object", "{\"magnitude\": 6, \"read_noise_e\": 0.7, ...}");
+  Detector d;
+  for (const auto& [key, value] : j.items()) {
+    const Field<Detector>* f = fields::find(field_table(), key);
+    const std::string name = field.empty() ? key : field + "." + key;
+    if (!f) throw InputError(name, "unknown detector key", fields::keys(field_table()));
+    if (key == "band") {
+      if (!value.is_string()) throw InputError(name, "must be a string", "J, H or K");
+      d.band = band_from_name(value.get<std::string>(), name);
+    } else {
+      fields::read(*f, d, value, name);
+    }
+  }
+  d.validate(field.empty() ? "" : field + ".");
+  return d;
+}
+
 nlohmann::json Detector::to_json() const {
   nlohmann::json j = fields::write(field_table(), *this);
   j["band"] = band_zero_point(band).name;

@@ -80,6 +80,30 @@ double unbiased_power(const std::vector<double>& counts, double read_noise_e, co
 
 namespace {
 
+// Sums of powers of a sample's deviations from a shift near its mean (keeps the cancellation small):
+// mean, its standard error, the sample variance and its standard error sqrt((m4 - s^4) / M).
+struct ShiftedMoments {
+  double s1 = 0, s2 = 0, s3 = 0, s4 = 0;
+  void add(double d) {
+    s1 += d;
+    s2 += d * d;
+    s3 += d * d * d;
+    s4 += d * d * d * d;
+  }
+  double mean(long frames) const { return s1 / static_cast<double>(frames); }
+  double variance(long frames) const {
+    const double m = static_cast<double>(frames), e1 = s1 / m;
+    return (s2 / m - e1 * e1) * m / (m - 1);
+  }
+  double mean_se(long frames) const { return std::sqrt(std::max(0.0, variance(frames)) / static_cast<double>(frames)); }
+  double variance_se(long frames) const {
+    const double m = static_cast<double>(frames), e1 = s1 / m, e2 = s2 / m, e3 = s3 / m, e4 = s4 / m;
+    const double central4 = e4 - 4 * e3 * e1 + 6 * e2 * e1 * e1 - 3 * e1 * e1 * e1 * e1;
+    const double var = variance(frames);
+    return std::sqrt(std::max(0.0, central4 - var * var) / m);
+  }
+};
+
 struct Triple {
   cdouble unbiased, raw;
 };
@@ -127,30 +151,28 @@ BispectrumSample sample_bispectrum(const std::vector<double>& mean_counts, doubl
                                    std::uint64_t stream) {
   // Sums about the noiseless value keep the cancellation small; parts summed separately.
   const cdouble shift = noiseless_bispectrum(mean_counts, w1, w2, w3);
-  cdouble sum = 0, raw_sum = 0;
-  double re2 = 0, im2 = 0, raw_re2 = 0, raw_im2 = 0;
+  ShiftedMoments re, im, raw_re, raw_im;
   std::vector<double> counts;
   for (long f = 0; f < frames; ++f) {
     detect_frame(mean_counts, read_noise_e, seed, static_cast<std::uint64_t>(f), stream, counts);
     const Triple t = triple_product(counts, read_noise_e, w1, w2, w3);
     const cdouble a = t.unbiased - shift, b = t.raw - shift;
-    sum += a;
-    raw_sum += b;
-    re2 += a.real() * a.real();
-    im2 += a.imag() * a.imag();
-    raw_re2 += b.real() * b.real();
-    raw_im2 += b.imag() * b.imag();
+    re.add(a.real());
+    im.add(a.imag());
+    raw_re.add(b.real());
+    raw_im.add(b.imag());
   }
-  const double m = static_cast<double>(frames);
-  auto se = [m](double mean, double square) { return std::sqrt(std::max(0.0, square / m - mean * mean) / (m - 1)); };
   BispectrumSample out;
-  const cdouble a = sum / m, b = raw_sum / m;
-  out.mean = shift + a;
-  out.raw_mean = shift + b;
-  out.mean_se_real = se(a.real(), re2);
-  out.mean_se_imag = se(a.imag(), im2);
-  out.raw_se_real = se(b.real(), raw_re2);
-  out.raw_se_imag = se(b.imag(), raw_im2);
+  out.mean = shift + cdouble(re.mean(frames), im.mean(frames));
+  out.raw_mean = shift + cdouble(raw_re.mean(frames), raw_im.mean(frames));
+  out.mean_se_real = re.mean_se(frames);
+  out.mean_se_imag = im.mean_se(frames);
+  out.raw_se_real = raw_re.mean_se(frames);
+  out.raw_se_imag = raw_im.mean_se(frames);
+  out.variance_real = re.variance(frames);
+  out.variance_real_se = re.variance_se(frames);
+  out.variance_imag = im.variance(frames);
+  out.variance_imag_se = im.variance_se(frames);
   return out;
 }
 
@@ -208,35 +230,26 @@ std::vector<PowerSpectrumSample> sample_power_spectrum(const std::vector<double>
                                                        std::uint64_t seed, std::uint64_t stream) {
   // Shifted sums (about the closed-form |m|^2 of each estimator) keep the variance's cancellation small.
   const std::size_t k = weights.size();
-  std::vector<double> shift(k), s1(k), s2(k), s3(k), s4(k), r1(k), r2(k);
+  std::vector<double> shift(k);
+  std::vector<ShiftedMoments> q(k), raw(k);
   for (std::size_t b = 0; b < k; ++b) shift[b] = power_spectrum_noise(mean_counts, read_noise_e, weights[b]).power;
   std::vector<double> counts;
   for (long f = 0; f < frames; ++f) {
     detect_frame(mean_counts, read_noise_e, seed, static_cast<std::uint64_t>(f), stream, counts);
     for (std::size_t b = 0; b < k; ++b) {
       const RawPower frame = raw_power(counts, read_noise_e, weights[b]);
-      const double d = frame.power - frame.bias - shift[b], raw = frame.power - shift[b];
-      s1[b] += d;
-      s2[b] += d * d;
-      s3[b] += d * d * d;
-      s4[b] += d * d * d * d;
-      r1[b] += raw;
-      r2[b] += raw * raw;
+      q[b].add(frame.power - frame.bias - shift[b]);
+      raw[b].add(frame.power - shift[b]);
     }
   }
-  const double m = static_cast<double>(frames);
   std::vector<PowerSpectrumSample> out(k);
   for (std::size_t b = 0; b < k; ++b) {
-    const double e1 = s1[b] / m, e2 = s2[b] / m, e3 = s3[b] / m, e4 = s4[b] / m;
-    const double var = (e2 - e1 * e1) * m / (m - 1);
-    const double central4 = e4 - 4 * e3 * e1 + 6 * e2 * e1 * e1 - 3 * e1 * e1 * e1 * e1;
-    out[b].mean = shift[b] + e1;
-    out[b].mean_se = std::sqrt(var / m);
-    out[b].variance = var;
-    out[b].variance_se = std::sqrt(std::max(0.0, central4 - var * var) / m);
-    const double raw1 = r1[b] / m;
-    out[b].raw_mean = shift[b] + raw1;
-    out[b].raw_se = std::sqrt(std::max(0.0, r2[b] / m - raw1 * raw1) / (m - 1));
+    out[b].mean = shift[b] + q[b].mean(frames);
+    out[b].mean_se = q[b].mean_se(frames);
+    out[b].variance = q[b].variance(frames);
+    out[b].variance_se = q[b].variance_se(frames);
+    out[b].raw_mean = shift[b] + raw[b].mean(frames);
+    out[b].raw_se = raw[b].mean_se(frames);
   }
   return out;
 }

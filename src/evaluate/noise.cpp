@@ -1,4 +1,5 @@
 // The total error of a layout's baselines: evaluate's crosstalk bias beside the detector's noise.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -7,7 +8,7 @@
 
 namespace pupilxt {
 
-LayoutError layout_error(const LayoutEvaluation& evaluation, const Detector& detector) {
+LayoutError layout_error(const LayoutEvaluation& evaluation, const Detector& detector, bool crossovers) {
   detector.validate();
   LayoutError out;
   out.detector = detector;
@@ -20,12 +21,19 @@ LayoutError layout_error(const LayoutEvaluation& evaluation, const Detector& det
     e.bias = b.delta_v2;
     e.noise = baseline_noise(detector, beams, b.spatial_frequency, longest, b.v2_measured);
     e.total = std::hypot(e.bias, e.noise.sigma_v2);
-    e.crossover_magnitude = crossover_magnitude(detector, beams, b.spatial_frequency, longest, b.v2_measured, e.bias);
+    e.crossover_magnitude = crossovers ? crossover_magnitude(detector, beams, b.spatial_frequency, longest, b.v2_measured, e.bias)
+                                       : std::nan("");
     if (e.total > (out.baselines.empty() ? -1 : out.baselines[out.worst].total))
       out.worst = static_cast<int>(out.baselines.size());
     out.baselines.push_back(e);
   }
   return out;
+}
+
+double LayoutError::largest_sigma() const {
+  double sigma = 0;
+  for (const auto& e : baselines) sigma = std::max(sigma, e.noise.sigma_v2);
+  return sigma;
 }
 
 nlohmann::json LayoutError::to_json() const {

@@ -9,6 +9,7 @@
 #include "pupilxt/rank.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
+#include "rank/noise.hpp"
 
 namespace pupilxt {
 
@@ -123,6 +124,7 @@ nlohmann::json RankResult::to_json() const {
     all.back()["tie"] = ties[all.size() - 1];
   }
   j["all_candidates"] = all;
+  rank::add_noise_json(r, j);  // docs/detector.md: with a detector only
   return j;
 }
 
@@ -146,7 +148,7 @@ std::string RankResult::brief_report() const {
                   positions_text(all[i].layout).c_str());
     s << line;
   }
-  s << "\n";
+  s << "\n" << rank::noise_report(*this);
   return s.str();
 }
 

@@ -3,6 +3,7 @@
 // with independent realisations, until the best `verify` after re-sorting are all verified ->
 // ranking, Pareto front of length against worst crosstalk.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "pupilxt/rank.hpp"
 #include "pupilxt/fields.hpp"
 #include "rank/cache.hpp"
+#include "rank/noise.hpp"
 
 namespace pupilxt {
 
@@ -163,6 +165,7 @@ void RankOptions::validate() const {
   if (envelope.empty()) throw InputError("conditions", "is empty", "at least one condition");
   sampling.validate();
   if (candidates.empty()) search.validate();
+  rank::validate_noise_options(*this);
 }
 
 namespace {
@@ -213,10 +216,41 @@ AssignResult best_assignment(const LayoutEvaluation& e, const AssignOptions& opt
   return search_assignments(e.layout, leaks, {}, o);
 }
 
+// A screened candidate's figures; trivially copyable (cluster::map_items sends it as bytes).
 struct Screened {
   LayoutEvaluation::Worst worst;
-  double score;   // the ranking value: the best assignment's score, or the worst delta V^2
+  double score;   // the ranking value: the best assignment's score, the worst total error or delta V^2
+  std::array<CandidateNoise, rank::kMaxMagnitudes + 1> noise;  // with a detector: the first `noise_count`
+  std::size_t noise_count;
 };
+
+// The ranking value of an evaluation (`noise` its rank::candidate_noise).
+double ranking_score(const LayoutEvaluation& e, const std::vector<CandidateNoise>& noise, const RankOptions& o) {
+  if (o.assignment) return best_assignment(e, *o.assignment, 1).best.assignment.score;
+  return o.rank_by_total_error ? noise.front().worst_total_error : e.worst.delta_v2;
+}
+
+// The candidate with the smallest worst total error at scored magnitude k (ties as the ranking's).
+int magnitude_winner(const std::vector<std::vector<CandidateNoise>>& noise, std::size_t k, const std::vector<Layout>& layouts) {
+  std::vector<double> total;
+  for (const auto& n : noise) total.push_back(n[k].worst_total_error);
+  return ranked_order(total, layouts).front();
+}
+
+// The candidates whose figures must be verified: the best `count` of `order`, and with a detector
+// the winner at each of its magnitudes (noise[i][k]: candidate i at scored magnitude k).
+std::vector<int> unverified_heads(const std::vector<int>& order, int count,
+                                  const std::vector<std::vector<CandidateNoise>>& noise,
+                                  const std::vector<Layout>& layouts,
+                                  const std::vector<std::optional<LayoutEvaluation>>& verified) {
+  std::vector<int> heads(order.begin(), order.begin() + count);
+  const std::size_t magnitudes = noise.empty() ? 0 : noise[0].size();
+  for (std::size_t k = 1; k < magnitudes; ++k) heads.push_back(magnitude_winner(noise, k, layouts));
+  std::vector<int> pending;
+  for (const int i : heads)
+    if (!verified[i] && std::find(pending.begin(), pending.end(), i) == pending.end()) pending.push_back(i);
+  return pending;
+}
 
 }  // namespace
 
@@ -265,10 +299,17 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   const std::vector<Screened> screened = cluster::map_items<Screened>(
       cluster::or_single(control.communicator), layouts.size(), [&](std::size_t i) {
         const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed);
-        return Screened{e.worst, observed ? best_assignment(e, *o.assignment, 1).best.assignment.score : e.worst.delta_v2};
+        const std::vector<CandidateNoise> noise = rank::candidate_noise(e, o);
+        Screened s{e.worst, ranking_score(e, noise, o), {}, noise.size()};
+        std::copy(noise.begin(), noise.end(), s.noise.begin());
+        return s;
       });
   std::vector<double> screened_worst, worst;
-  for (const auto& s : screened) screened_worst.push_back(s.score);
+  std::vector<std::vector<CandidateNoise>> noise;
+  for (const auto& s : screened) {
+    screened_worst.push_back(s.score);
+    noise.emplace_back(s.noise.begin(), s.noise.begin() + static_cast<std::ptrdiff_t>(s.noise_count));
+  }
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -278,17 +319,17 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   // The ranking uses each candidate's best available value (verified, else screened). A verified
   // figure can be worse than the screened one (screening misses what the full simulation holds),
   // so a verified candidate may fall below screened ones: verify the best `verify` of the current
-  // order again until they are all verified (each round verifies at least one more, so it ends).
+  // order (and each magnitude's winner) again until they are all verified (each round verifies at
+  // least one more, so it ends).
   const int to_verify = std::min<int>(o.verify, static_cast<int>(order.size()));
   for (int done = 0;;) {
-    std::vector<int> pending;
-    for (int k = 0; k < to_verify; ++k)
-      if (!verified[order[k]]) pending.push_back(order[k]);
+    const std::vector<int> pending = unverified_heads(order, to_verify, noise, layouts, verified);
     if (pending.empty()) break;
     for (const int i : pending) {
       verified[i] = verify_candidate(layouts[i], o, eval, control, "verifying " + std::to_string(++done) + "/" +
                                                                        std::to_string(std::max(done, to_verify)));
-      worst[i] = observed ? best_assignment(*verified[i], *o.assignment, 1).best.assignment.score : verified[i]->worst.delta_v2;
+      noise[i] = rank::candidate_noise(*verified[i], o);
+      worst[i] = ranking_score(*verified[i], noise[i], o);
     }
     order = ranked_order(worst, layouts);
   }
@@ -298,15 +339,21 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
     const int i = order[k];
     const int rank = static_cast<int>(k) + 1;
     const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i].worst;
-    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, w.beam_i, w.beam_j, rank, verified[i].has_value()});
+    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, w.beam_i, w.beam_j, rank, verified[i].has_value(),
+                     noise[i]});
     if (static_cast<int>(k) >= o.top) continue;
     LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true);
     if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];
-    RankedLayout ranked{std::move(e), screened[i].worst.delta_v2, rank, verified[i].has_value(), std::nullopt};
+    RankedLayout ranked{std::move(e), screened[i].worst.delta_v2, rank, verified[i].has_value(), std::nullopt, std::nullopt};
     if (observed) ranked.assignment = best_assignment(ranked.evaluation, *o.assignment, o.assignment->top);
+    if (o.detector) ranked.error = layout_error(ranked.evaluation, *o.detector);
     r.ranking.push_back(std::move(ranked));
   }
   r.pareto = pareto_front(r.all);
+  r.pareto_noise = rank::pareto_noise_front(r.all);
+  std::vector<int> position(order.size());  // candidate -> its place in r.all
+  for (std::size_t k = 0; k < order.size(); ++k) position[order[k]] = static_cast<int>(k);
+  for (std::size_t m = 1; m < rank::scored_magnitudes(o).size(); ++m) r.winners.push_back(position[magnitude_winner(noise, m, layouts)]);
   return r;
 }
 

@@ -63,7 +63,12 @@ json layout_schema() {
 
 const std::map<std::string, std::function<json()>>& schemas() {
   static const std::map<std::string, std::function<json()>> kSchemas = {
-      {"config", [] { return config("pupilxt --config (evaluate, rank, assign)", json::object()); }},
+      {"config",
+       [] {
+         json detector = fields::object_schema(Detector::field_table(), Detector{});
+         detector["description"] = "evaluate and rank only: the detector (docs/detector.md), as --magnitude and its flags";
+         return config("pupilxt --config (evaluate, rank, assign)", {{"detector", detector}});
+       }},
       {"simulate-config",
        [] {
          return config("pupilxt simulate --config",

@@ -90,6 +90,8 @@ VALUES = st.one_of(LEAVES, st.lists(LEAVES, max_size=5), st.tuples(LEAVES, LEAVE
 CONDITION_KEYS = ["name", "mode", "alpha", "beta", "delta", "gamma", "deltas", "tiptilt", "remove_modes",
                   "remove_modes_first", "remove_modes_last", "pinhole", "pinhole_radius", "gaussian_diameter",
                   "outer_scale", "physical", "not_a_key"]
+DETECTOR_KEYS = ["magnitude", "band", "resolution", "throughput", "read_noise_e", "frame_time_ms", "observation_time_s",
+                 "telescope_diameter_m", "pixels_per_fringe", "window_lambda_over_d", "not_a_key"]
 SAMPLING_KEYS = ["pupil_px", "propagation_grid", "image_grid", "realisations", "bins", "seed", "threads",
                  "memory_limit_gib", "not_a_key"]
 
@@ -139,15 +141,17 @@ TARGETS = [
     # rank searches its own candidates only when given none: a search's listing is not yet estimated
     # before the run (issue #21 item 5; a 4-beam rank to length 300 passed 1.2 GB in 20 s), so the
     # sweep always hands it candidates (swept or the default two) and leaves max_length out.
-    ("rank", pupilxt.rank, ["beams", "min_spacing", "candidates", "top", "verify", "cache"],
+    ("rank", pupilxt.rank, ["beams", "min_spacing", "candidates", "top", "verify", "cache", "detector", "magnitudes"],
      {"sampling": tiny, "cache": lambda: False}),
     ("assign", pupilxt.assign, ["layout", "array", "target", "telescopes", "calibrator", "calibrator_alpha_factor",
                                 "metric", "top", "exhaustive_beams", "restarts"], {"sampling": tiny}),
+    ("Detector", pupilxt.Detector, DETECTOR_KEYS, {}),
+    ("total_error", pupilxt.total_error, ["evaluation", "detector"] + DETECTOR_KEYS, {}),
     ("calibrate", pupilxt.calibrate, ["evaluation", "array", "target", "telescopes", "calibrator", "as_frame"], {}),
     ("LayoutEvaluation.write_oifits", write_evaluation_oifits,
      ["path", "array", "target", "telescopes", "date", "right_ascension_h", "resolution"], {}),
 ]
-REQUIRED = {"calibrate": ["evaluation", "array", "target", "telescopes"],
+REQUIRED = {"calibrate": ["evaluation", "array", "target", "telescopes"], "total_error": ["evaluation"],
             "LayoutEvaluation.write_oifits": ["path", "array", "target", "telescopes"],
             "Layout": ["positions"], "layout": ["argument"], "search": ["beams"], "check": ["layout"],
             "evaluate": ["layout"], "assign": ["layout", "array", "target", "telescopes"],
