@@ -35,6 +35,13 @@ std::vector<CandidateNoise> candidate_noise(const LayoutEvaluation& e, const Ran
   return out;
 }
 
+NoiseRecord noise_record(const LayoutEvaluation& e, const RankOptions& o) {
+  const std::vector<CandidateNoise> noise = candidate_noise(e, o);
+  NoiseRecord record{{}, noise.size()};
+  std::copy(noise.begin(), noise.end(), record.noise.begin());
+  return record;
+}
+
 void validate_noise_options(const RankOptions& o) {
   if (!o.detector) {
     if (o.rank_by_total_error) throw InputError("rank_by_total_error", "needs a detector", "a detector (--magnitude M)");

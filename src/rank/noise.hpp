@@ -1,6 +1,7 @@
 #pragma once
 // rank's detector side (docs/detector.md): each candidate's worst total error at the magnitudes
 // asked for, the options' checks, and the Pareto front with the noise axis.
+#include <array>
 #include <string>
 #include <vector>
 
@@ -12,10 +13,21 @@ namespace pupilxt::rank {
 // fixed-size records: cluster::map_items).
 inline constexpr std::size_t kMaxMagnitudes = 64;
 
+// One candidate's noise as a fixed-size record (trivially copyable: cluster::map_items sends it
+// between processes as bytes); the first `count` entries hold candidate_noise's.
+struct NoiseRecord {
+  std::array<CandidateNoise, kMaxMagnitudes + 1> noise;
+  std::size_t count;
+  std::vector<CandidateNoise> values() const {
+    return {noise.begin(), noise.begin() + static_cast<std::ptrdiff_t>(count)};
+  }
+};
+
 // The magnitudes scored: the detector's first, then each of options.magnitudes (empty without a detector).
 std::vector<double> scored_magnitudes(const RankOptions& options);
 // The candidate's noise at each scored magnitude (empty without a detector): no crossover bisection.
 std::vector<CandidateNoise> candidate_noise(const LayoutEvaluation& evaluation, const RankOptions& options);
+NoiseRecord noise_record(const LayoutEvaluation& evaluation, const RankOptions& options);
 // InputError naming the field: a detector out of range, a magnitude out of the detector's range,
 // magnitudes or a total-error ranking without a detector, a detector with an observation.
 void validate_noise_options(const RankOptions& options);

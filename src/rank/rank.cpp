@@ -3,7 +3,6 @@
 // with independent realisations, until the best `verify` after re-sorting are all verified ->
 // ranking, Pareto front of length against worst crosstalk.
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -216,12 +215,9 @@ AssignResult best_assignment(const LayoutEvaluation& e, const AssignOptions& opt
   return search_assignments(e.layout, leaks, {}, o);
 }
 
-// A screened candidate's figures; trivially copyable (cluster::map_items sends it as bytes).
 struct Screened {
   LayoutEvaluation::Worst worst;
   double score;   // the ranking value: the best assignment's score, the worst total error or delta V^2
-  std::array<CandidateNoise, rank::kMaxMagnitudes + 1> noise;  // with a detector: the first `noise_count`
-  std::size_t noise_count;
 };
 
 // The ranking value of an evaluation (`noise` its rank::candidate_noise).
@@ -296,20 +292,22 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   // Kept: the per-term detail is redone for the top only. Candidates are dealt to the processes.
   // With an observation the per-term detail is needed for every candidate (its leaks).
   const bool observed = o.assignment.has_value();
+  // With a detector, first each candidate's noise at every scored magnitude (its own pass: without
+  // one the screening's records stay as small as they were).
+  std::vector<std::vector<CandidateNoise>> noise(layouts.size());
+  if (o.detector) {
+    const std::vector<rank::NoiseRecord> records = cluster::map_items<rank::NoiseRecord>(
+        cluster::or_single(control.communicator), layouts.size(),
+        [&](std::size_t i) { return rank::noise_record(screen_layout(layouts[i], r.curves, eval, false), o); });
+    for (std::size_t i = 0; i < layouts.size(); ++i) noise[i] = records[i].values();
+  }
   const std::vector<Screened> screened = cluster::map_items<Screened>(
       cluster::or_single(control.communicator), layouts.size(), [&](std::size_t i) {
         const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed);
-        const std::vector<CandidateNoise> noise = rank::candidate_noise(e, o);
-        Screened s{e.worst, ranking_score(e, noise, o), {}, noise.size()};
-        std::copy(noise.begin(), noise.end(), s.noise.begin());
-        return s;
+        return Screened{e.worst, ranking_score(e, noise[i], o)};
       });
   std::vector<double> screened_worst, worst;
-  std::vector<std::vector<CandidateNoise>> noise;
-  for (const auto& s : screened) {
-    screened_worst.push_back(s.score);
-    noise.emplace_back(s.noise.begin(), s.noise.begin() + static_cast<std::ptrdiff_t>(s.noise_count));
-  }
+  for (const auto& s : screened) screened_worst.push_back(s.score);
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
