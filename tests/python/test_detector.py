@@ -63,3 +63,14 @@ def test_rank_by_total_error_with_winners_pickles():
         assert copied == result
     plain = pupilxt.rank(candidates=["0,2,6", "0,2,5"], sampling=TINY, cache=False, verify=1)
     assert np.isnan(plain.all[0].worst_total_error) and plain.pareto_noise == [] and plain.ranking[0].error is None
+
+
+def test_a_rank_pickled_before_the_detector_still_loads():
+    result = pupilxt.rank(candidates=["0,2,6", "0,2,5"], sampling=TINY, cache=False, verify=1)
+    state = list(result.__getstate__())
+    assert len(state) == 11
+    state[0] = tuple(state[0])[:9]                      # RankOptions without the detector
+    state[6] = [tuple(c)[:7] for c in state[6]]         # CandidateSummary without its noise
+    old = type(result).__new__(type(result))
+    old.__setstate__(tuple(state[:9]))                   # RankResult without pareto_noise, winners
+    assert old.to_json() == result.to_json()
