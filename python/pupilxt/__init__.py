@@ -747,11 +747,7 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     magnitude_list = [] if magnitudes is None else [_real(m, "magnitudes") for m in _sequence(magnitudes, "magnitudes")]
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._rank(
-<<<<<<< HEAD
         *limits, layouts, names, conditions, sampling, _integer(top, "top"), _integer(verify, "verify"),
-        cache_directory, reporter, handle)), comm)
-=======
-        *limits, layouts, names, conditions, sampling, _integer(top, "--top"), _integer(verify, "--verify"),
         cache_directory, detector_value, magnitude_list, reporter, handle)), comm)
 
 
@@ -812,7 +808,6 @@ def total_error(evaluation, detector=None, **fields):
         raise TypeError("detector: given with detector fields; give one of them")
     value = _detector(detector) if detector is not None else Detector(**fields)
     return _pupilxt._total_error(evaluation, value)
->>>>>>> noise-band
 
 
 def _observation(array, target, telescopes, calibrator):

@@ -62,7 +62,7 @@ Candidates searched_candidates(const RankOptions& o, const EvaluateControl& cont
   if (!s.max_length && !s.slack) {
     // Up to the shortest crosstalk-resilient layout: every MTF term at least beta from the next.
     SearchOptions resilient = s;
-    const std::int64_t gap = std::max(steps_at_least(beta, step), s.gap ? steps_of(*s.gap, step, "--gap") : 1);
+    const std::int64_t gap = std::max(steps_at_least(beta, step), s.gap ? steps_of(*s.gap, step, "gap") : 1);
     resilient.gap = in_beam_diameters(gap, step);
     resilient.progress = nullptr;
     s.max_length = in_beam_diameters(optimal_length_in_steps(resilient), step);
