@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Plots of pupilxt's JSON outputs (layout, curve, evaluate, rank, assign) as PNG or SVG.
+"""Plots of pupilxt's JSON outputs (layout, curve, evaluate, rank, assign, closure) as PNG or SVG.
 
     pupilxt_plot.py KIND INPUT.json [INPUT2.json ...] -o OUT.png|OUT.svg
                     [--reference PAPER.csv] [--title T] [--index K] [--beta B]
@@ -27,7 +27,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib import collections, patches  # noqa: E402
 
-KINDS = ("layout", "curve", "evaluate", "rank", "assign")
+KINDS = ("layout", "curve", "evaluate", "rank", "assign", "closure")
 LOG_FLOOR = 1e-12          # V² values at or below this are drawn at the floor of log axes
 FIGSIZE = (10, 6)          # inches; 1500 x 900 px at PNG_DPI
 PNG_DPI = 150
@@ -501,6 +501,57 @@ def extract_assign(doc, index=0):
     return {"sets": sets, "title": title, "positions": positions_of(holder)}
 
 
+def closure_bias_points(doc):
+    """Per triangle of a point source (an evaluate JSON's `triangles`): its label, the closure-phase
+    bias against the crosstalk-free reference and its standard error (degrees); None without."""
+    triangles = doc.get("triangles")
+    if not isinstance(triangles, list) or not triangles:
+        return None
+    labels, bias, stderr = [], [], []
+    for k, t in enumerate(triangles):
+        at = f"triangles[{k}]"
+        labels.append("-".join(str(int(b)) for b in need(t, "beams", at)))
+        value = t.get("closure_phase_bias_deg")
+        bias.append(math.nan if value is None else number(value, "closure_phase_bias_deg"))
+        error = t.get("closure_phase_bias_stderr_deg")
+        stderr.append(0.0 if error is None else number(error, "closure_phase_bias_stderr_deg"))
+    return {"labels": labels, "bias": np.asarray(bias), "stderr": np.asarray(stderr)}
+
+
+def closure_target_points(label, obj, where):
+    """One assignment's calibrated closure-phase errors (degrees) against the longest sky baseline
+    of each triangle (metres), over every snapshot; None when it has no closure phases."""
+    rows = []
+    for s in need(obj, "snapshots", where):
+        for t in s.get("triangles", []):
+            at = f"{where}.snapshots.triangles"
+            rows.append((number(need(t, "longest_baseline_m", at), "longest_baseline_m"),
+                         number(need(t, "closure_phase_error_deg", at), "closure_phase_error_deg")))
+    if not rows:
+        return None
+    baseline_m, error = (np.asarray(v) for v in zip(*rows))
+    return {"label": label, "telescopes": [str(t) for t in need(obj, "telescopes", where)],
+            "baseline_m": baseline_m, "error": error,
+            "worst": number(need(obj, "worst_closure_phase_error_deg", where), "worst_closure_phase_error_deg")}
+
+
+def extract_closure(doc, index=0):
+    """Closure phases of an evaluate or assign JSON: the point source's closure-phase bias per
+    triangle (evaluate), and on a target (evaluate --array --target, assign) the calibrated
+    closure-phase error against the longest baseline of the triangle."""
+    bias = closure_bias_points(doc)
+    sets, title = [], layout_text(doc) if "layout" in doc or "positions" in doc else ""
+    try:
+        sources, _, title = assignment_sources(doc, index)
+        sets = [p for p in (closure_target_points(*source) for source in sources) if p is not None]
+    except Missing:
+        pass
+    if bias is None and not sets:
+        raise Missing("no closure phases: no key 'triangles' and no snapshot with 'triangles' "
+                      "(evaluate of 3 or more beams; on a target: --array and --target)")
+    return {"bias": bias, "sets": sets, "title": title}
+
+
 # ---------------------------------------------------------------- drawing
 def colours(n, cmap="viridis"):
     """n distinct colours of a perceptually uniform map, avoiding its pale yellow end."""
@@ -840,6 +891,52 @@ def figure_assign(data, title=None):
     return fig
 
 
+def draw_closure_bias(ax, bias):
+    x = np.arange(len(bias["labels"]))
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.errorbar(x, bias["bias"], yerr=bias["stderr"], fmt="o", color=colours(1)[0], ecolor="0.4", capsize=3)
+    worst = int(np.nanargmax(np.abs(bias["bias"]))) if np.isfinite(bias["bias"]).any() else 0
+    ax.scatter([x[worst]], [bias["bias"][worst]], s=180, fc="none", ec=HIGHLIGHT, lw=2, zorder=4)
+    ax.set_xticks(x)
+    ax.set_xticklabels(bias["labels"], rotation=90 if len(x) > 12 else 0, fontsize=9 if len(x) > 12 else 11)
+    ax.set_xlabel("triangle of beams")
+    ax.set_ylabel("closure-phase bias (deg, ± standard error)")
+    ax.set_title("point source: bias per triangle")
+    ax.grid(alpha=0.3)
+
+
+def draw_closure_target(ax, sets):
+    markers = ("o", "s")
+    for k, (s, colour) in enumerate(zip(sets, colours(len(sets)))):
+        ax.scatter(s["baseline_m"], np.abs(s["error"]), s=30, marker=markers[k % 2], color=colour, alpha=0.7,
+                   ec="k", lw=0.3, label=f"{s['label']}: {' '.join(literal(t) for t in s['telescopes'])}; "
+                                         f"worst {s['worst']:.3g}°")
+    errors = np.concatenate([np.abs(s["error"]) for s in sets])
+    if (errors > 0).any() and errors.max() / max(errors[errors > 0].min(), 1e-300) > 100:
+        ax.set_yscale("log")
+        ax.set_ylim(bottom=max(errors[errors > 0].min() / 3, 1e-9))
+    ax.set_xlabel("longest sky baseline of the triangle (m)")
+    ax.set_ylabel("|calibrated − true closure phase| (deg)")
+    ax.set_title("target: calibrated closure-phase error")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=10)
+
+
+def figure_closure(data, title=None):
+    fig = new_figure()
+    panels = [p for p in (data["bias"], data["sets"]) if p]
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    k = 0
+    if data["bias"]:
+        draw_closure_bias(axes[k], data["bias"])
+        k += 1
+    if data["sets"]:
+        draw_closure_target(axes[k], data["sets"])
+    fig.suptitle(title or "\n".join(textwrap.wrap(f"closure phases: {literal(data['title'])}", 90)))
+    fig.tight_layout()
+    return fig
+
+
 # ---------------------------------------------------------------- output
 def figure_bytes(fig, fmt_):
     buf = io.BytesIO()
@@ -907,6 +1004,8 @@ def build_figure(args):
         return figure_evaluate(with_file(path, extract_breakdown, doc, args.index), args.title)
     if args.kind == "assign":
         return figure_assign(with_file(path, extract_assign, doc, args.index), args.title)
+    if args.kind == "closure":
+        return figure_closure(with_file(path, extract_closure, doc, args.index), args.title)
     return figure_rank(with_file(path, extract_rank, doc), args.title)
 
 

@@ -253,6 +253,32 @@ def calibrated_section(doc, entries):
             "<h2>Calibrated error on the target</h2>", *parts, "</section>"]
 
 
+# ---------------------------------------------------------------- closure phases
+CLOSURE_HEAD = ("assignment", "telescopes by position", "worst |calibrated − true closure phase| (deg)")
+
+
+def closure_section(doc):
+    """Closure phases: an evaluate JSON's point-source bias per triangle and, on a target (evaluate
+    --array --target, assign), the calibrated closure-phase error of the assignments; empty when
+    the document has none (fewer than 3 beams, a rank)."""
+    try:
+        data = plot.extract_closure(doc)
+    except plot.Missing:
+        return []
+    parts = [figure_html(plot.figure_closure(data),
+                         "left (a point source): closure-phase bias per triangle of beams, measured − "
+                         "crosstalk-free, ± standard error; right (a target): |calibrated − true closure "
+                         "phase| per triangle and snapshot against the triangle's longest sky baseline")]
+    if data["bias"]:
+        worst = max(range(len(data["bias"]["labels"])), key=lambda k: abs(data["bias"]["bias"][k]))
+        parts.append(f"<p>largest point-source closure-phase bias: triangle {esc(data['bias']['labels'][worst])}, "
+                     f"{esc(sci(data['bias']['bias'][worst], data['bias']['stderr'][worst]))} deg</p>")
+    if data["sets"]:
+        parts.append(records_table([{CLOSURE_HEAD[0]: t["label"], CLOSURE_HEAD[1]: " ".join(t["telescopes"]),
+                                     CLOSURE_HEAD[2]: t["worst"]} for t in data["sets"]]))
+    return ['<section class="closure" id="closure">', "<h2>Closure phases</h2>", *parts, "</section>"]
+
+
 # ---------------------------------------------------------------- the page
 def entries_of(doc):
     if "ranking" in doc:
@@ -294,6 +320,8 @@ def rank_body(doc, top):
                                 "worst ΔV² against layout length, all candidates"))
     shown = entries[:top]
     body += calibrated_section(doc, shown)
+    if not is_rank:
+        body += closure_section(doc)
     if shown:
         body.append(f"<h2>Top {len(shown)}</h2>")
         body += [layout_section(doc, k, e) for k, e in enumerate(shown)]
@@ -319,6 +347,7 @@ def assign_body(doc):
     body += ["<h2>Ranking of assignments</h2>",
              "<p>Click a column header to sort (again to reverse).</p>", assign_ranking_table(entries)]
     body += calibrated_section(doc, [])
+    body += closure_section(doc)
     layout = plot.extract_layout({"layout": plot.need(doc, "layout"), "conditions": query.get("conditions")})
     body += ["<h2>Layout</h2>", figure_html(plot.figure_layout(layout),
                                             "the layout: beams, stops and baselines; MTF term reaches")]

@@ -5,6 +5,7 @@
 // the DC leak); a point-source (or known) calibrator seen through the same leaks divides it out.
 // Units: V^2 dimensionless, diameters in mas, baselines in metres, hour angles in hours.
 #include <atomic>
+#include <complex>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -33,6 +34,16 @@ struct LeakMatrix {
   // [b][p] the terms of pair p on baseline b (own excluded), and their variances; each entry
   // also keeps the two terms apart for the "which leak dominates" answer.
   std::vector<std::vector<double>> baseline_term, mirrored_term, term_variance_baseline, term_variance_mirrored;
+
+  // Per triangle of positions i < j < k (ConditionEvaluation::triangles' order; empty when the
+  // evaluation had no EvaluateControl::object_terms): the measured triple product's coefficients of
+  // triple_product_weights' groups, so that T3 measured = sum_g terms[g] * weights[g].
+  struct TriangleTerms {
+    int position_i = 0, position_j = 0, position_k = 0;
+    std::vector<std::complex<double>> terms;
+    std::vector<std::vector<std::complex<double>>> bins;   // [bin][group]: the same per bin (standard errors)
+  };
+  std::vector<TriangleTerms> triangles;
 
   static LeakMatrix from(const ConditionEvaluation& evaluation);
   // weight[b][p] as described above.
@@ -73,6 +84,25 @@ struct DiameterFit {
   double rms_residual = 0;
 };
 
+// One triangle's calibrated closure phase: the object's triple product through every leak that
+// survives the piston average (LeakMatrix::triangles), divided by the calibrator's through its
+// condition's, times the calibrator's model triple product. Baselines as OIFITS OI_T3: 1 from
+// telescope_i to telescope_j, 2 from telescope_j to telescope_k; T3 = V_ij V_jk conj(V_ik).
+struct CalibratedTriangle {
+  int position_i = 0, position_j = 0, position_k = 0;   // pupil positions, i < j < k
+  int telescope_i = 0, telescope_j = 0, telescope_k = 0;
+  double u1_m = 0, v1_m = 0, u2_m = 0, v2_m = 0;
+  double longest_baseline_m = 0;                        // of the triangle's three sky baselines
+  double t3_amplitude_true = 0, closure_phase_true_deg = 0;    // the object's
+  double t3_amplitude_measured = 0, closure_phase_measured_deg = 0;   // the target through the leaks
+  double closure_phase_calibrator_deg = 0;              // the calibrator through its leaks
+  double t3_amplitude_calibrated = 0, closure_phase_calibrated_deg = 0;
+  // Linearised over the bins (target and calibrator bins paired when they share the condition).
+  double t3_amplitude_calibrated_stderr = 0, closure_phase_calibrated_stderr_deg = 0;
+  double closure_phase_error_deg = 0;                   // calibrated - true, in (-180, 180]
+  double t3_amplitude_relative_error = 0;               // calibrated / true - 1 (0 when true = 0)
+};
+
 struct Snapshot {
   double hour_angle_h = 0, wavelength_um = 0, elevation_deg = 0;
   int condition = 0;                      // index into the envelope
@@ -81,6 +111,9 @@ struct Snapshot {
   double linearised_bias_mas = 0;         // its first-order value, sum J e / sum J^2 (what the search ranks by)
   double worst_error = 0;                 // largest |error|
   int worst_baseline = 0;
+  std::vector<CalibratedTriangle> triangles;   // every i < j < k (when the breakdown has them)
+  double worst_closure_phase_error_deg = 0;    // largest |closure_phase_error_deg|
+  int worst_triangle = -1;                     // -1: no triangles
 };
 
 // One assignment: telescope_of_position[k] is the station index feeding pupil position k.
@@ -90,6 +123,9 @@ struct Assignment {
   double worst_error = 0;                 // largest |calibrated error| over conditions, snapshots, baselines
   double worst_relative_error = 0;
   double worst_bias_mas = 0;              // largest |linearised diameter bias| over snapshots (uniform disk)
+  // Largest |calibrated closure-phase error| over conditions, snapshots and triangles, degrees;
+  // in a ranking only when the metric is closure_phase (its cost), always in a detail.
+  double worst_closure_phase_error_deg = 0;
 };
 
 struct AssignmentDetail {
@@ -101,12 +137,15 @@ struct AssignmentDetail {
   std::string brief_report(const Array& array) const;  // the worst snapshot's per-baseline table
 };
 
-enum class AssignMetric { absolute_error, relative_error, diameter_bias };
+enum class AssignMetric { absolute_error, relative_error, diameter_bias, closure_phase };
 
 constexpr double kDefaultSpectralResolution = 50;
 // OIFITS VIS2ERR is never below this (V^2): a row whose Monte-Carlo standard error is 0 (every
 // leak cancelled by the calibrator) would otherwise get an infinite weight in a fit.
 constexpr double kVis2ErrFloor = 1e-5;
+// OIFITS T3PHIERR is never below this (degrees), nor T3AMPERR below kVis2ErrFloor, for the same
+// reason (a triangle no leak reaches has a standard error of 0).
+constexpr double kT3PhiErrFloor = 1e-3;
 const char* to_string(AssignMetric metric);
 
 struct AssignOptions {
@@ -193,7 +232,10 @@ DiameterFit fit_uniform_disk(const std::vector<double>& baseline_m, const std::v
 // the object's true V^2. Times: the hour angles on `date_obs` (YYYY-MM-DD) at the target's RA.
 // OIFITS times are continuous over the track (a track across 0 h UT runs into the next date);
 // DATE-OBS is the UTC date of the first row; TIME is 0 (OIFITS 2); VIS2ERR is floored at
-// kVis2ErrFloor; EFF_BAND is lambda / options.spectral_resolution.
+// kVis2ErrFloor; EFF_BAND is lambda / options.spectral_resolution. With closure phases (the
+// snapshots' triangles), OI_T3 beside each OI_VIS2: one row per triangle and hour angle, T3PHI the
+// calibrated (PUPILXT) or true (PUPILXT_TRUE) closure phase, T3AMPERR and T3PHIERR the calibrated
+// standard errors floored at kVis2ErrFloor and kT3PhiErrFloor (the true table: the floors).
 OifitsFile oifits_of(const AssignmentDetail& detail, const AssignOptions& options, const std::string& date_obs);
 
 // The Modified Julian Date of 0 h UTC on a calendar date YYYY-MM-DD (1900 to 2200, the day within

@@ -73,9 +73,22 @@ struct TriangleClosure {
   double t3_amplitude_bias = 0, t3_amplitude_bias_stderr = 0;            // measured - own
   double closure_phase_direct_deg = 0, closure_phase_direct_stderr_deg = 0;
   double t3_amplitude_direct = 0, t3_amplitude_direct_stderr = 0;
+  // The measured (piston-averaged) triple product as a function of a resolved object, from a
+  // point-source run (EvaluateControl::object_terms; empty otherwise): its coefficient of each of
+  // triple_product_weights' groups, normalised and averaged over the bins like the figures above.
+  // Measured T3 of an object = sum_g object_terms[g] * triple_product_weights(...)[g].
+  std::vector<std::complex<double>> object_terms;
+  std::vector<std::vector<std::complex<double>>> object_terms_per_bin;   // [bin][group], the same per bin
 
   nlohmann::json to_json() const;
 };
+
+// The object's factors of the terms of a piston-averaged triple product, for n beams and the
+// object's visibility per pair of pupil positions (Combiner::pair_index order): 1 (the DC term's
+// products), then |V_p|^2 per pair p (a leak times its own conjugate), then per triangle u < v < w
+// (lexicographic) its object triple product T = V_uv V_vw conj(V_uw) and conj(T) (three terms whose
+// pistons close around another triangle). 1 + P + 2 n(n-1)(n-2)/6 groups.
+std::vector<std::complex<double>> triple_product_weights(int beams, const std::vector<std::complex<double>>& pair_visibility);
 
 struct Curve {
   std::vector<double> spatial_frequency;  // beam diameters
@@ -133,6 +146,7 @@ struct EvaluateControl {
   std::string checkpoint_path;               // per condition: path + ".c<i>"; resumed when present
   bool checkpoint_is_cache = false;          // a damaged or foreign checkpoint: recomputed, not an InputError
   bool curves = true;                        // also the measured V^2 over all spatial frequencies
+  bool object_terms = false;                 // also TriangleClosure::object_terms (a point source only)
   // Per pair of pupil positions (Combiner::pair_index order: (0,1), (0,2), ..., (n-2,n-1)): the
   // object's complex visibility on the sky baseline feeding it; empty = a point source.
   std::vector<std::complex<double>> object_visibility;

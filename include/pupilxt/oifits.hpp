@@ -1,7 +1,7 @@
 #pragma once
 // OIFITS version 2 (Pauls et al. 2005; Duvert, Young & Hummel 2017, A&A 597, A8) for the
-// calibrated V^2 a layout would deliver: one file with OI_TARGET, OI_ARRAY, OI_WAVELENGTH and
-// OI_VIS2, written with cfitsio to a temporary file and renamed. The caller fills a plain
+// calibrated V^2 and closure phases a layout would deliver: one file with OI_TARGET, OI_ARRAY,
+// OI_WAVELENGTH, OI_VIS2 and OI_T3, written with cfitsio to a temporary file and renamed. The caller fills a plain
 // description; this module knows FITS, not physics. Units: metres, seconds, degrees, MJD.
 #include <string>
 #include <vector>
@@ -24,6 +24,15 @@ struct OifitsVis2Record {                  // one OI_VIS2 row: one baseline at o
   std::vector<double> vis2, vis2_err;      // VIS2DATA, VIS2ERR: one per wavelength
 };
 
+struct OifitsT3Record {                    // one OI_T3 row: one triangle of stations at one time
+  double mjd = 0, time_s = 0, int_time_s = 0;   // as OifitsVis2Record's
+  int station_a = 0, station_b = 0, station_c = 0;   // 0-based indices into OifitsFile::stations
+  double u1_m = 0, v1_m = 0;               // U1COORD, V1COORD: station a to b
+  double u2_m = 0, v2_m = 0;               // U2COORD, V2COORD: station b to c
+  std::vector<double> t3amp, t3amp_err;    // T3AMP, T3AMPERR: one per wavelength
+  std::vector<double> t3phi_deg, t3phi_err_deg;   // T3PHI, T3PHIERR (degrees)
+};
+
 struct OifitsFile {
   // Primary header.
   std::string origin = "pupilxt";          // ORIGIN
@@ -37,6 +46,8 @@ struct OifitsFile {
   std::string reference = "";              // REFERENC
   double spectral_resolution = 0;          // SPEC_RES (lambda / delta-lambda); 0: not written
   double vis2_err_floor = 0;               // V2ERRFLR, the least VIS2ERR written; 0: not written
+  double t3amp_err_floor = 0;              // T3AERFLR, the least T3AMPERR written; 0: not written
+  double t3phi_err_floor = 0;              // T3PERFLR, the least T3PHIERR written (deg); 0: not written
   std::vector<std::pair<std::string, std::string>> comments;  // extra HISTORY lines, "KEY: text"
   // OI_TARGET (one target).
   std::string target;                      // TARGET and OBJECT
@@ -55,6 +66,13 @@ struct OifitsFile {
     std::vector<OifitsVis2Record> records;
   };
   std::vector<Vis2Table> vis2;
+  // OI_T3 (closure phases): one table per INSNAME, each the INSNAME of an OI_VIS2 table (whose
+  // OI_WAVELENGTH it shares); none: no OI_T3.
+  struct T3Table {
+    std::string insname;
+    std::vector<OifitsT3Record> records;
+  };
+  std::vector<T3Table> t3;
 };
 
 // Throws InputError for an inconsistent description (a station index out of range, a row whose

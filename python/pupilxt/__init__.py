@@ -552,7 +552,8 @@ def simulate(condition=None, sampling=None, *, separation=0.0, progress=False, c
         condition, sampling, _real(separation, "--separation"), reporter, handle)), comm)
 
 
-def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=False, checkpoint=None, comm=None):
+def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=False, checkpoint=None, comm=None,
+             closure_terms=False):
     """Crosstalk of a whole layout: the full n-beam simulation, as ``pupilxt evaluate``.
 
     Every baseline's V^2 with all beams present against its own term alone, worst case over the
@@ -581,6 +582,10 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
         ``mpirun -np K python3 ...``: the numbers of ``mpirun -np K pupilxt``, bit for bit; only rank 0
         returns the result, the other ranks get ``None``. Default None: this process alone (under an
         MPI launcher each rank runs the whole job, said once by a ``RuntimeWarning``).
+    closure_terms : bool, default False
+        Also split each triangle's triple product by the object's factors, so that
+        :func:`calibrate` gives the calibrated closure phases on a resolved target (as
+        ``pupilxt evaluate --array --target``); a point source only.
 
     Returns
     -------
@@ -626,7 +631,7 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._evaluate(
         layout_value, conditions, sampling, bool(curves), name,
-        "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle)), comm)
+        "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle, bool(closure_terms))), comm)
 
 
 def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_length=None,
@@ -782,9 +787,11 @@ def assign(layout, array, target, *, telescopes=None, calibrator=None, condition
         conditions.
     sampling : Sampling, optional
         Default ``Sampling()``; its seed also seeds the local search.
-    metric : {"absolute", "relative", "bias"}, default "absolute"
-        Rank by the largest |calibrated - true V^2|, ``"relative"`` (divided by the true V^2) or
-        ``"bias"`` (a uniform disk's linearised diameter bias, mas).
+    metric : {"absolute", "relative", "bias", "closure-phase"}, default "absolute"
+        Rank by the largest |calibrated - true V^2|, ``"relative"`` (divided by the true V^2),
+        ``"bias"`` (a uniform disk's linearised diameter bias, mas) or ``"closure-phase"`` (the
+        largest |calibrated - true closure phase| over triangles, degrees; 3 or more beams). The
+        calibrated closure phases come as numpy arrays from ``.closure_phases()``.
     top : int, default 10
         Assignments listed.
     exhaustive_beams : int, default 9
@@ -920,7 +927,65 @@ def calibrate(evaluation, array, target, *, telescopes=None, calibrator=None, as
     >>> frame.groupby("hour_angle_h")["error"].max()  # doctest: +SKIP
     """
     document = _pupilxt._calibrate(evaluation, _observation(array, target, telescopes, calibrator))
-    return _calibration_frame(document) if as_frame else document
+    if as_frame:
+        return _calibration_frame(document)
+    if document["snapshots"] and "triangles" in document["snapshots"][0]:
+        document["closure_phases"] = _closure_arrays(document)
+    return document
+
+
+# The calibrated closure phases of a detail document as numpy arrays [snapshot, triangle].
+_TRIANGLE_COLUMNS = ("closure_phase_calibrated_deg", "closure_phase_calibrated_stderr_deg", "closure_phase_true_deg",
+                     "closure_phase_error_deg", "t3_amplitude_calibrated_stderr",
+                     "closure_phase_measured_deg", "closure_phase_calibrator_deg", "t3_amplitude_calibrated",
+                     "t3_amplitude_true", "t3_amplitude_relative_error", "longest_baseline_m")
+
+
+def _closure_arrays(detail):
+    # NaN where the document has null (a non-finite figure).
+    import numpy
+    snapshots = detail["snapshots"]
+    if not snapshots or "triangles" not in snapshots[0]:
+        raise ValueError("closure_phases: the result has no closure phases (a layout of 3 or more beams evaluated "
+                         "with closure_terms=True, or an assign result)")
+    out = {"positions": numpy.array([t["positions"] for t in snapshots[0]["triangles"]], dtype=numpy.int64)}
+    for key in ("condition", "hour_angle_h", "wavelength_um"):
+        out[key] = numpy.array([s[key] for s in snapshots])
+    for key in _TRIANGLE_COLUMNS:
+        out[key] = numpy.array([[numpy.nan if t[key] is None else t[key] for t in s["triangles"]] for s in snapshots],
+                               dtype=numpy.float64)
+    out["worst_closure_phase_error_deg"] = detail["worst_closure_phase_error_deg"]
+    return out
+
+
+def _assign_closure_phases(self, which="best"):
+    """The calibrated closure phases of the best (or worst) assignment as numpy arrays.
+
+    Parameters
+    ----------
+    which : {"best", "worst"}, default "best"
+        The assignment.
+
+    Returns
+    -------
+    dict
+        ``positions`` (triangles x 3, pupil positions i < j < k); per snapshot (condition x hour
+        angle x wavelength, hour angles outer) ``condition``, ``hour_angle_h`` (hours),
+        ``wavelength_um`` (micrometres); per snapshot x triangle ``closure_phase_calibrated_deg``,
+        ``closure_phase_calibrated_stderr_deg``, ``closure_phase_true_deg``,
+        ``closure_phase_error_deg`` (calibrated - true, degrees), ``t3_amplitude_calibrated_stderr``,
+        ``closure_phase_measured_deg``, ``closure_phase_calibrator_deg``,
+        ``t3_amplitude_calibrated``, ``t3_amplitude_true``, ``t3_amplitude_relative_error`` and
+        ``longest_baseline_m`` (metres); and ``worst_closure_phase_error_deg`` (degrees).
+
+    Raises
+    ------
+    ValueError
+        `which` neither "best" nor "worst".
+    """
+    if which not in ("best", "worst"):
+        raise ValueError("which: '%s' is not an assignment (best or worst)" % (which,))
+    return _closure_arrays(self.to_json()[which])
 
 
 # calibrate(as_frame=True)'s columns: the snapshot's, then the baseline's (null numbers as NaN).
@@ -1334,6 +1399,7 @@ def _optional_real(value, field):
 
 
 AssignResult.write_oifits = _assign_write_oifits
+AssignResult.closure_phases = _assign_closure_phases
 LayoutEvaluation.write_oifits = _evaluation_write_oifits
 
 

@@ -65,7 +65,8 @@ AssignMetric metric_of(const std::string& text) {
   if (text == "absolute" || text == "absolute_error") return AssignMetric::absolute_error;
   if (text == "relative" || text == "relative_error") return AssignMetric::relative_error;
   if (text == "bias" || text == "diameter_bias") return AssignMetric::diameter_bias;
-  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative or bias");
+  if (text == "closure-phase" || text == "closure_phase") return AssignMetric::closure_phase;
+  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative, bias or closure-phase");
 }
 
 // evaluate --array/--target's "calibrated" section: telescope k on position k.

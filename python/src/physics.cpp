@@ -379,13 +379,14 @@ void bind_physics(py::module_& m) {
   m.def("_evaluate",
         [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, bool curves,
            const std::string& name, const std::string& checkpoint, const py::object& progress,
-           const std::optional<long long>& comm) {
+           const std::optional<long long>& comm, bool closure_terms) {
           LayoutEvaluation result;
           const auto processes = attach(comm);
           run_interruptible(
               [&](const std::atomic<bool>* cancel, ProgressState& state) {
                 EvaluateControl control = evaluate_control(cancel, state, checkpoint, processes.get());
                 control.curves = curves;
+                control.object_terms = closure_terms;
                 result = evaluate_layout(layout, envelope, sampling, control, name);
               },
               progress);

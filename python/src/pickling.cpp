@@ -96,7 +96,12 @@ BaselineCrosstalk baseline_from(const py::tuple& s) {
 }
 
 py::tuple triangle_state(const TriangleClosure& t) {
-  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals));
+  // object_terms and object_terms_per_bin (#23 item 3) as lists of reals: re, im, then the bins'
+  std::vector<double> re, im, bins_re, bins_im;
+  for (const auto& z : t.object_terms) re.push_back(z.real()), im.push_back(z.imag());
+  for (const auto& bin : t.object_terms_per_bin)
+    for (const auto& z : bin) bins_re.push_back(z.real()), bins_im.push_back(z.imag());
+  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals), re, im, bins_re, bins_im);
 }
 TriangleClosure triangle_from(const py::tuple& s) {
   TriangleClosure t;
@@ -105,6 +110,17 @@ TriangleClosure triangle_from(const py::tuple& s) {
   t.beam_k = s[2].cast<int>();
   t.independent = s[3].cast<bool>();
   set_reals(t, kTriangleReals, s[4]);
+  if (s.size() > 8) {
+    const auto re = s[5].cast<std::vector<double>>(), im = s[6].cast<std::vector<double>>();
+    const auto bins_re = s[7].cast<std::vector<double>>(), bins_im = s[8].cast<std::vector<double>>();
+    if (re.size() != im.size() || bins_re.size() != bins_im.size() || (re.empty() ? !bins_re.empty() : bins_re.size() % re.size()))
+      throw py::value_error("a pickled triangle's object terms differ in length");
+    for (std::size_t g = 0; g < re.size(); ++g) t.object_terms.emplace_back(re[g], im[g]);
+    for (std::size_t k = 0; k < bins_re.size(); ++k) {
+      if (k % re.size() == 0) t.object_terms_per_bin.emplace_back();
+      t.object_terms_per_bin.back().emplace_back(bins_re[k], bins_im[k]);
+    }
+  }
   return t;
 }
 

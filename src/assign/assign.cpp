@@ -16,8 +16,8 @@ namespace {
 constexpr Field<AssignOptions> kFields[] = {
     {"metric", {}, {}, "what an assignment is scored by: the worst calibrated V^2 error over baselines, hour angles "
      "and wavelengths (absolute_error), that error over the target's V^2 (relative_error), or the uniform-disk "
-     "diameter's bias (diameter_bias)",
-     R"({"enum": ["absolute_error", "relative_error", "diameter_bias"], "default": "absolute_error"})", false, "--metric"},
+     "diameter's bias (diameter_bias), or the worst calibrated closure-phase error over triangles (closure_phase)",
+     R"({"enum": ["absolute_error", "relative_error", "diameter_bias", "closure_phase"], "default": "absolute_error"})", false, "--metric"},
     {"top", &AssignOptions::top, {.lo = 1, .hi = 1000}, "assignments listed"},
     {"exhaustive_beams", &AssignOptions::exhaustive_beams, {.lo = 2, .hi = 10},
      "n! assignments tried exhaustively up to this many beams, else a local search"},
@@ -51,6 +51,7 @@ const char* to_string(AssignMetric metric) {
   switch (metric) {
     case AssignMetric::relative_error: return "relative_error";
     case AssignMetric::diameter_bias: return "diameter_bias";
+    case AssignMetric::closure_phase: return "closure_phase";
     case AssignMetric::absolute_error: break;
   }
   return "absolute_error";
@@ -96,6 +97,7 @@ AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition
   std::vector<LayoutEvaluation> evaluations;
   EvaluateControl target_control = control;
   target_control.curves = false;
+  target_control.object_terms = true;   // the closure phases on the target (LeakMatrix::triangles)
   evaluations.push_back(evaluate_layout(layout, envelope, sampling, target_control, layout_name));
   if (!calibrator_envelope.empty()) {
     EvaluateControl calibrator_control = target_control;

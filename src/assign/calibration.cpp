@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "assign/internal.hpp"
 #include "pupilxt/assign.hpp"
@@ -46,6 +47,8 @@ LeakMatrix LeakMatrix::from(const ConditionEvaluation& evaluation) {
       m.term_variance_mirrored[b][pair_of(t)] = t.delta_v2_stderr * t.delta_v2_stderr;
     }
   }
+  for (const auto& t : evaluation.triangles)
+    if (!t.object_terms.empty()) m.triangles.push_back({t.beam_i, t.beam_j, t.beam_k, t.object_terms, t.object_terms_per_bin});
   return m;
 }
 
@@ -67,6 +70,40 @@ DenseLeaks dense(const LeakMatrix& m) {
   for (int b = 0; b < m.pairs; ++b)
     for (int p = 0; p < m.pairs; ++p) d.weight[static_cast<std::size_t>(b) * m.pairs + p] = m.weight(b, p);
   return d;
+}
+
+std::vector<std::complex<double>> position_weights(const SkyTable& sky, int snapshot, const std::vector<int>& order,
+                                                   bool calibrator) {
+  const int n = static_cast<int>(order.size());
+  std::vector<std::complex<double>> v;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      v.push_back(calibrator ? sky.calibrator_visibility(snapshot, order[i], order[j]) : sky.visibility(snapshot, order[i], order[j]));
+  return triple_product_weights(n, v);
+}
+
+namespace {
+
+std::complex<double> through_triangle(const LeakMatrix::TriangleTerms& t, const std::vector<std::complex<double>>& w) {
+  std::complex<double> sum(0, 0);
+  for (std::size_t g = 0; g < t.terms.size(); ++g) sum += t.terms[g] * w[g];
+  return sum;
+}
+
+}  // namespace
+
+TriangleCalibration calibrate_triangle(const LeakMatrix::TriangleTerms& target, const LeakMatrix::TriangleTerms& calibrator,
+                                       std::size_t triangle, int pairs, const std::vector<std::complex<double>>& wt,
+                                       const std::vector<std::complex<double>>& wc) {
+  const std::size_t own = 1 + static_cast<std::size_t>(pairs) + 2 * triangle;   // T of the triangle itself
+  TriangleCalibration c;
+  c.truth = wt[own];
+  c.calibrator_truth = wc[own];
+  c.measured = through_triangle(target, wt);
+  c.calibrator = through_triangle(calibrator, wc);
+  c.calibrated = c.measured / c.calibrator * c.calibrator_truth;
+  c.error_deg = std::remainder(std::arg(c.calibrated) - std::arg(c.truth), 2 * std::numbers::pi) * 180 / std::numbers::pi;
+  return c;
 }
 
 }  // namespace assign
@@ -138,6 +175,85 @@ void standard_errors(const LeakMatrix& target, const LeakMatrix& calibrator, boo
 
 namespace assign {
 
+namespace {
+
+// The variance of the mean of per-bin deviations x (0 with fewer than two bins).
+double variance_of_mean(const std::vector<double>& x) {
+  const double n = static_cast<double>(x.size());
+  if (x.size() < 2) return 0;
+  double mean = 0, sum = 0;
+  for (double v : x) mean += v / n;
+  for (double v : x) sum += (v - mean) * (v - mean);
+  return sum / (n - 1) / n;
+}
+
+// Standard errors of the calibrated T3 of one triangle, linearised about the bin means M and C:
+// delta log T3 = delta m / M - delta c / C; its imaginary part is the phase's (radians), its real
+// part the amplitude's relative error. Shared condition: the same bins, so paired; else independent.
+void triangle_errors(const LeakMatrix::TriangleTerms& target, const LeakMatrix::TriangleTerms& calibrator, bool shared,
+                     const std::vector<std::complex<double>>& wt, const std::vector<std::complex<double>>& wc,
+                     const TriangleCalibration& c, CalibratedTriangle& x) {
+  auto deviations = [](const LeakMatrix::TriangleTerms& t, const std::vector<std::complex<double>>& w, std::complex<double> mean) {
+    std::vector<std::complex<double>> d;
+    for (const auto& bin : t.bins) {
+      std::complex<double> m(0, 0);
+      for (std::size_t g = 0; g < bin.size(); ++g) m += bin[g] * w[g];
+      d.push_back(m / mean - 1.0);
+    }
+    return d;
+  };
+  const auto dm = deviations(target, wt, c.measured), dc = deviations(calibrator, wc, c.calibrator);
+  std::vector<double> phase_m, phase_c, amplitude_m, amplitude_c, phase, amplitude;
+  for (const auto& z : dm) phase_m.push_back(z.imag()), amplitude_m.push_back(z.real());
+  for (const auto& z : dc) phase_c.push_back(z.imag()), amplitude_c.push_back(z.real());
+  double var_phase = 0, var_amplitude = 0;
+  if (shared && dm.size() == dc.size()) {
+    for (std::size_t b = 0; b < dm.size(); ++b) phase.push_back(phase_m[b] - phase_c[b]), amplitude.push_back(amplitude_m[b] - amplitude_c[b]);
+    var_phase = variance_of_mean(phase), var_amplitude = variance_of_mean(amplitude);
+  } else {
+    var_phase = variance_of_mean(phase_m) + variance_of_mean(phase_c);
+    var_amplitude = variance_of_mean(amplitude_m) + variance_of_mean(amplitude_c);
+  }
+  x.closure_phase_calibrated_stderr_deg = std::sqrt(var_phase) * 180 / std::numbers::pi;
+  x.t3_amplitude_calibrated_stderr = x.t3_amplitude_calibrated * std::sqrt(var_amplitude);
+}
+
+// The snapshot's calibrated closure phases (CalibratedTriangle), its worst triangle.
+void calibrate_triangles(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, const SkyTable& sky,
+                         int snapshot, const std::vector<int>& order, const AssignOptions& options, Snapshot& s) {
+  if (target.triangles.empty()) return;
+  if (calibrator.triangles.size() != target.triangles.size())
+    throw InputError("calibrator_conditions", "have no closure terms for the target's triangles", "evaluations with object_terms");
+  const auto wt = position_weights(sky, snapshot, order, false), wc = position_weights(sky, snapshot, order, true);
+  constexpr double kDegrees = 180 / std::numbers::pi;
+  for (std::size_t t = 0; t < target.triangles.size(); ++t) {
+    const auto& tri = target.triangles[t];
+    const TriangleCalibration c = calibrate_triangle(tri, calibrator.triangles[t], t, target.pairs, wt, wc);
+    CalibratedTriangle x;
+    x.position_i = tri.position_i, x.position_j = tri.position_j, x.position_k = tri.position_k;
+    const int a = order[x.position_i], b = order[x.position_j], z = order[x.position_k];
+    x.telescope_i = options.telescopes[a], x.telescope_j = options.telescopes[b], x.telescope_k = options.telescopes[z];
+    x.u1_m = sky.u_m(snapshot, a, b), x.v1_m = sky.v_m(snapshot, a, b);
+    x.u2_m = sky.u_m(snapshot, b, z), x.v2_m = sky.v_m(snapshot, b, z);
+    x.longest_baseline_m = std::max({std::hypot(x.u1_m, x.v1_m), std::hypot(x.u2_m, x.v2_m),
+                                     std::hypot(sky.u_m(snapshot, a, z), sky.v_m(snapshot, a, z))});
+    x.t3_amplitude_true = std::abs(c.truth), x.closure_phase_true_deg = std::arg(c.truth) * kDegrees;
+    x.t3_amplitude_measured = std::abs(c.measured), x.closure_phase_measured_deg = std::arg(c.measured) * kDegrees;
+    x.closure_phase_calibrator_deg = std::arg(c.calibrator) * kDegrees;
+    x.t3_amplitude_calibrated = std::abs(c.calibrated), x.closure_phase_calibrated_deg = std::arg(c.calibrated) * kDegrees;
+    x.closure_phase_error_deg = c.error_deg;
+    x.t3_amplitude_relative_error = x.t3_amplitude_true != 0 ? x.t3_amplitude_calibrated / x.t3_amplitude_true - 1 : 0;
+    triangle_errors(tri, calibrator.triangles[t], shared, wt, wc, c, x);
+    if (std::abs(c.error_deg) > s.worst_closure_phase_error_deg || s.worst_triangle < 0) {
+      s.worst_closure_phase_error_deg = std::abs(c.error_deg);
+      s.worst_triangle = static_cast<int>(t);
+    }
+    s.triangles.push_back(x);
+  }
+}
+
+}  // namespace
+
 Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, const SkyTable& sky,
                             int snapshot, const std::vector<int>& order, const AssignOptions& options) {
   const int pairs = target.pairs;
@@ -191,6 +307,7 @@ Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrat
     s.fit = fit_uniform_disk(lengths, lambdas, calibrated, options.target.diameter_mas);
     s.linearised_bias_mas = jj > 0 ? je / jj : 0;
   }
+  calibrate_triangles(target, calibrator, shared, sky, snapshot, order, options, s);
   return s;
 }
 
@@ -277,6 +394,8 @@ AssignmentDetail calibrate_assignment(const std::vector<LeakMatrix>& target_leak
       }
       detail.assignment.worst_error = std::max(detail.assignment.worst_error, snap.worst_error);
       detail.assignment.worst_bias_mas = std::max(detail.assignment.worst_bias_mas, std::abs(snap.linearised_bias_mas));
+      detail.assignment.worst_closure_phase_error_deg =
+          std::max(detail.assignment.worst_closure_phase_error_deg, snap.worst_closure_phase_error_deg);
       condition_error = std::max(condition_error, snap.worst_error);
       detail.snapshots.push_back(std::move(snap));
     }

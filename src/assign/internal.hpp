@@ -2,6 +2,7 @@
 // Shared by the calibration of one assignment and the search over all of them: the breakdown as a
 // dense matrix, and the sky precomputed per snapshot for every pair of the chosen telescopes, so
 // that scoring an assignment is only gathers and dot products.
+#include <complex>
 #include <vector>
 
 #include "pupilxt/assign.hpp"
@@ -28,6 +29,8 @@ class SkyTable {
   int snapshots() const { return static_cast<int>(hour_angle_h.size()); }
   int telescopes() const { return n_; }
   double v2(int s, int a, int z) const { return v2_[at(s, a, z)]; }
+  std::complex<double> visibility(int s, int a, int z) const { return vis_[at(s, a, z)]; }
+  std::complex<double> calibrator_visibility(int s, int a, int z) const { return visc_[at(s, a, z)]; }
   double calibrator_v2(int s, int a, int z) const { return v2c_[at(s, a, z)]; }
   double jacobian(int s, int a, int z) const { return jacobian_[at(s, a, z)]; }
   double u_m(int s, int a, int z) const { return u_[at(s, a, z)]; }
@@ -44,7 +47,24 @@ class SkyTable {
   bool calibrator_point_ = true;
   std::vector<int> stations_;
   std::vector<double> v2_, v2c_, jacobian_, u_, v_;
+  std::vector<std::complex<double>> vis_, visc_;
 };
+
+// The object's (or the calibrator's) visibility per pair of pupil positions in Combiner::pair_index
+// order ((0,1), (0,2), ...) on snapshot s, and its triple_product_weights.
+std::vector<std::complex<double>> position_weights(const SkyTable& sky, int snapshot, const std::vector<int>& order,
+                                                   bool calibrator);
+
+// One triangle's calibrated triple product (the one formula, for the detail and the search alike):
+// measured = sum_g terms[g] w[g] for the target and for the calibrator, calibrated = measured /
+// calibrator's measured * calibrator's model T3; the error is arg(calibrated / true), degrees.
+struct TriangleCalibration {
+  std::complex<double> truth, measured, calibrator, calibrator_truth, calibrated;
+  double error_deg = 0;
+};
+TriangleCalibration calibrate_triangle(const LeakMatrix::TriangleTerms& target, const LeakMatrix::TriangleTerms& calibrator,
+                                       std::size_t triangle, int pairs, const std::vector<std::complex<double>>& target_weights,
+                                       const std::vector<std::complex<double>>& calibrator_weights);
 
 Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, const SkyTable& sky,
                             int snapshot, const std::vector<int>& order, const AssignOptions& options);

@@ -75,6 +75,8 @@ OifitsFile oifits_of(const AssignmentDetail& detail, const AssignOptions& option
   f.obstech = "SIMULATED: pupilxt model of an image-plane combiner";
   f.spectral_resolution = options.spectral_resolution;
   f.vis2_err_floor = kVis2ErrFloor;
+  f.t3amp_err_floor = kVis2ErrFloor;
+  f.t3phi_err_floor = kT3PhiErrFloor;
   f.target = options.target.name;
   f.ra_deg = 15.0 * options.target.right_ascension_h;
   f.dec_deg = options.target.declination_deg;
@@ -134,6 +136,34 @@ OifitsFile oifits_of(const AssignmentDetail& detail, const AssignOptions& option
     }
   }
   f.vis2 = {calibrated, truth};
+  if (!mine.empty() && !mine.front()->triangles.empty()) {
+    f.comments.push_back({"T3", "OI_T3 rows: triangles (positions i<j<k, lexicographic) x hour angles; T3PHI as the JSON's "
+                                "closure_phase_calibrated_deg (PUPILXT) and closure_phase_true_deg (PUPILXT_TRUE)"});
+    f.comments.push_back({"T3ERR", "PUPILXT: Monte-Carlo standard errors of the calibrated T3 amplitude and closure phase; "
+                                   "PUPILXT_TRUE: exact. Both at least T3AERFLR and T3PERFLR"});
+    OifitsFile::T3Table t3_calibrated{"PUPILXT", {}}, t3_truth{"PUPILXT_TRUE", {}};
+    for (std::size_t h = 0; h + channels <= mine.size(); h += channels)
+      for (std::size_t t = 0; t < mine[h]->triangles.size(); ++t) {
+        const CalibratedTriangle& x = mine[h]->triangles[t];
+        OifitsT3Record r;
+        r.mjd = mjd[h / channels];
+        r.int_time_s = spacing_h * 3600.0 / kSiderealRate;
+        r.station_a = index_of(x.telescope_i), r.station_b = index_of(x.telescope_j), r.station_c = index_of(x.telescope_k);
+        r.u1_m = x.u1_m, r.v1_m = x.v1_m, r.u2_m = x.u2_m, r.v2_m = x.v2_m;
+        OifitsT3Record q = r;
+        for (std::size_t w = 0; w < channels; ++w) {
+          const CalibratedTriangle& c = mine[h + w]->triangles[t];
+          r.t3amp.push_back(c.t3_amplitude_calibrated), r.t3phi_deg.push_back(c.closure_phase_calibrated_deg);
+          r.t3amp_err.push_back(std::max(c.t3_amplitude_calibrated_stderr, kVis2ErrFloor));
+          r.t3phi_err_deg.push_back(std::max(c.closure_phase_calibrated_stderr_deg, kT3PhiErrFloor));
+          q.t3amp.push_back(c.t3_amplitude_true), q.t3phi_deg.push_back(c.closure_phase_true_deg);
+        }
+        q.t3amp_err.assign(channels, kVis2ErrFloor), q.t3phi_err_deg.assign(channels, kT3PhiErrFloor);
+        t3_calibrated.records.push_back(r);
+        t3_truth.records.push_back(q);
+      }
+    f.t3 = {t3_calibrated, t3_truth};
+  }
   return f;
 }
 

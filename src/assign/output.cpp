@@ -51,12 +51,34 @@ nlohmann::json fit_json(const DiameterFit& f) {
           {"rms_residual", f.rms_residual}};
 }
 
-nlohmann::json assignment_json(const Assignment& a, const Array& array) {
-  return {{"telescopes", station_names(array, a.telescope_of_position)},
-          {"score", finite(a.score)},
-          {"worst_error", finite(a.worst_error)},
-          {"worst_relative_error", finite(a.worst_relative_error)},
-          {"worst_linearised_bias_mas", finite(a.worst_bias_mas)}};
+// closure: with the worst closure-phase error (a detail's, or a ranking's by that metric).
+nlohmann::json assignment_json(const Assignment& a, const Array& array, bool closure) {
+  nlohmann::json j = {{"telescopes", station_names(array, a.telescope_of_position)},
+                      {"score", finite(a.score)},
+                      {"worst_error", finite(a.worst_error)},
+                      {"worst_relative_error", finite(a.worst_relative_error)},
+                      {"worst_linearised_bias_mas", finite(a.worst_bias_mas)}};
+  if (closure) j["worst_closure_phase_error_deg"] = finite(a.worst_closure_phase_error_deg);
+  return j;
+}
+
+nlohmann::json triangle_json(const CalibratedTriangle& x, const Array& array) {
+  return {{"positions", {x.position_i, x.position_j, x.position_k}},
+          {"telescopes", {array.stations[x.telescope_i].name, array.stations[x.telescope_j].name,
+                          array.stations[x.telescope_k].name}},
+          {"u1_m", x.u1_m}, {"v1_m", x.v1_m}, {"u2_m", x.u2_m}, {"v2_m", x.v2_m},
+          {"longest_baseline_m", x.longest_baseline_m},
+          {"t3_amplitude_true", finite(x.t3_amplitude_true)},
+          {"closure_phase_true_deg", finite(x.closure_phase_true_deg)},
+          {"t3_amplitude_measured", finite(x.t3_amplitude_measured)},
+          {"closure_phase_measured_deg", finite(x.closure_phase_measured_deg)},
+          {"closure_phase_calibrator_deg", finite(x.closure_phase_calibrator_deg)},
+          {"t3_amplitude_calibrated", finite(x.t3_amplitude_calibrated)},
+          {"closure_phase_calibrated_deg", finite(x.closure_phase_calibrated_deg)},
+          {"closure_phase_calibrated_stderr_deg", finite(x.closure_phase_calibrated_stderr_deg)},
+          {"t3_amplitude_calibrated_stderr", finite(x.t3_amplitude_calibrated_stderr)},
+          {"closure_phase_error_deg", finite(x.closure_phase_error_deg)},
+          {"t3_amplitude_relative_error", finite(x.t3_amplitude_relative_error)}};
 }
 
 // tied_assignments: null where a local search could not count them.
@@ -70,12 +92,13 @@ nlohmann::json tie_json(const AssignResult::Tie& tie) {
 
 nlohmann::json AssignmentDetail::to_json(const Array& array) const {
   const AssignmentDetail& d = *this;
-  nlohmann::json j = assignment_json(d.assignment, array);
+  const bool closure = !d.snapshots.empty() && !d.snapshots.front().triangles.empty();
+  nlohmann::json j = assignment_json(d.assignment, array, closure);
   nlohmann::json snapshots = nlohmann::json::array();
   for (const auto& s : d.snapshots) {
     nlohmann::json baselines = nlohmann::json::array();
     for (const auto& x : s.baselines) baselines.push_back(baseline_json(x, array));
-    snapshots.push_back({{"condition", s.condition},
+    nlohmann::json snapshot = {{"condition", s.condition},
                          {"hour_angle_h", s.hour_angle_h},
                          {"wavelength_um", s.wavelength_um},
                          {"elevation_deg", s.elevation_deg},
@@ -83,7 +106,15 @@ nlohmann::json AssignmentDetail::to_json(const Array& array) const {
                          {"worst_baseline", s.worst_baseline},
                          {"fit", fit_json(s.fit)},
                          {"linearised_bias_mas", finite(s.linearised_bias_mas)},
-                         {"baselines", baselines}});
+                         {"baselines", baselines}};
+    if (closure) {
+      nlohmann::json triangles = nlohmann::json::array();
+      for (const auto& x : s.triangles) triangles.push_back(triangle_json(x, array));
+      snapshot["worst_closure_phase_error_deg"] = finite(s.worst_closure_phase_error_deg);
+      snapshot["worst_triangle"] = s.worst_triangle;
+      snapshot["triangles"] = triangles;
+    }
+    snapshots.push_back(snapshot);
   }
   j["snapshots"] = snapshots;
   j["night_fit"] = fit_json(d.night_fit);
@@ -107,6 +138,11 @@ std::string AssignmentDetail::brief_report(const Array& array) const {
     std::snprintf(line, sizeof line, "  %d-%d    %-5s %-5s  %7.2f  %.4e  %.4e  %.4e  %+.3e  %+.3e  %s\n", x.position_i, x.position_j,
                   array.stations[x.telescope_i].name.c_str(), array.stations[x.telescope_j].name.c_str(), x.sky_baseline_m,
                   x.v2_true, x.v2_measured, x.v2_calibrated, x.error, x.relative_error, dominant.c_str());
+    s << line;
+  }
+  if (!worst->triangles.empty()) {
+    std::snprintf(line, sizeof line, "calibrated closure phases, worst: %.4e deg (the worst triangle over every snapshot)\n",
+                  assignment.worst_closure_phase_error_deg);
     s << line;
   }
   if (night_fit.fitted) {
@@ -159,7 +195,7 @@ nlohmann::json AssignResult::to_json() const {
                  {"threads", threads_used(options.threads)}};  // per process, "0 = all cores" resolved
   nlohmann::json ranking_json = nlohmann::json::array();
   for (std::size_t k = 0; k < ranking.size(); ++k) {
-    nlohmann::json a = assignment_json(ranking[k], options.array);
+    nlohmann::json a = assignment_json(ranking[k], options.array, options.metric == AssignMetric::closure_phase);
     a["rank"] = k + 1;
     ranking_json.push_back(a);
   }
@@ -186,18 +222,29 @@ std::string AssignResult::brief_report() const {
     for (int k : a.telescope_of_position) t += (t.empty() ? "" : " ") + options.array.stations[k].name;
     return t;
   };
-  s << "  rank  telescopes by position           worst error  worst rel.   worst bias (mas)\n";
+  const bool closure = options.metric == AssignMetric::closure_phase;
+  s << "  rank  telescopes by position           worst error  worst rel.   worst bias (mas)"
+    << (closure ? "  worst closure phase (deg)\n" : "\n");
   for (std::size_t k = 0; k < ranking.size(); ++k) {
     const auto& a = ranking[k];
-    std::snprintf(line, sizeof line, "  %4zu  %-32s  %.4e   %.4e   %.4e\n", k + 1, names(a).c_str(), a.worst_error,
+    std::snprintf(line, sizeof line, "  %4zu  %-32s  %.4e   %.4e   %.4e", k + 1, names(a).c_str(), a.worst_error,
                   a.worst_relative_error, a.worst_bias_mas);
     s << line;
+    if (closure) {
+      std::snprintf(line, sizeof line, "        %.4e", a.worst_closure_phase_error_deg);
+      s << line;
+    }
+    s << "\n";
   }
   for (const auto* d : {&best, &worst}) {
     const Assignment& a = d->assignment;
     std::snprintf(line, sizeof line, "%s: %s, worst calibrated error %.4e", d == &best ? "best" : "worst", names(a).c_str(),
                   a.worst_error);
     s << line;
+    if (!d->snapshots.empty() && !d->snapshots.front().triangles.empty()) {
+      std::snprintf(line, sizeof line, ", worst calibrated closure-phase error %.4e deg", a.worst_closure_phase_error_deg);
+      s << line;
+    }
     if (d->night_fit.fitted) {
       std::snprintf(line, sizeof line, ", diameter bias %+.4e mas (%+.3f %%) over the night", d->night_fit.bias_mas,
                     d->night_fit.bias_percent);

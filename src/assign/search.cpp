@@ -32,6 +32,7 @@ SkyTable::SkyTable(const AssignOptions& options, const std::vector<double>& hour
     }
   const std::size_t size = static_cast<std::size_t>(snapshots()) * n_ * n_;
   v2_.assign(size, 1.0), v2c_.assign(size, 1.0), jacobian_.assign(size, 0.0), u_.assign(size, 0.0), v_.assign(size, 0.0);
+  vis_.assign(size, 1.0), visc_.assign(size, 1.0);
   Target wider = t, narrower = t;   // the uniform disk's dV^2/dtheta by a central difference
   const double h_mas = 1e-6 * t.diameter_mas;
   wider.diameter_mas += h_mas, narrower.diameter_mas -= h_mas;
@@ -45,8 +46,10 @@ SkyTable::SkyTable(const AssignOptions& options, const std::vector<double>& hour
         const std::size_t k = at(s, a, z);
         const double lambda = wavelength_um[s];
         u_[k] = uv.u_m, v_[k] = uv.v_m;
-        v2_[k] = std::norm(t.visibility(uv.u_m, uv.v_m, lambda));
-        v2c_[k] = std::norm(options.calibrator.visibility(uv.u_m, uv.v_m, lambda));
+        vis_[k] = t.visibility(uv.u_m, uv.v_m, lambda);
+        visc_[k] = options.calibrator.visibility(uv.u_m, uv.v_m, lambda);
+        v2_[k] = std::norm(vis_[k]);
+        v2c_[k] = std::norm(visc_[k]);
         if (t.model == TargetModel::uniform_disk)
           jacobian_[k] = (std::norm(wider.visibility(uv.u_m, uv.v_m, lambda)) -
                           std::norm(narrower.visibility(uv.u_m, uv.v_m, lambda))) / (2 * h_mas);
@@ -64,6 +67,7 @@ double score_of(const Assignment& a, AssignMetric metric) {
   switch (metric) {
     case AssignMetric::relative_error: return a.worst_relative_error;
     case AssignMetric::diameter_bias: return a.worst_bias_mas;
+    case AssignMetric::closure_phase: return a.worst_closure_phase_error_deg;
     case AssignMetric::absolute_error: break;
   }
   return a.worst_error;
@@ -89,6 +93,9 @@ class Scorer {
     }
     position_i_ = target.front().position_i;
     position_j_ = target.front().position_j;
+    if (options.metric == AssignMetric::closure_phase)
+      for (std::size_t c = 0; c < target.size(); ++c)
+        triangles_.push_back({&target[c], calibrator.empty() ? &target[c] : &calibrator[c]});
   }
 
   AssignMetric metric() const { return options_.metric; }
@@ -118,6 +125,7 @@ class Scorer {
         if (options_.target.model == TargetModel::uniform_disk)
           out.worst_bias_mas = std::max(out.worst_bias_mas, std::abs(jj > 0 ? je / jj : 0));
       }
+      out.worst_closure_phase_error_deg = std::max(out.worst_closure_phase_error_deg, closure_error(s, order));
     }
     out.score = assign::score_of(out, options_.metric);
     out.telescope_of_position.reserve(order.size());
@@ -126,9 +134,23 @@ class Scorer {
   }
 
  private:
+  // The worst |calibrated closure-phase error| of snapshot s over conditions and triangles (only
+  // for the closure_phase metric: it costs n^3 products per triangle).
+  double closure_error(int s, const std::vector<int>& order) const {
+    if (triangles_.empty()) return 0;
+    const auto wt = assign::position_weights(sky_, s, order, false), wc = assign::position_weights(sky_, s, order, true);
+    double worst = 0;
+    for (const auto& [target, calibrator] : triangles_)
+      for (std::size_t t = 0; t < target->triangles.size(); ++t)
+        worst = std::max(worst, std::abs(assign::calibrate_triangle(target->triangles[t], calibrator->triangles[t], t,
+                                                                    pairs_, wt, wc).error_deg));
+    return worst;
+  }
+
   const SkyTable& sky_;
   const AssignOptions& options_;
   int pairs_;
+  std::vector<std::pair<const LeakMatrix*, const LeakMatrix*>> triangles_;   // per condition: target, calibrator
   std::vector<DenseLeaks> target_, calibrator_;
   std::vector<int> position_i_, position_j_;
 };
@@ -159,8 +181,9 @@ Scored keyed(Assignment a, long long number, AssignMetric metric) {
   const std::pair<const char*, double> criteria[] = {
       {"relative_error", s.assignment.worst_relative_error}, {"bias", s.assignment.worst_bias_mas},
       {"absolute_error", s.assignment.worst_error}};
+  // closure_phase: its ties broken by the V^2 errors (the bias, of a disk only, left out: kKeys).
   const char* own = metric == AssignMetric::relative_error ? "relative_error"
-                    : metric == AssignMetric::diameter_bias ? "bias" : "absolute_error";
+                    : metric == AssignMetric::diameter_bias || metric == AssignMetric::closure_phase ? "bias" : "absolute_error";
   s.key[0] = rounded(s.assignment.score);
   int k = 1;
   for (const auto& [name, value] : criteria)
@@ -341,6 +364,12 @@ AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatr
                      "as many as the target's (" + std::to_string(target_leaks.size()) + ")");
   for (const auto& m : target_leaks)
     if (m.beams != n) throw InputError("evaluation", "is of another layout", "a breakdown of this layout");
+  if (o.metric == AssignMetric::closure_phase)
+    for (const auto& leaks : {&target_leaks, &calibrator_leaks})
+      for (const auto& m : *leaks)
+        if (m.triangles.empty())
+          throw InputError("metric", "closure_phase needs the closure terms of every triangle",
+                           "a layout of 3 or more beams evaluated with object_terms (assign does)");
   AssignResult r;
   r.layout = layout;
   r.hour_angles_h = observable_hour_angles(o.array, o.target);

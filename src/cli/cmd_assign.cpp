@@ -105,7 +105,7 @@ void add_assign_command(CLI::App& app, CommandContext& context) {
                                  "the calibrator seen with alpha x F (seeing changed between target and calibrator)");
   cmd->add_option("--calibrator-conditions", a->calibrator_conditions, "the calibrator's conditions, one per target condition")
       ->excludes(factor);
-  cmd->add_option("--metric", a->metric, "rank by: absolute (calibrated error), relative, bias (uniform-disk diameter)")
+  cmd->add_option("--metric", a->metric, "rank by: absolute (calibrated error), relative, bias (uniform-disk diameter), closure-phase")
       ->capture_default_str();
   cmd->add_option("--top", a->top, "assignments listed")->capture_default_str();
   cmd->add_option("--exhaustive-beams", a->exhaustive_beams, "every permutation up to this many beams, else local search")

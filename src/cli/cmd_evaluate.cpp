@@ -67,6 +67,7 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   EvaluateControl control;
   control.communicator = &context.processes;
   control.curves = !a.no_curves;
+  control.object_terms = a.sky.given();   // the calibrated closure phases of the assignment
   control.progress = [&](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
   control.checkpoint_path = a.checkpoint_path;
   LayoutEvaluation result;

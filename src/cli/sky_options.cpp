@@ -84,7 +84,8 @@ AssignMetric assign_metric_of(const std::string& text) {
   if (text == "absolute") return AssignMetric::absolute_error;
   if (text == "relative") return AssignMetric::relative_error;
   if (text == "bias") return AssignMetric::diameter_bias;
-  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative or bias");
+  if (text == "closure-phase") return AssignMetric::closure_phase;
+  throw InputError("--metric", "'" + text + "' is not a metric", "absolute, relative, bias or closure-phase");
 }
 
 }  // namespace pupilxt::cli

@@ -105,10 +105,70 @@ void accumulate_triangles(const TermView& terms, const std::vector<Triangle>& tr
   }
 }
 
-std::string implausible_triangles(const engine::BinSums& b, std::size_t first, std::size_t count, int beams) {
+ObjectGroups::ObjectGroups(int n) : beams(n) {
+  const int pairs = n * (n - 1) / 2;
+  count = 1 + static_cast<std::size_t>(pairs);
+  loop.assign(static_cast<std::size_t>(n) * n * n, -1);
+  auto set = [&](int u, int v, int w, int group) { loop[(static_cast<std::size_t>(u) * n + v) * n + w] = group; };
+  for (int u = 0; u < n; ++u)
+    for (int v = u + 1; v < n; ++v)
+      for (int w = v + 1; w < n; ++w) {
+        const int t = static_cast<int>(count);   // T of u < v < w; its three rotations alike, the reversed loops conj(T)
+        set(u, v, w, t), set(v, w, u, t), set(w, u, v, t);
+        set(u, w, v, t + 1), set(w, v, u, t + 1), set(v, u, w, t + 1);
+        count += 2;
+      }
+}
+
+int ObjectGroups::pair(int u, int v) const {
+  return 1 + combination::Combiner::pair_index(std::min(u, v), std::max(u, v), beams);
+}
+
+namespace {
+
+// The closing combinations of piston_average, each added to its object group: a pair class d =
+// (u, v) carries w(u -> v) (V_uv for u < v, conj(V_vu) otherwise), so (dc, d, d) and (d, dc, d)
+// carry |V_uv|^2, (d, (v, u), dc) too, (d, (v, w), (u, w)) the loop u -> v -> w, (d, (x, u), (x, v))
+// the loop x -> u -> v. Their sum at every V = 1 is piston_average (tests/test_closure.cpp).
+void object_groups_of(const PistonClasses& a, const PistonClasses& b, const PistonClasses& c, const ObjectGroups& g,
+                      cdouble* out) {
+  const int n = g.beams;
+  auto at = [n](int u, int v) { return static_cast<std::size_t>(u) * n + v; };
+  auto loop = [&](int u, int v, int w) { return g.loop[(static_cast<std::size_t>(u) * n + v) * n + w]; };
+  out[0] += a.dc * b.dc * std::conj(c.dc);
+  for (int u = 0; u < n; ++u)
+    for (int v = 0; v < n; ++v) {
+      if (u == v) continue;
+      const std::size_t d = at(u, v);
+      out[g.pair(u, v)] += (a.dc * b.m[d] + a.m[d] * b.dc) * std::conj(c.m[d]) + a.m[d] * b.m[at(v, u)] * std::conj(c.dc);
+      for (int w = 0; w < n; ++w)
+        if (w != u && w != v) {
+          out[loop(u, v, w)] += a.m[d] * b.m[at(v, w)] * std::conj(c.m[at(u, w)]);
+          out[loop(w, u, v)] += a.m[d] * b.m[at(w, u)] * std::conj(c.m[at(w, v)]);
+        }
+    }
+}
+
+}  // namespace
+
+void accumulate_object_terms(const TermView& terms, const std::vector<Triangle>& triangles, const ObjectGroups& groups,
+                             double* sums) {
+  std::vector<cdouble> out(groups.count);
+  for (const Triangle& t : triangles) {
+    std::fill(out.begin(), out.end(), cdouble(0, 0));
+    object_groups_of(classes_at(terms, t.q_ij), classes_at(terms, t.q_jk), classes_at(terms, t.q_ik), groups, out.data());
+    for (const cdouble& z : out) {
+      sums[0] += z.real();
+      sums[1] += z.imag();
+      sums += 2;
+    }
+  }
+}
+
+std::string implausible_triangles(const engine::BinSums& b, std::size_t first, std::size_t values, int beams) {
   const double n3 = static_cast<double>(beams) * beams * beams, f = std::max(b.sums[0], b.sums[1]);
   const double most = n3 * n3 * f * f * f;
-  for (std::size_t i = first; i < first + count * kTriangleSums; ++i)
+  for (std::size_t i = first; i < first + values; ++i)
     if (!(std::abs(b.sums[i]) <= most)) return "a bin whose triple product is not finite or beyond n^6 F^3";
   return "";
 }
@@ -155,6 +215,24 @@ double triple_norm(const engine::BinSums& b, std::size_t flux_index, int beams) 
 
 }  // namespace
 
+void object_terms(const std::vector<engine::BinSums>& bins, std::size_t first, const ObjectGroups& groups,
+                  std::vector<TriangleClosure>& triangles) {
+  const double count = static_cast<double>(bins.size());
+  for (auto& t : triangles) {
+    t.object_terms.assign(groups.count, cdouble(0, 0));
+    t.object_terms_per_bin.assign(bins.size(), std::vector<cdouble>(groups.count));
+  }
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    const double norm = triple_norm(bins[b], 0, groups.beams);
+    const double* s = bins[b].sums.data() + first;
+    for (auto& t : triangles)
+      for (std::size_t g = 0; g < groups.count; ++g, s += 2) {
+        t.object_terms_per_bin[b][g] = cdouble(s[0], s[1]) * norm;
+        t.object_terms[g] += t.object_terms_per_bin[b][g] / count;
+      }
+  }
+}
+
 std::vector<TriangleClosure> closure_figures(const std::vector<engine::BinSums>& bins, std::size_t first,
                                              const std::vector<Triangle>& triangles, int beams) {
   constexpr double kDegrees = 180 / std::numbers::pi;
@@ -190,3 +268,20 @@ std::vector<TriangleClosure> closure_figures(const std::vector<engine::BinSums>&
 }
 
 }  // namespace pupilxt::evaluate
+
+namespace pupilxt {
+
+std::vector<std::complex<double>> triple_product_weights(int n, const std::vector<std::complex<double>>& v) {
+  using combination::Combiner;
+  std::vector<std::complex<double>> w(1, 1.0);
+  for (const auto& x : v) w.push_back(std::norm(x));
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k) {
+        const auto t = v[Combiner::pair_index(i, j, n)] * v[Combiner::pair_index(j, k, n)] * std::conj(v[Combiner::pair_index(i, k, n)]);
+        w.push_back(t), w.push_back(std::conj(t));
+      }
+  return w;
+}
+
+}  // namespace pupilxt

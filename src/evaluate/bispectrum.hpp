@@ -49,9 +49,27 @@ TripleProducts triple_products(const TermView& terms, const Triangle& triangle);
 inline constexpr std::size_t kTriangleSums = 6;
 void accumulate_triangles(const TermView& terms, const std::vector<Triangle>& triangles, double* sums);
 
-// Why a checkpointed bin's triangle sums cannot be (not finite, or beyond n^6 F^3 for the bin's
-// largest flux sum F: every triple is a sum of fewer than n^6 products of terms at most F each), or "".
-std::string implausible_triangles(const engine::BinSums& bin, std::size_t first, std::size_t count, int beams);
+// The averaged triple product split by the object's factor of each closing combination of terms
+// (triple_product_weights' groups): per triangle, 2 sums (re, im) per group, after the triangles'
+// kTriangleSums. loop[(u n + v) n + w]: the group of the combination closing around u -> v -> w.
+struct ObjectGroups {
+  int beams = 0;
+  std::size_t count = 0;     // groups per triangle
+  std::vector<int> loop;
+  explicit ObjectGroups(int beams);
+  int pair(int u, int v) const;   // the |V_uv|^2 group
+};
+void accumulate_object_terms(const TermView& terms, const std::vector<Triangle>& triangles, const ObjectGroups& groups,
+                             double* sums);
+// Each triangle's groups, normalised per bin (TriangleClosure::object_terms_per_bin) and their
+// bin means (object_terms), from the bins' sums starting at `first`.
+void object_terms(const std::vector<engine::BinSums>& bins, std::size_t first, const ObjectGroups& groups,
+                  std::vector<TriangleClosure>& triangles);
+
+// Why a checkpointed bin's triangle sums (`values` of them from `first`) cannot be (not finite, or
+// beyond n^6 F^3 for the bin's largest flux sum F: every triple is a sum of fewer than n^6 products
+// of terms at most F each), or "".
+std::string implausible_triangles(const engine::BinSums& bin, std::size_t first, std::size_t values, int beams);
 
 // The closure figures of every triangle from the bins' sums starting at `first`: flux index 0 (the
 // DC term at lag 0) normalises the averaged and own products, index 1 (|MTF(0)|) the direct ones.

@@ -28,11 +28,13 @@ using cdouble = std::complex<double>;
 // term) and 2p + 1 (mirror)], then the curve, then the triangles' triple products (bispectrum.hpp).
 struct SumLayout {
   int beams = 0, pairs = 0, baselines = 0, curve = 0, triangles = 0;
+  std::size_t object_groups = 0;   // per triangle, when EvaluateControl::object_terms (bispectrum.hpp)
   std::size_t block() const { return 2 + 2 * static_cast<std::size_t>(pairs); }
   std::size_t base(int b) const { return 2 + b * block(); }
   std::size_t curve_base() const { return 2 + baselines * block(); }
   std::size_t triangle_base() const { return curve_base() + curve; }
-  std::size_t width() const { return triangle_base() + evaluate::kTriangleSums * triangles; }
+  std::size_t object_base() const { return triangle_base() + evaluate::kTriangleSums * triangles; }
+  std::size_t width() const { return object_base() + 2 * object_groups * triangles; }
 };
 
 // Why a checkpointed bin cannot come from these sums, or "": both fluxes are positive and differ
@@ -49,7 +51,7 @@ std::string implausible_bin(const engine::BinSums& b, const SumLayout& layout) {
     if (!(b.sums[i] >= 0 && b.sums[i] <= most)) return "a bin whose squared modulus is negative or beyond n^2 F^2";
   const double least = (1 - 1e-3) * b.sums[1] * b.sums[1] / static_cast<double>(b.realisations);
   if (layout.curve > 0 && !(b.sums[layout.curve_base()] >= least)) return "a bin whose V^2 at 0 is below n^2";
-  return evaluate::implausible_triangles(b, layout.triangle_base(), static_cast<std::size_t>(layout.triangles), layout.beams);
+  return evaluate::implausible_triangles(b, layout.triangle_base(), layout.width() - layout.triangle_base(), layout.beams);
 }
 
 struct ProbePlan {
@@ -204,13 +206,14 @@ Curve curve_figures(const std::vector<engine::BinSums>& bins, const SumLayout& l
 }
 
 nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, const Condition& c, const Sampling& s,
-                           int image_grid, bool curves, const std::vector<cdouble>& object) {
+                           int image_grid, bool curves, const std::vector<cdouble>& object, std::size_t object_groups) {
   nlohmann::json f = {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"sampling", s.numbers_key()},
                       {"image_grid", image_grid}, {"curves", curves}, {"version", kVersion}};
   if (!object.empty()) f["object_visibility"] = object_visibility_json(object);  // point-source checkpoints as before
   // Sums of three or more beams hold the triangles' triple products since #23: a checkpoint written
   // before them (another layout of sums) is refused as written for different parameters.
   if (layout.beam_count() >= 3) f["triangle_sums"] = static_cast<int>(evaluate::kTriangleSums);
+  if (object_groups > 0) f["object_groups"] = object_groups;   // the object-resolved triple products
   return f;
 }
 
@@ -227,8 +230,10 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   const std::size_t q_count = plan.term_lags.size();
   const int n = layout.beam_count();
   const std::vector<evaluate::Triangle> triangles = evaluate::triangles_of(n, plan.probe_of_pair());
+  const evaluate::ObjectGroups groups(n);
+  const bool object_terms = control.object_terms && control.object_visibility.empty() && !triangles.empty();
   SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), control.curves ? config->frequencies : 0,
-                 static_cast<int>(triangles.size())};
+                 static_cast<int>(triangles.size()), object_terms ? groups.count : 0};
   const double terms_bytes = 16.0 * static_cast<double>(q_count) * n * n;
   const engine::RunPlan run = engine::RunPlan::of(s, random, sums.width(), terms_bytes);
   const std::unique_ptr<engine::Engine> engine = engine::make_engine(*config, run);
@@ -240,7 +245,8 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   rc.checkpoint_format = "pupilxt-evaluate-checkpoint";
   rc.communicator = control.communicator;
   rc.implausible = [sums](const engine::BinSums& b) { return implausible_bin(b, sums); };
-  rc.fingerprint = fingerprint(layout, px, condition, s, config->image_grid, control.curves, control.object_visibility);
+  rc.fingerprint = fingerprint(layout, px, condition, s, config->image_grid, control.curves, control.object_visibility,
+                               sums.object_groups);
   const std::vector<cdouble>& object = control.object_visibility;
   const bool need_mtf = random && (control.curves || !object.empty());
   auto make_worker = [&]() -> engine::Accumulate {
@@ -250,6 +256,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
       const double flux = engine->realise(s.seed, r, work, {need_mtf ? mtf2->data() : nullptr, terms->data()});
       accumulate_terms(terms->data(), q_count, flux, random, plan, sums, mtf2->data(), object, sums_out);
       evaluate::accumulate_triangles({terms->data(), q_count, n, &object}, triangles, sums_out + sums.triangle_base());
+      if (object_terms) evaluate::accumulate_object_terms({terms->data(), q_count, n, &object}, triangles, groups, sums_out + sums.object_base());
     };
   };
   const auto bins = engine::run_realisations(*engine, run, make_worker, rc);
@@ -258,6 +265,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   e.baselines = baseline_figures(bins, plan, sums, layout);
   if (control.curves) e.curve = curve_figures(bins, sums, s.pupil_px);
   e.triangles = evaluate::closure_figures(bins, sums.triangle_base(), triangles, n);
+  if (object_terms) evaluate::object_terms(bins, sums.object_base(), groups, e.triangles);
   e.realisations = run.realisations;
   e.bins = run.bins;
   e.image_grid = config->image_grid;

@@ -99,6 +99,48 @@ void validate_record(const std::string& field, const OifitsVis2Record& r, std::s
   }
 }
 
+void validate_t3_record(const std::string& field, const OifitsT3Record& r, std::size_t stations, std::size_t waves) {
+  const std::pair<const char*, int> corners[] = {{".station_a", r.station_a}, {".station_b", r.station_b}, {".station_c", r.station_c}};
+  for (const auto& [name, index] : corners)
+    if (index < 0 || static_cast<std::size_t>(index) >= stations)
+      throw InputError(field + name, "station index " + std::to_string(index) + " does not exist",
+                       "an index into stations, 0 to " + std::to_string(stations - 1));
+  if (r.station_a == r.station_b || r.station_b == r.station_c || r.station_a == r.station_c)
+    throw InputError(field + ".station_c", "names a station twice", "three different stations");
+  check_finite(field + ".mjd", r.mjd);
+  check_finite(field + ".time_s", r.time_s);
+  check_not_negative(field + ".int_time_s", r.int_time_s);
+  const std::pair<const char*, double> coordinates[] = {{".u1_m", r.u1_m}, {".v1_m", r.v1_m}, {".u2_m", r.u2_m}, {".v2_m", r.v2_m}};
+  for (const auto& [name, value] : coordinates) check_finite(field + name, value);
+  const std::string count = "one value per wavelength (" + std::to_string(waves) + ")";
+  const std::pair<const char*, const std::vector<double>*> columns[] = {
+      {".t3amp", &r.t3amp}, {".t3amp_err", &r.t3amp_err}, {".t3phi_deg", &r.t3phi_deg}, {".t3phi_err_deg", &r.t3phi_err_deg}};
+  for (const auto& [name, values] : columns) {
+    if (values->size() != waves) throw InputError(field + name, std::to_string(values->size()) + " values", count);
+    for (std::size_t w = 0; w < waves; ++w) check_finite(at(field + name, w), (*values)[w]);
+  }
+  for (std::size_t w = 0; w < waves; ++w) {
+    check_not_negative(at(field + ".t3amp_err", w), r.t3amp_err[w]);
+    check_not_negative(at(field + ".t3phi_err_deg", w), r.t3phi_err_deg[w]);
+  }
+}
+
+// OI_T3 tables: each names an OI_VIS2 table's INSNAME (its OI_WAVELENGTH), once.
+void validate_t3(const OifitsFile& file, const std::set<std::string>& vis2_names) {
+  std::set<std::string> names;
+  for (std::size_t t = 0; t < file.t3.size(); ++t) {
+    const auto& table = file.t3[t];
+    const std::string g = at("oifits.t3", t);
+    if (!vis2_names.count(table.insname))
+      throw InputError(g + ".insname", "'" + table.insname + "' is no OI_VIS2 table's INSNAME", "the INSNAME of an OI_VIS2 table");
+    if (!names.insert(table.insname).second)
+      throw InputError(g + ".insname", "'" + table.insname + "' is the INSNAME of an earlier table", "one table per INSNAME");
+    if (table.records.empty()) throw InputError(g + ".records", "no rows", "at least one row");
+    for (std::size_t r = 0; r < table.records.size(); ++r)
+      validate_t3_record(at(g + ".records", r), table.records[r], file.stations.size(), file.wavelength_m.size());
+  }
+}
+
 // Everything write_oifits refuses, checked before anything is created.
 void validate(const OifitsFile& file) {
   const std::string f = "oifits";
@@ -113,6 +155,8 @@ void validate(const OifitsFile& file) {
   check_text(f + ".reference", file.reference, false);
   check_not_negative(f + ".spectral_resolution", file.spectral_resolution);
   check_not_negative(f + ".vis2_err_floor", file.vis2_err_floor);
+  check_not_negative(f + ".t3amp_err_floor", file.t3amp_err_floor);
+  check_not_negative(f + ".t3phi_err_floor", file.t3phi_err_floor);
   for (std::size_t i = 0; i < file.comments.size(); ++i) {
     check_text(at(f + ".comments", i) + ".key", file.comments[i].first, false);
     // HISTORY text is wrapped over as many cards as it needs: only its characters are checked.
@@ -164,6 +208,7 @@ void validate(const OifitsFile& file) {
     for (std::size_t r = 0; r < table.records.size(); ++r)
       validate_record(at(g + ".records", r), table.records[r], file.stations.size(), waves);
   }
+  validate_t3(file, names);
 }
 
 }  // namespace
@@ -344,6 +389,8 @@ void write_primary(Writer& w, const OifitsFile& file) {
   w.integer("NUM_CHAN", static_cast<long long>(file.wavelength_m.size()), "Total number of spectral channels");
   if (file.spectral_resolution > 0) w.real("SPEC_RES", file.spectral_resolution, "Reference spectral resolution");
   if (file.vis2_err_floor > 0) w.real("V2ERRFLR", file.vis2_err_floor, "Least VIS2ERR written (floor)");
+  if (file.t3amp_err_floor > 0) w.real("T3AERFLR", file.t3amp_err_floor, "Least T3AMPERR written (floor)");
+  if (file.t3phi_err_floor > 0) w.real("T3PERFLR", file.t3phi_err_floor, "Least T3PHIERR written (floor)", "deg");
   for (const auto& [key, text] : file.comments) w.history(key.empty() ? text : key + ": " + text);
   w.seal();
 }
@@ -458,6 +505,50 @@ void write_vis2(Writer& w, const OifitsFile& file, const OifitsFile::Vis2Table& 
   w.seal();
 }
 
+// The per-wavelength columns of every row, row after row.
+template <typename Row>
+std::vector<double> flattened(const std::vector<Row>& rows, std::vector<double> Row::*member) {
+  std::vector<double> out;
+  for (const auto& r : rows) out.insert(out.end(), (r.*member).begin(), (r.*member).end());
+  return out;
+}
+
+void write_t3(Writer& w, const OifitsFile& file, const OifitsFile::T3Table& table) {
+  const std::string nwave = std::to_string(file.wavelength_m.size());
+  w.table("OI_T3", static_cast<long>(table.records.size()),
+          {{"TARGET_ID", "1I", ""}, {"TIME", "1D", "s"}, {"MJD", "1D", "day"}, {"INT_TIME", "1D", "s"},
+           {"T3AMP", nwave + "D", ""}, {"T3AMPERR", nwave + "D", ""}, {"T3PHI", nwave + "D", "deg"},
+           {"T3PHIERR", nwave + "D", "deg"}, {"U1COORD", "1D", "m"}, {"V1COORD", "1D", "m"}, {"U2COORD", "1D", "m"},
+           {"V2COORD", "1D", "m"}, {"STA_INDEX", "3I", ""}, {"FLAG", nwave + "L", ""}});
+  w.text("DATE-OBS", file.date_obs, "UTC start date of observations");
+  w.text("ARRNAME", file.array_name, "Identifies the corresponding OI_ARRAY");
+  w.text("INSNAME", table.insname, "Identifies the corresponding OI_WAVELENGTH");
+  const auto& rows = table.records;
+  std::vector<short> target(rows.size(), 1), stations;
+  std::vector<double> time, mjd, int_time, u1, v1, u2, v2;
+  for (const auto& r : rows) {
+    time.push_back(r.time_s), mjd.push_back(r.mjd), int_time.push_back(r.int_time_s);
+    u1.push_back(r.u1_m), v1.push_back(r.v1_m), u2.push_back(r.u2_m), v2.push_back(r.v2_m);
+    for (int s : {r.station_a, r.station_b, r.station_c}) stations.push_back(static_cast<short>(s + 1));
+  }
+  std::vector<char> flag(rows.size() * file.wavelength_m.size(), 0);   // every value is a valid measurement
+  w.column(TSHORT, 1, target);
+  w.column(TDOUBLE, 2, time);
+  w.column(TDOUBLE, 3, mjd);
+  w.column(TDOUBLE, 4, int_time);
+  w.column(TDOUBLE, 5, flattened(rows, &OifitsT3Record::t3amp));
+  w.column(TDOUBLE, 6, flattened(rows, &OifitsT3Record::t3amp_err));
+  w.column(TDOUBLE, 7, flattened(rows, &OifitsT3Record::t3phi_deg));
+  w.column(TDOUBLE, 8, flattened(rows, &OifitsT3Record::t3phi_err_deg));
+  w.column(TDOUBLE, 9, u1);
+  w.column(TDOUBLE, 10, v1);
+  w.column(TDOUBLE, 11, u2);
+  w.column(TDOUBLE, 12, v2);
+  w.column(TSHORT, 13, stations);
+  w.column(TLOGICAL, 14, flag);
+  w.seal();
+}
+
 }  // namespace
 }  // namespace oifits
 
@@ -473,6 +564,7 @@ std::string oifits_bytes(const std::string& path, const OifitsFile& file) {
     write_array(w, file);
     for (const auto& table : file.vis2) write_wavelength(w, file, table.insname);
     for (const auto& table : file.vis2) write_vis2(w, file, table);
+    for (const auto& table : file.t3) write_t3(w, file, table);
     size = w.close();
   }
   if (size == 0 || size % 2880 != 0 || size > buffer.size)

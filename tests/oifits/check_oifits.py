@@ -7,7 +7,7 @@ Reads FILE with astropy (Debian: python3-astropy) and checks, as the standard ta
 
 - the primary HDU: no data, CONTENT = 'OIFITS2', the mandatory keywords (ORIGIN, DATE, DATE-OBS,
   TELESCOP, INSTRUME, OBSERVER, OBJECT, INSMODE) present and not blank;
-- OI_TARGET (exactly one), OI_ARRAY, OI_WAVELENGTH and OI_VIS2 (at least one): OI_REVN = 2, the
+- OI_TARGET (exactly one), OI_ARRAY, OI_WAVELENGTH, OI_VIS2 (at least one) and OI_T3 (any): OI_REVN = 2, the
   mandatory keywords of each (ARRNAME, FRAME, ARRAYX/Y/Z, INSNAME, DATE-OBS, ...), every mandatory
   column with its TFORM letter, its repeat count (NWAVE for the per-wavelength columns; at least
   the standard's width for character columns, which may be wider) and its TUNIT;
@@ -28,7 +28,8 @@ for a single OI_VIS2 table, or
                  "mjd": [...], "ucoord": [...], "vcoord": [...], "sta_index": [[1, 2], ...]}, ...]}
 
 where every key but "insname", "vis2" and "vis2_err" is optional; "tables" must list every
-OI_VIS2 table of the file. Doubles must agree to 1e-12 relative; EFF_WAVE and EFF_BAND, stored in
+OI_VIS2 table of the file. A table may also give "t3phi", "t3amp" ([[...per wavelength...] per
+row]) and "t3_sta_index": its OI_T3 table (same INSNAME) must hold them. Doubles must agree to 1e-12 relative; EFF_WAVE and EFF_BAND, stored in
 single precision, must equal the expected values rounded to single precision.
 
 Problems name the HDU as astropy counts them (the primary HDU is 0). Exit status 0 with a
@@ -78,7 +79,15 @@ COLUMNS = {
         ("VIS2DATA", "D", "NWAVE", ""), ("VIS2ERR", "D", "NWAVE", ""), ("UCOORD", "D", 1, "m"),
         ("VCOORD", "D", 1, "m"), ("STA_INDEX", "I", 2, ""), ("FLAG", "L", "NWAVE", ""),
     ],
+    "OI_T3": [
+        ("TARGET_ID", "I", 1, ""), ("TIME", "D", 1, "s"), ("MJD", "D", 1, "day"), ("INT_TIME", "D", 1, "s"),
+        ("T3AMP", "D", "NWAVE", ""), ("T3AMPERR", "D", "NWAVE", ""), ("T3PHI", "D", "NWAVE", "deg"),
+        ("T3PHIERR", "D", "NWAVE", "deg"), ("U1COORD", "D", 1, "m"), ("V1COORD", "D", 1, "m"),
+        ("U2COORD", "D", 1, "m"), ("V2COORD", "D", 1, "m"), ("STA_INDEX", "I", 3, ""), ("FLAG", "L", "NWAVE", ""),
+    ],
 }
+# The data tables (OI_VIS2, OI_T3): their values finite, their errors finite and >= 0.
+DATA_COLUMNS = {"OI_VIS2": (["VIS2DATA"], ["VIS2ERR"]), "OI_T3": (["T3AMP", "T3PHI"], ["T3AMPERR", "T3PHIERR"])}
 # Optional columns checked when present.
 OPTIONAL_COLUMNS = {"OI_TARGET": [("CATEGORY", "A", "A>=3", "")]}
 
@@ -88,6 +97,7 @@ KEYWORDS = {
     "OI_ARRAY": {"ARRNAME": "str", "FRAME": "str", "ARRAYX": "float", "ARRAYY": "float", "ARRAYZ": "float"},
     "OI_WAVELENGTH": {"INSNAME": "str"},
     "OI_VIS2": {"DATE-OBS": "str", "ARRNAME": "str", "INSNAME": "str"},
+    "OI_T3": {"DATE-OBS": "str", "ARRNAME": "str", "INSNAME": "str"},
 }
 PRIMARY_KEYWORDS = ["ORIGIN", "DATE", "DATE-OBS", "CONTENT", "TELESCOP", "INSTRUME", "OBSERVER", "OBJECT", "INSMODE"]
 RELATIVE = 1e-12
@@ -173,10 +183,35 @@ def _compare_list(where, got, expected, problems, single=False):
             problems.append("%s[%d]: %r, expected %r" % (where, i, g, e))
 
 
+def _compare_t3(hdu, table, problems):
+    """The OI_T3 table of one INSNAME against the expected "t3phi", "t3amp", "t3_sta_index"."""
+    keys = [k for k in ("t3phi", "t3amp", "t3_sta_index") if k in table]
+    if not keys:
+        return
+    where = "OI_T3 '%s'" % table["insname"]
+    if hdu is None:
+        problems.append("expected an OI_T3 table with INSNAME '%s': there is none" % table["insname"])
+        return
+    data = hdu.data
+    rows = len(table[keys[0]])
+    if len(data) != rows:
+        problems.append("%s: %d rows, expected %d" % (where, len(data), rows))
+        return
+    for r in range(rows):
+        for key, column in (("t3phi", "T3PHI"), ("t3amp", "T3AMP")):
+            if key in table:
+                _compare_list("%s %s row %d" % (where, column, r), data[column][r].ravel(), table[key][r], problems)
+        if "t3_sta_index" in table:
+            got = [int(v) for v in data["STA_INDEX"][r]]
+            if got != [int(v) for v in table["t3_sta_index"][r]]:
+                problems.append("%s STA_INDEX row %d: %s, expected %s" % (where, r, got, table["t3_sta_index"][r]))
+
+
 def _compare(fits_tables, expected, problems):
     """Compares the OI_VIS2 tables (and what else EXPECTED gives) with EXPECTED."""
     tables = expected["tables"] if "tables" in expected else [expected]
     vis2 = {_text(h.header.get("INSNAME", "")): h for h in fits_tables["OI_VIS2"]}
+    t3 = {_text(h.header.get("INSNAME", "")): h for h in fits_tables["OI_T3"]}
     waves = {_text(h.header.get("INSNAME", "")): h for h in fits_tables["OI_WAVELENGTH"]}
     if "tables" in expected and sorted(vis2) != sorted(t["insname"] for t in tables):
         problems.append("expected OI_VIS2 tables %s, the file has %s" % (sorted(t["insname"] for t in tables), sorted(vis2)))
@@ -197,6 +232,7 @@ def _compare(fits_tables, expected, problems):
                 got = [int(v) for v in data["STA_INDEX"][r]]
                 if got != [int(v) for v in table["sta_index"][r]]:
                     problems.append("%s STA_INDEX row %d: %s, expected %s" % (where, r, got, table["sta_index"][r]))
+        _compare_t3(t3.get(name), table, problems)
         for key, column in (("mjd", "MJD"), ("ucoord", "UCOORD"), ("vcoord", "VCOORD")):
             if key in table:
                 _compare_list("%s %s" % (where, column), data[column], table[key], problems)
@@ -266,6 +302,40 @@ def _words(hdu, column, allowed, place, problems):
             problems.append("%s: %s %s, the standard allows %s" % (place, column, bad, " or ".join(allowed)))
 
 
+def _check_data(name, number, hdu, waves, arrays, targets, problems):
+    """One OI_VIS2 or OI_T3 table: its head, its cross references and its values."""
+    insname = _text(hdu.header.get("INSNAME", ""))
+    arrname = _text(hdu.header.get("ARRNAME", ""))
+    place, _ = _head(name, number, hdu, "INSNAME", {}, problems, waves.get(insname))
+    if insname not in waves:
+        problems.append("%s: INSNAME '%s' names no OI_WAVELENGTH table" % (place, insname))
+    if arrname not in arrays:
+        problems.append("%s: ARRNAME '%s' names no OI_ARRAY table" % (place, arrname))
+    names = hdu.columns.names
+    data = hdu.data
+    if data is None or len(data) == 0:
+        return
+    if "TARGET_ID" in names:
+        missing = sorted({int(v) for v in data["TARGET_ID"]} - targets)
+        if missing:
+            problems.append("%s: TARGET_ID %s not in OI_TARGET" % (place, missing))
+    if "STA_INDEX" in names and arrname in arrays:
+        missing = sorted({int(v) for row in data["STA_INDEX"] for v in row} - arrays[arrname])
+        if missing:
+            problems.append("%s: STA_INDEX %s not in OI_ARRAY '%s'" % (place, missing, arrname))
+    values, errors = DATA_COLUMNS[name]
+    for column in values:
+        if column in names:
+            bad = sum(1 for row in data[column] for v in row.ravel() if not math.isfinite(v))
+            if bad:
+                problems.append("%s: %d %s values are not finite" % (place, bad, column))
+    for column in errors:
+        if column in names:
+            bad = sum(1 for row in data[column] for v in row.ravel() if not (math.isfinite(v) and v >= 0))
+            if bad:
+                problems.append("%s: %d %s values are not finite and >= 0" % (place, bad, column))
+
+
 def _check_file(hdul, expected, problems):
     from astropy.io import fits
 
@@ -313,34 +383,9 @@ def _check_file(hdul, expected, problems):
         place, _ = _head("OI_TARGET", number, hdu, None, {}, problems)
         targets |= _indices(hdu, "TARGET_ID", place, problems)
         _words(hdu, "CATEGORY", ("SCI", "CAL"), place, problems)
-    for number, hdu in tables["OI_VIS2"]:
-        insname = _text(hdu.header.get("INSNAME", ""))
-        arrname = _text(hdu.header.get("ARRNAME", ""))
-        place, _ = _head("OI_VIS2", number, hdu, "INSNAME", {}, problems, waves.get(insname))
-        if insname not in waves:
-            problems.append("%s: INSNAME '%s' names no OI_WAVELENGTH table" % (place, insname))
-        if arrname not in arrays:
-            problems.append("%s: ARRNAME '%s' names no OI_ARRAY table" % (place, arrname))
-        names = hdu.columns.names
-        data = hdu.data
-        if data is None or len(data) == 0:
-            continue
-        if "TARGET_ID" in names:
-            missing = sorted({int(v) for v in data["TARGET_ID"]} - targets)
-            if missing:
-                problems.append("%s: TARGET_ID %s not in OI_TARGET" % (place, missing))
-        if "STA_INDEX" in names and arrname in arrays:
-            missing = sorted({int(v) for row in data["STA_INDEX"] for v in row} - arrays[arrname])
-            if missing:
-                problems.append("%s: STA_INDEX %s not in OI_ARRAY '%s'" % (place, missing, arrname))
-        if "VIS2DATA" in names:
-            bad = sum(1 for row in data["VIS2DATA"] for v in row.ravel() if not math.isfinite(v))
-            if bad:
-                problems.append("%s: %d VIS2DATA values are not finite" % (place, bad))
-        if "VIS2ERR" in names:
-            bad = sum(1 for row in data["VIS2ERR"] for v in row.ravel() if not (math.isfinite(v) and v >= 0))
-            if bad:
-                problems.append("%s: %d VIS2ERR values are not finite and >= 0" % (place, bad))
+    for name in DATA_COLUMNS:
+        for number, hdu in tables[name]:
+            _check_data(name, number, hdu, waves, arrays, targets, problems)
 
     if expected is not None:
         _compare({name: [hdu for _, hdu in found] for name, found in tables.items()}, expected, problems)

@@ -7,7 +7,8 @@ observation, among them a track across 0 h UT in three channels (ctest oifits_ru
 
 Beyond the rules, the track across 0 h UT must run on into the next date (MJD-END - MJD-OBS is
 the 6 h of hour angle in solar time, not 22.9 h), EFF_BAND must follow --resolution, OBSTECH
-must say the data are simulated, and VIS2ERR must be at least the floor the header states. Each
+must say the data are simulated, VIS2ERR must be at least the floor the header states, and the
+OI_T3 errors at least theirs (T3PERFLR, T3AERFLR). Each
 rule must also catch a file broken on purpose, so a rule that cannot fail fails this test.
 """
 import math
@@ -72,6 +73,14 @@ def observer_checks(name, path, resolution):
             least = min(float(v) for h in hdul if h.header.get("EXTNAME") == "OI_VIS2" for v in h.data["VIS2ERR"].ravel())
             if floor is None or not least >= floor > 0:
                 problems.append("VIS2ERR reaches %r below the stated floor V2ERRFLR %r" % (least, floor))
+            t3 = [h for h in hdul if h.header.get("EXTNAME") == "OI_T3"]
+            if not t3:
+                problems.append("no OI_T3 table (closure phases) beside OI_VIS2")
+            for key, column in (("T3PERFLR", "T3PHIERR"), ("T3AERFLR", "T3AMPERR")):
+                floor = head.get(key)
+                least = min((float(v) for h in t3 for v in h.data[column].ravel()), default=None)
+                if floor is None or least is None or not least >= floor > 0:
+                    problems.append("%s reaches %r below the stated floor %s %r" % (column, least, key, floor))
         if name.endswith("midnight"):
             start, end = head["MJD-OBS"], head["MJD-END"]
             track = 6.0 / SIDEREAL_RATE / 24.0

@@ -230,6 +230,30 @@ class AssignKind(TempDirCase):
         self.assertEqual(list(second["positions"]), rank["ranking"][1]["layout"]["positions"])
         self.assertTrue(second["title"].startswith("rank 2: "))
 
+    def test_closure_kind(self):
+        for kind in ("assign", "evaluate"):
+            with self.subTest(input=kind):
+                out = self.path(f"closure-{kind}.png")
+                rc, err = run_main(plot, ["closure", generated(kind), "-o", out])
+                self.assertEqual((rc, err), (0, ""))
+                self.assertEqual(png_size(out), (1500, 900))
+                self.assertTrue(png_is_drawn(out), "one colour")
+        doc = load_generated("evaluate")
+        data = plot.extract_closure(doc)
+        self.assertEqual(data["bias"]["labels"], ["-".join(str(b) for b in t["beams"]) for t in doc["triangles"]])
+        self.assertEqual(len(data["bias"]["labels"]), 20)  # 6 beams
+        self.assertEqual(list(data["bias"]["bias"]), [t["closure_phase_bias_deg"] for t in doc["triangles"]])
+        self.assertEqual([s["label"] for s in data["sets"]], ["as given"])
+        points = [t for snap in doc["calibrated"]["snapshots"] for t in snap["triangles"]]
+        self.assertEqual(list(data["sets"][0]["error"]), [t["closure_phase_error_deg"] for t in points])
+        self.assertEqual(list(data["sets"][0]["baseline_m"]), [t["longest_baseline_m"] for t in points])
+        assign = plot.extract_closure(load_generated("assign"))
+        self.assertIsNone(assign["bias"])  # an assign JSON holds no point-source triangles
+        self.assertEqual([s["label"] for s in assign["sets"]], ["best", "worst"])
+        rc, err = run_main(plot, ["closure", fixture("evaluate-small.json"), "-o", self.path("none.png")])
+        self.assertEqual(rc, 2)
+        self.assertIn("no closure phases", err)
+
     def test_no_night_fit(self):
         doc = load_generated("assign")
         for key in ("best", "worst"):
@@ -602,7 +626,8 @@ class Report(TempDirCase):
         page = self.make(self.write_json("assign.json", doc))
         self.check_page(page, rows=len(doc["ranking"]), sections=0)
         self.assertEqual(page.count("<h2>Calibrated error on the target</h2>"), 1)
-        self.assertEqual(page.count('src="data:image/svg+xml;base64,'), 2)  # calibrated + layout
+        self.assertEqual(page.count("<h2>Closure phases</h2>"), 1)
+        self.assertEqual(page.count('src="data:image/svg+xml;base64,'), 3)  # calibrated + closure + layout
         # assertTrue, not assertIn: a failure would print the whole page with its figures.
         for name in ("<b>S1", "<img src=x onerror=alert(1)>", "<i>star</i>"):
             self.assertTrue(name not in page and html.escape(name) in page, name)

@@ -439,3 +439,30 @@ def test_triangles_are_numpy_arrays_of_the_json_figures():
         assert list(triangles[name]) == [t[name] for t in document], name
     assert list(triangles["condition"]) == [t["condition"] for t in document]
     assert pupilxt.evaluate("0,2", sampling=TINY).triangles["beams"].shape == (0, 3)
+
+
+def test_calibrated_closure_phases_are_numpy_arrays_of_the_json():
+    target = dict(ASSIGN_TARGET, model="binary:3:40:0.4")
+    result = pupilxt.assign("0,2,6", "chara", target, telescopes="S1,E1,W1", sampling=TINY, metric="closure-phase")
+    for which in ("best", "worst"):
+        arrays, document = result.closure_phases(which), result.to_json()[which]
+        assert [list(p) for p in arrays["positions"]] == [[0, 1, 2]]
+        assert arrays["closure_phase_error_deg"].shape == (len(document["snapshots"]), 1)
+        for name in ("closure_phase_calibrated_deg", "closure_phase_true_deg", "closure_phase_error_deg",
+                     "longest_baseline_m"):
+            assert isinstance(arrays[name], np.ndarray), name
+            assert list(arrays[name][:, 0]) == [s["triangles"][0][name] for s in document["snapshots"]], name
+        assert arrays["worst_closure_phase_error_deg"] == np.abs(arrays["closure_phase_error_deg"]).max()
+    assert result.to_json()["ranking"][0]["score"] == result.closure_phases()["worst_closure_phase_error_deg"]
+    with pytest.raises(ValueError, match="which"):
+        result.closure_phases("middle")
+    # calibrate() on assign's own (pickled) point-source evaluation gives the same closure phases.
+    evaluation = pickle.loads(pickle.dumps(result.evaluations[0]))
+    again = pupilxt.calibrate(evaluation, "chara", target, telescopes=result.best_telescopes)
+    assert np.array_equal(again["closure_phases"]["closure_phase_error_deg"],
+                          result.closure_phases()["closure_phase_error_deg"])
+    # An evaluation without closure terms has none.
+    plain = pupilxt.evaluate("0,2,6", sampling=TINY)
+    assert "closure_phases" not in pupilxt.calibrate(plain, "chara", target, telescopes="S1,E1,W1")
+    split = pupilxt.evaluate("0,2,6", sampling=TINY, closure_terms=True)
+    assert "closure_phases" in pupilxt.calibrate(split, "chara", target, telescopes="S1,E1,W1")
