@@ -22,15 +22,18 @@ using cdouble = std::complex<double>;
 
 namespace {
 
-// A binary (3 mas, flux ratio 0.4, the primary a 0.5 mas disk) seen by three stations that are not
-// on one line, at transit, in one channel of the H band: a closure-phase signal of tens of degrees.
-AssignOptions binary_on_triangle() {
+// A binary (3 mas, flux ratio 0.4, the primary a 0.5 mas disk) seen by `beams` (3 or 4) stations no
+// three of which are on one line, at transit, in one channel of the H band: a closure-phase signal
+// of tens of degrees.
+AssignOptions binary_on_stations(int beams = 3) {
   AssignOptions o;
-  o.array.name = "test triangle";
+  o.array.name = "test stations";
   o.array.latitude_deg = 30;
-  o.array.stations = {{"A", 0, 0, 0}, {"B", 40, 0, 0}, {"C", 10, 60, 0}};
-  o.array.default_telescopes = {"A", "B", "C"};
-  o.telescopes = {0, 1, 2};
+  o.array.stations = {{"A", 0, 0, 0}, {"B", 40, 0, 0}, {"C", 10, 60, 0}, {"D", 70, 45, 0}};
+  o.array.default_telescopes = {"A", "B", "C", "D"};
+  o.array.stations.resize(static_cast<std::size_t>(beams));
+  o.array.default_telescopes.resize(static_cast<std::size_t>(beams));
+  for (int k = 0; k < beams; ++k) o.telescopes.push_back(k);
   o.target.model = TargetModel::binary;
   o.target.separation_mas = 3;
   o.target.position_angle_deg = 40;
@@ -99,7 +102,7 @@ TEST_CASE("closure target: the object groups of random terms add up to the tripl
 }
 
 TEST_CASE("closure target: with no crosstalk a binary's calibrated closure phase is its own to rounding") {
-  const AssignOptions o = binary_on_triangle();
+  const AssignOptions o = binary_on_stations();
   const auto e = evaluate_layout(layout_of("0,2,6"), {classical(false)}, small_options(), with_object_terms());
   REQUIRE(e.per_condition[0].triangles.size() == 1);
   REQUIRE(e.per_condition[0].triangles[0].object_terms.size() == 1 + 3 + 2);
@@ -118,11 +121,15 @@ TEST_CASE("closure target: with no crosstalk a binary's calibrated closure phase
   CHECK(t.longest_baseline_m == doctest::Approx(std::hypot(30.0, 60.0)).epsilon(1e-9));   // B-C, the target at the zenith
 }
 
+// Leaks of baseline terms that close with one own term carry the triangle's own T, as the own terms
+// do, and divide out (0,2,6 and 0,2,5: an error of 0 to rounding, as 0,2,5,9); what does not is a
+// DC or mirrored leak (|V_p|^2) or a pair of leaks closing around another triangle (its T), which
+// 0,3,9,11 has.
 TEST_CASE("closure target: with crosstalk the calibrated error is the full simulation of the binary calibrated by the point source's") {
-  AssignOptions o = binary_on_triangle();
+  AssignOptions o = binary_on_stations(4);
   o.target.separation_mas = 1.2;   // resolved on these baselines, |V| well away from 0
   Condition c = Condition::mroi_worst_case();
-  const Layout layout = layout_of("0,2,6");
+  const Layout layout = layout_of("0,3,9,11");
   const Sampling s = small_options(40, 16);
   const auto point = evaluate_layout(layout, {c}, s, with_object_terms());
   EvaluateControl object_control;
@@ -130,26 +137,33 @@ TEST_CASE("closure target: with crosstalk the calibrated error is the full simul
   object_control.object_visibility = binary_visibilities(o);
   const auto object = evaluate_layout(layout, {c}, s, object_control);
   const AssignmentDetail d = calibrated(point.per_condition[0], o);
-  const CalibratedTriangle& t = d.snapshots[0].triangles[0];
-  const double measured = object.per_condition[0].triangles[0].closure_phase_deg;
-  const double point_phase = point.per_condition[0].triangles[0].closure_phase_deg;
-  const double expected = std::remainder(measured - point_phase - t.closure_phase_true_deg, 360.0);
-  CHECK(t.closure_phase_measured_deg == doctest::Approx(measured).epsilon(1e-9));
-  CHECK(t.closure_phase_calibrator_deg == doctest::Approx(point_phase).epsilon(1e-9));
-  CHECK(std::abs(t.closure_phase_error_deg - expected) < 1e-9);
-  CHECK(std::abs(t.closure_phase_error_deg) > 1e-6);
-  CHECK(t.closure_phase_calibrated_stderr_deg > 0);
-  CHECK(t.closure_phase_calibrated_stderr_deg < 10);
+  REQUIRE(d.snapshots[0].triangles.size() == 4);
+  double worst = 0;
+  for (std::size_t k = 0; k < 4; ++k) {
+    CAPTURE(k);
+    const CalibratedTriangle& t = d.snapshots[0].triangles[k];
+    const double measured = object.per_condition[0].triangles[k].closure_phase_deg;
+    const double point_phase = point.per_condition[0].triangles[k].closure_phase_deg;
+    const double expected = std::remainder(measured - point_phase - t.closure_phase_true_deg, 360.0);
+    CHECK(std::abs(t.closure_phase_measured_deg - measured) < 1e-9);
+    CHECK(std::abs(t.closure_phase_calibrator_deg - point_phase) < 1e-9);
+    CHECK(std::abs(t.closure_phase_error_deg - expected) < 1e-9);
+    CHECK(t.closure_phase_calibrated_stderr_deg < 10);
+    worst = std::max(worst, std::abs(t.closure_phase_error_deg));
+  }
+  CHECK(worst > 1e-6);
+  CHECK(d.assignment.worst_closure_phase_error_deg == worst);
 }
 
 TEST_CASE("closure target: the closure-phase metric ranks by the worst calibrated closure-phase error") {
-  AssignOptions o = binary_on_triangle();
+  AssignOptions o = binary_on_stations(4);
   o.metric = AssignMetric::closure_phase;
   o.target.separation_mas = 1.2;
-  const auto e = evaluate_layout(layout_of("0,2,6"), {Condition::mroi_worst_case()}, small_options(40, 16), with_object_terms());
+  o.top = 24;
+  const auto e = evaluate_layout(layout_of("0,3,9,11"), {Condition::mroi_worst_case()}, small_options(40, 16), with_object_terms());
   const std::vector<LeakMatrix> leaks{LeakMatrix::from(e.per_condition[0])};
   const AssignResult r = search_assignments(e.layout, leaks, {}, o);
-  REQUIRE(r.ranking.size() == 6);
+  REQUIRE(r.ranking.size() == 24);
   for (std::size_t k = 1; k < r.ranking.size(); ++k) CHECK(r.ranking[k - 1].score <= r.ranking[k].score);
   // The search's figures are the detail's (one formula).
   CHECK(r.best.assignment.worst_closure_phase_error_deg == r.ranking.front().score);
@@ -157,7 +171,8 @@ TEST_CASE("closure target: the closure-phase metric ranks by the worst calibrate
   CHECK(r.best.assignment.worst_closure_phase_error_deg > 0);
   const auto j = r.to_json();
   CHECK(j["ranking"][0]["worst_closure_phase_error_deg"] == r.ranking.front().score);
-  CHECK(j["best"]["snapshots"][0]["triangles"].size() == 1);
+  CHECK(j["best"]["snapshots"][0]["triangles"].size() == 4);
+  CHECK(r.best.assignment.worst_closure_phase_error_deg < r.worst.assignment.worst_closure_phase_error_deg);
   // Without the closure terms the metric is refused, naming it.
   std::vector<LeakMatrix> bare = leaks;
   bare[0].triangles.clear();
@@ -165,7 +180,7 @@ TEST_CASE("closure target: the closure-phase metric ranks by the worst calibrate
 }
 
 TEST_CASE("closure target: the OIFITS description has OI_T3 beside OI_VIS2, row per triangle and hour angle") {
-  AssignOptions o = binary_on_triangle();
+  AssignOptions o = binary_on_stations();
   o.target.hour_angle_min_h = -1, o.target.hour_angle_max_h = 1, o.target.hour_angles = 3;
   o.target.wavelengths_um = {1.55, 1.65};
   o.target.right_ascension_h = 5;

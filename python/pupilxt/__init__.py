@@ -961,6 +961,10 @@ def _closure_arrays(detail):
 def _assign_closure_phases(self, which="best"):
     """The calibrated closure phases of the best (or worst) assignment as numpy arrays.
 
+    The figures of the JSON's ``best`` (or ``worst``) snapshots' ``triangles`` (docs/assign.md,
+    "Closure phases on the target"), one row per snapshot and one column per triangle of pupil
+    positions; no simulation.
+
     Parameters
     ----------
     which : {"best", "worst"}, default "best"
@@ -982,6 +986,12 @@ def _assign_closure_phases(self, which="best"):
     ------
     ValueError
         `which` neither "best" nor "worst".
+
+    Examples
+    --------
+    >>> import pupilxt
+    >>> result = pupilxt.assign("chara-mirc-x", "chara", "binary:2:60:0.3")  # doctest: +SKIP
+    >>> abs(result.closure_phases()["closure_phase_error_deg"]).max()  # doctest: +SKIP
     """
     if which not in ("best", "worst"):
         raise ValueError("which: '%s' is not an assignment (best or worst)" % (which,))

@@ -82,10 +82,12 @@ nlohmann::json triangle_json(const CalibratedTriangle& x, const Array& array) {
 }
 
 // tied_assignments: null where a local search could not count them.
-nlohmann::json tie_json(const AssignResult::Tie& tie) {
+nlohmann::json tie_json(const AssignResult::Tie& tie, AssignMetric metric) {
   return {{"tied_assignments", tie.tied < 0 ? nlohmann::json(nullptr) : nlohmann::json(tie.tied)},
           {"decided_by", tie.decided_by},
-          {"order", "metric, then relative_error, bias, absolute_error (the metric's own left out), then permutation"}};
+          {"order", metric == AssignMetric::closure_phase
+                        ? "metric, then relative_error, absolute_error, then permutation"
+                        : "metric, then relative_error, bias, absolute_error (the metric's own left out), then permutation"}};
 }
 
 }  // namespace
@@ -202,8 +204,8 @@ nlohmann::json AssignResult::to_json() const {
   j["ranking"] = ranking_json;
   j["best"] = best.to_json(options.array);
   j["worst"] = worst.to_json(options.array);
-  j["best"]["tie"] = tie_json(best_tie);
-  j["worst"]["tie"] = tie_json(worst_tie);
+  j["best"]["tie"] = tie_json(best_tie, options.metric);
+  j["worst"]["tie"] = tie_json(worst_tie, options.metric);
   return j;
 }
 

@@ -469,40 +469,29 @@ void write_wavelength(Writer& w, const OifitsFile& file, const std::string& insn
   w.seal();
 }
 
-void write_vis2(Writer& w, const OifitsFile& file, const OifitsFile::Vis2Table& table) {
-  const std::string nwave = std::to_string(file.wavelength_m.size());
-  w.table("OI_VIS2", static_cast<long>(table.records.size()),
-          {{"TARGET_ID", "1I", ""}, {"TIME", "1D", "s"}, {"MJD", "1D", "day"}, {"INT_TIME", "1D", "s"},
-           {"VIS2DATA", nwave + "D", ""}, {"VIS2ERR", nwave + "D", ""}, {"UCOORD", "1D", "m"},
-           {"VCOORD", "1D", "m"}, {"STA_INDEX", "2I", ""}, {"FLAG", nwave + "L", ""}});
+// A data table (OI_VIS2, OI_T3): TARGET_ID, TIME, MJD and INT_TIME, then its own columns; the
+// keywords naming its date, array and instrument.
+void open_data_table(Writer& w, const char* extname, const OifitsFile& file, const std::string& insname, long rows,
+                     const std::vector<Writer::Column>& own) {
+  std::vector<Writer::Column> columns = {
+      {"TARGET_ID", "1I", ""}, {"TIME", "1D", "s"}, {"MJD", "1D", "day"}, {"INT_TIME", "1D", "s"}};
+  columns.insert(columns.end(), own.begin(), own.end());
+  w.table(extname, rows, columns);
   w.text("DATE-OBS", file.date_obs, "UTC start date of observations");
   w.text("ARRNAME", file.array_name, "Identifies the corresponding OI_ARRAY");
-  w.text("INSNAME", table.insname, "Identifies the corresponding OI_WAVELENGTH");
-  std::vector<short> target(table.records.size(), 1), stations;
-  std::vector<double> time, mjd, int_time, vis2, vis2_err, u, v;
-  for (const auto& r : table.records) {
-    time.push_back(r.time_s);
-    mjd.push_back(r.mjd);
-    int_time.push_back(r.int_time_s);
-    vis2.insert(vis2.end(), r.vis2.begin(), r.vis2.end());
-    vis2_err.insert(vis2_err.end(), r.vis2_err.begin(), r.vis2_err.end());
-    u.push_back(r.u_m);
-    v.push_back(r.v_m);
-    stations.push_back(static_cast<short>(r.station_a + 1));
-    stations.push_back(static_cast<short>(r.station_b + 1));
-  }
-  std::vector<char> flag(vis2.size(), 0);   // every value is a valid measurement
+  w.text("INSNAME", insname, "Identifies the corresponding OI_WAVELENGTH");
+}
+
+// Columns 1 to 4 of a data table, every row.
+template <typename Row>
+void write_times(Writer& w, const std::vector<Row>& rows) {
+  std::vector<short> target(rows.size(), 1);
+  std::vector<double> time, mjd, int_time;
+  for (const auto& r : rows) time.push_back(r.time_s), mjd.push_back(r.mjd), int_time.push_back(r.int_time_s);
   w.column(TSHORT, 1, target);
   w.column(TDOUBLE, 2, time);
   w.column(TDOUBLE, 3, mjd);
   w.column(TDOUBLE, 4, int_time);
-  w.column(TDOUBLE, 5, vis2);
-  w.column(TDOUBLE, 6, vis2_err);
-  w.column(TDOUBLE, 7, u);
-  w.column(TDOUBLE, 8, v);
-  w.column(TSHORT, 9, stations);
-  w.column(TLOGICAL, 10, flag);
-  w.seal();
 }
 
 // The per-wavelength columns of every row, row after row.
@@ -513,29 +502,44 @@ std::vector<double> flattened(const std::vector<Row>& rows, std::vector<double> 
   return out;
 }
 
+void write_vis2(Writer& w, const OifitsFile& file, const OifitsFile::Vis2Table& table) {
+  const std::string nwave = std::to_string(file.wavelength_m.size());
+  const auto& rows = table.records;
+  open_data_table(w, "OI_VIS2", file, table.insname, static_cast<long>(rows.size()),
+                  {{"VIS2DATA", nwave + "D", ""}, {"VIS2ERR", nwave + "D", ""}, {"UCOORD", "1D", "m"},
+                   {"VCOORD", "1D", "m"}, {"STA_INDEX", "2I", ""}, {"FLAG", nwave + "L", ""}});
+  std::vector<short> stations;
+  std::vector<double> u, v;
+  for (const auto& r : rows) {
+    u.push_back(r.u_m), v.push_back(r.v_m);
+    for (int s : {r.station_a, r.station_b}) stations.push_back(static_cast<short>(s + 1));
+  }
+  std::vector<char> flag(rows.size() * file.wavelength_m.size(), 0);   // every value is a valid measurement
+  write_times(w, rows);
+  w.column(TDOUBLE, 5, flattened(rows, &OifitsVis2Record::vis2));
+  w.column(TDOUBLE, 6, flattened(rows, &OifitsVis2Record::vis2_err));
+  w.column(TDOUBLE, 7, u);
+  w.column(TDOUBLE, 8, v);
+  w.column(TSHORT, 9, stations);
+  w.column(TLOGICAL, 10, flag);
+  w.seal();
+}
+
 void write_t3(Writer& w, const OifitsFile& file, const OifitsFile::T3Table& table) {
   const std::string nwave = std::to_string(file.wavelength_m.size());
-  w.table("OI_T3", static_cast<long>(table.records.size()),
-          {{"TARGET_ID", "1I", ""}, {"TIME", "1D", "s"}, {"MJD", "1D", "day"}, {"INT_TIME", "1D", "s"},
-           {"T3AMP", nwave + "D", ""}, {"T3AMPERR", nwave + "D", ""}, {"T3PHI", nwave + "D", "deg"},
-           {"T3PHIERR", nwave + "D", "deg"}, {"U1COORD", "1D", "m"}, {"V1COORD", "1D", "m"}, {"U2COORD", "1D", "m"},
-           {"V2COORD", "1D", "m"}, {"STA_INDEX", "3I", ""}, {"FLAG", nwave + "L", ""}});
-  w.text("DATE-OBS", file.date_obs, "UTC start date of observations");
-  w.text("ARRNAME", file.array_name, "Identifies the corresponding OI_ARRAY");
-  w.text("INSNAME", table.insname, "Identifies the corresponding OI_WAVELENGTH");
   const auto& rows = table.records;
-  std::vector<short> target(rows.size(), 1), stations;
-  std::vector<double> time, mjd, int_time, u1, v1, u2, v2;
+  open_data_table(w, "OI_T3", file, table.insname, static_cast<long>(rows.size()),
+                  {{"T3AMP", nwave + "D", ""}, {"T3AMPERR", nwave + "D", ""}, {"T3PHI", nwave + "D", "deg"},
+                   {"T3PHIERR", nwave + "D", "deg"}, {"U1COORD", "1D", "m"}, {"V1COORD", "1D", "m"},
+                   {"U2COORD", "1D", "m"}, {"V2COORD", "1D", "m"}, {"STA_INDEX", "3I", ""}, {"FLAG", nwave + "L", ""}});
+  std::vector<short> stations;
+  std::vector<double> u1, v1, u2, v2;
   for (const auto& r : rows) {
-    time.push_back(r.time_s), mjd.push_back(r.mjd), int_time.push_back(r.int_time_s);
     u1.push_back(r.u1_m), v1.push_back(r.v1_m), u2.push_back(r.u2_m), v2.push_back(r.v2_m);
     for (int s : {r.station_a, r.station_b, r.station_c}) stations.push_back(static_cast<short>(s + 1));
   }
   std::vector<char> flag(rows.size() * file.wavelength_m.size(), 0);   // every value is a valid measurement
-  w.column(TSHORT, 1, target);
-  w.column(TDOUBLE, 2, time);
-  w.column(TDOUBLE, 3, mjd);
-  w.column(TDOUBLE, 4, int_time);
+  write_times(w, rows);
   w.column(TDOUBLE, 5, flattened(rows, &OifitsT3Record::t3amp));
   w.column(TDOUBLE, 6, flattened(rows, &OifitsT3Record::t3amp_err));
   w.column(TDOUBLE, 7, flattened(rows, &OifitsT3Record::t3phi_deg));

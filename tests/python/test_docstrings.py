@@ -23,7 +23,7 @@ CLASSES = ["Layout", "Condition", "Sampling", "SearchResult", "CheckResult", "Si
 
 # Functions attached to the C++ classes by python/pupilxt/__init__.py: numpydoc like the functions.
 ATTACHED = ["LayoutEvaluation.to_pandas", "LayoutEvaluation.to_xarray", "LayoutEvaluation.write_oifits",
-            "AssignResult.write_oifits", "Condition.from_json",
+            "AssignResult.write_oifits", "AssignResult.closure_phases", "Condition.from_json",
             "Sampling.from_json", "Layout.from_json"]
 
 # The unit a name's suffix promises, and words that state it in a docstring.
