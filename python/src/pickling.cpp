@@ -304,7 +304,8 @@ AssignOptions assign_options_from(const py::handle& state) {
 }
 
 double Assignment::* const kAssignmentReals[] = {&Assignment::score, &Assignment::worst_error,
-                                                 &Assignment::worst_relative_error, &Assignment::worst_bias_mas};
+                                                 &Assignment::worst_relative_error, &Assignment::worst_bias_mas,
+                                                 &Assignment::worst_closure_phase_error_deg};
 py::tuple assignment_state(const Assignment& a) { return py::make_tuple(a.telescope_of_position, reals_of(a, kAssignmentReals)); }
 Assignment assignment_from(const py::tuple& state) {
   const py::tuple s = fields(state, 2, "Assignment");
@@ -355,20 +356,49 @@ DiameterFit fit_from(const py::handle& state) {
   return f;
 }
 
+int CalibratedTriangle::* const kTriangleInts[] = {
+    &CalibratedTriangle::position_i,  &CalibratedTriangle::position_j,  &CalibratedTriangle::position_k,
+    &CalibratedTriangle::telescope_i, &CalibratedTriangle::telescope_j, &CalibratedTriangle::telescope_k};
+double CalibratedTriangle::* const kCalibratedTriangleReals[] = {
+    &CalibratedTriangle::u1_m, &CalibratedTriangle::v1_m, &CalibratedTriangle::u2_m, &CalibratedTriangle::v2_m,
+    &CalibratedTriangle::longest_baseline_m, &CalibratedTriangle::t3_amplitude_true,
+    &CalibratedTriangle::closure_phase_true_deg, &CalibratedTriangle::t3_amplitude_measured,
+    &CalibratedTriangle::closure_phase_measured_deg, &CalibratedTriangle::closure_phase_calibrator_deg,
+    &CalibratedTriangle::t3_amplitude_calibrated, &CalibratedTriangle::closure_phase_calibrated_deg,
+    &CalibratedTriangle::t3_amplitude_calibrated_stderr, &CalibratedTriangle::closure_phase_calibrated_stderr_deg,
+    &CalibratedTriangle::closure_phase_error_deg, &CalibratedTriangle::t3_amplitude_relative_error};
+py::tuple calibrated_triangle_state(const CalibratedTriangle& t) {
+  std::vector<int> ints;
+  for (auto m : kTriangleInts) ints.push_back(t.*m);
+  return py::make_tuple(ints, reals_of(t, kCalibratedTriangleReals));
+}
+CalibratedTriangle calibrated_triangle_from(const py::tuple& state) {
+  const py::tuple s = fields(state, 2, "CalibratedTriangle");
+  CalibratedTriangle t;
+  const auto ints = s[0].cast<std::vector<int>>();
+  if (ints.size() != std::size(kTriangleInts)) throw py::value_error("pickle: damaged CalibratedTriangle state");
+  for (std::size_t k = 0; k < ints.size(); ++k) t.*kTriangleInts[k] = ints[k];
+  set_reals(t, kCalibratedTriangleReals, s[1]);
+  return t;
+}
+
 double Snapshot::* const kSnapshotReals[] = {&Snapshot::hour_angle_h, &Snapshot::wavelength_um, &Snapshot::elevation_deg,
-                                             &Snapshot::linearised_bias_mas, &Snapshot::worst_error};
+                                             &Snapshot::linearised_bias_mas, &Snapshot::worst_error,
+                                             &Snapshot::worst_closure_phase_error_deg};
 py::tuple snapshot_state(const Snapshot& s) {
   return py::make_tuple(reals_of(s, kSnapshotReals), s.condition, s.worst_baseline, list_of(s.baselines, calibrated_state),
-                        fit_state(s.fit));
+                        fit_state(s.fit), s.worst_triangle, list_of(s.triangles, calibrated_triangle_state));
 }
 Snapshot snapshot_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 5, "Snapshot");
+  const py::tuple s = fields(state, 7, "Snapshot");
   Snapshot snapshot;
   set_reals(snapshot, kSnapshotReals, s[0]);
   snapshot.condition = s[1].cast<int>();
   snapshot.worst_baseline = s[2].cast<int>();
   snapshot.baselines = vector_of<CalibratedBaseline>(s[3], calibrated_from);
   snapshot.fit = fit_from(s[4]);
+  snapshot.worst_triangle = s[5].cast<int>();
+  snapshot.triangles = vector_of<CalibratedTriangle>(s[6], calibrated_triangle_from);
   return snapshot;
 }
 

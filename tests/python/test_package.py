@@ -209,14 +209,19 @@ def test_assign_calibrator_alpha_factor_matches_cli(tmp_path):
 
 @needs_binary
 def test_calibrate_matches_cli_evaluate(tmp_path):
-    evaluation = pupilxt.evaluate("chara-mirc-x", sampling=tiny_sampling())
+    # closure_terms: what evaluate --array computes for the calibrated closure phases.
+    evaluation = pupilxt.evaluate("chara-mirc-x", sampling=tiny_sampling(), closure_terms=True)
     calibrated = pupilxt.calibrate(evaluation, "chara", TARGET)
     cli = cli_json(tmp_path, "evaluate", "--layout", "chara-mirc-x", *OBSERVATION, *TINY)
+    arrays = calibrated.pop("closure_phases")   # the document's triangles as numpy arrays
     assert calibrated == cli["calibrated"]
+    assert list(arrays["closure_phase_error_deg"][:, 0]) == [
+        s["triangles"][0]["closure_phase_error_deg"] for s in cli["calibrated"]["snapshots"]]
     assert calibrated["telescopes"] == ["S1", "S2", "E1", "E2", "W1", "W2"]  # the default, k on position k
     reordered = pupilxt.calibrate(evaluation, "chara", TARGET, telescopes="W2,W1,E2,E1,S2,S1")
     cli = cli_json(tmp_path, "evaluate", "--layout", "chara-mirc-x", *OBSERVATION,
                    "--telescopes", "W2,W1,E2,E1,S2,S1", *TINY)
+    reordered.pop("closure_phases")
     assert reordered == cli["calibrated"]
 
 
@@ -452,7 +457,7 @@ def test_write_oifits_matches_cli(tmp_path):
     cli_evaluate = tmp_path / "cli-evaluate.fits"
     cli_json(tmp_path, "evaluate", "--layout", "chara-mirc-x", *OBSERVATION, "--ra", "5.5", "--oifits",
              str(cli_evaluate), *TINY)
-    evaluation = pupilxt.evaluate("chara-mirc-x", sampling=tiny_sampling())
+    evaluation = pupilxt.evaluate("chara-mirc-x", sampling=tiny_sampling(), closure_terms=True)
     mine = tmp_path / "evaluate.fits"
     evaluation.write_oifits(str(mine), "chara", OIFITS_TARGET)
     assert oifits_tables(mine) == oifits_tables(cli_evaluate)
