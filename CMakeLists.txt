@@ -361,6 +361,9 @@ if(PUPILXT_LONG_TESTS)
   # The detector's noise against Gordon & Buscher's closed forms (docs/detector.md).
   add_test(NAME noise_validation COMMAND validate_noise)
   set_tests_properties(noise_validation PROPERTIES LABELS long)
+  # The closure phase's breakdown by leak against the full simulation (docs/evaluate.md).
+  add_test(NAME closure_breakdown_validation COMMAND validate_closure_breakdown)
+  set_tests_properties(closure_breakdown_validation PROPERTIES LABELS long)
 endif()
 
 # libFuzzer harnesses, one per input surface (tests/fuzz/fuzz_<surface>.cpp; tools/fuzz.sh runs

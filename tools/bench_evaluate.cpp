@@ -56,7 +56,7 @@ double triangle_seconds_per_realisation(int n, long repeats) {
   for (int p = 0; p < pairs; ++p) probe[static_cast<std::size_t>(p)] = static_cast<std::size_t>(p);
   const auto triangles = evaluate::triangles_of(n, probe);
   const std::vector<std::complex<double>> object;
-  std::vector<double> sums(evaluate::kTriangleSums * triangles.size());
+  std::vector<double> sums(evaluate::triangle_sum_count(triangles));
   const double s = seconds_of([&] {
     for (long r = 0; r < repeats; ++r)
       evaluate::accumulate_triangles({terms.data(), static_cast<std::size_t>(pairs), n, &object}, triangles, sums.data());
@@ -79,6 +79,38 @@ void closure_cost(const Sampling& o) {
   }
 }
 
+std::string positions_of(const Layout& l) {
+  std::string t;
+  for (double x : l.positions_in_beam_diameters()) t += (t.empty() ? "" : ",") + std::to_string(static_cast<long>(x));
+  return t;
+}
+
+// rank by the worst delta V^2 and by the worst closure-phase bias (#23 item 4), the same candidates,
+// no cache (each computes its curves, screens and verifies), each timed whole.
+void rank_cost(const Sampling& o, int beams, const std::string& max_length, bool pinhole) {
+  RankOptions r;
+  r.search.beams = beams;
+  r.search.max_length = Rational::from_double(std::stod(max_length), "max_length");
+  r.envelope = {mroi(pinhole)};
+  r.sampling = o;
+  r.cache_directory = "";
+  double seconds[3] = {0, 0, 0};
+  const RankMetric metrics[3] = {RankMetric::delta_v2, RankMetric::closure_phase, RankMetric::both};
+  for (int m = 0; m < 3; ++m) {
+    r.metric = metrics[m];
+    RankResult result;
+    seconds[m] = seconds_of([&] { result = rank_layouts(r); });
+    long verified = 0;
+    for (const auto& c : result.all) verified += c.verified;
+    std::printf("  rank --metric %-13s: %.2f s (%zu candidates; curves + screening %.2f s, verification %.2f s of %ld "
+                "layouts); best %s\n",
+                to_string(metrics[m]), seconds[m], result.all.size(), result.screening_seconds,
+                result.verification_seconds, verified,
+                result.ranking.empty() ? "-" : positions_of(result.ranking[0].evaluation.layout).c_str());
+  }
+  std::printf("  closure_phase / delta_v2: %.2fx; both / delta_v2: %.2fx\n", seconds[1] / seconds[0], seconds[2] / seconds[0]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -95,9 +127,23 @@ int main(int argc, char** argv) {
   app.add_option("--candidates", candidates, "six-beam candidates screened")->capture_default_str();
   app.add_flag("--skip-full", skip_full, "skip the 10,000-realisation full evaluations");
   app.add_flag("--closure", closure_only, "only the bispectrum's share of the 5-beam evaluation (#23)");
+  bool rank_only = false, rank_pinhole = false;
+  int rank_beams = 5;
+  std::string rank_length = "20";
+  app.add_flag("--rank", rank_only, "only rank's cost by delta V^2 against by closure phase (#23)");
+  app.add_option("--rank-beams", rank_beams, "beams of --rank's candidates")->capture_default_str();
+  app.add_option("--rank-max-length", rank_length, "their largest length, beam diameters")->capture_default_str();
+  app.add_flag("--rank-pinhole", rank_pinhole, "--rank with the pinhole");
   CLI11_PARSE(app, argc, argv);
   if (closure_only) {
     closure_cost(o);
+    return 0;
+  }
+  if (rank_only) {
+    std::printf("rank of %d-beam candidates up to %s d, MROI worst case %s, %ld realisations, pupil %d px, threads %d\n",
+                rank_beams, rank_length.c_str(), rank_pinhole ? "with pinhole" : "no pinhole", o.realisations, o.pupil_px,
+                o.thread_count());
+    rank_cost(o, rank_beams, rank_length, rank_pinhole);
     return 0;
   }
 

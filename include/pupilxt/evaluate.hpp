@@ -3,6 +3,7 @@
 // and stop, all beams in one image) with each baseline's measured V^2 split into its own fringe
 // term and the leaks of every other MTF term, worst case over an envelope of conditions.
 // Units: positions and spatial frequencies in beam diameters d; the pinhole radius in lambda/d.
+#include <array>
 #include <atomic>
 #include <complex>
 #include <cstdint>
@@ -62,6 +63,23 @@ struct BaselineCrosstalk {
 // term combinations whose pistons close); "own" is the crosstalk-free reference from the same
 // realisations (each baseline's own term alone); "direct" the single image's, the check.
 // Standard errors: over the bins, linearised about the bins' mean phasor.
+// One closing pair of leaks of a triangle (docs/evaluate.md, "Breakdown by leak"): two of the
+// triangle's three peaks hold a leaking term, the third its own term, and their pistons close, so
+// their product survives the piston average. The term at each peak (f_ij, f_jk, f_ik): u = -1 the
+// DC term, else the term carrying phi_v - phi_u: u < v pair (u, v)'s baseline term, u > v the
+// mirror of pair (v, u). Contributions are normalised as T3 and measured against the mean own T3.
+struct TriangleLeak {
+  int own = 0;                                  // the peak keeping its own term: 0 f_ij, 1 f_jk, 2 f_ik
+  std::array<int, 3> term_u{-1, -1, -1}, term_v{-1, -1, -1};
+  double t3_real = 0, t3_imag = 0;              // its mean contribution C to T3
+  double closure_phase_deg = 0, closure_phase_stderr_deg = 0;  // Im(C / T3_own): linearised
+  double t3_amplitude = 0, t3_amplitude_stderr = 0;            // Re(C conj(T3_own)) / |T3_own|
+};
+
+// The closing pairs of leaks of triangle i < j < k of n beams in the breakdown's order (terms and
+// own peak; contributions 0): what rank's screening model estimates from the term curves.
+std::vector<TriangleLeak> closing_leak_pairs(int i, int j, int k, int beams);
+
 struct TriangleClosure {
   int beam_i = 0, beam_j = 0, beam_k = 0;
   bool independent = false;          // contains beam 0: the (n-1)(n-2)/2 independent closure phases
@@ -73,6 +91,14 @@ struct TriangleClosure {
   double t3_amplitude_bias = 0, t3_amplitude_bias_stderr = 0;            // measured - own
   double closure_phase_direct_deg = 0, closure_phase_direct_stderr_deg = 0;
   double t3_amplitude_direct = 0, t3_amplitude_direct_stderr = 0;
+  // The breakdown by leak: every closing pair of leaks (6n - 9 per triangle, a fixed order), the
+  // bias they predict together (arg(own + the pairs) - arg(own); the rest of the measured bias is
+  // the products of three leaks) and the single image's bias (direct - own), the full simulation's
+  // check of the prediction. Screened (rank): closure_phase_bias_deg is the screening estimate.
+  std::vector<TriangleLeak> leaks;
+  double closure_phase_bias_pairs_deg = 0, closure_phase_bias_pairs_stderr_deg = 0;
+  double t3_amplitude_bias_pairs = 0, t3_amplitude_bias_pairs_stderr = 0;
+  double closure_phase_bias_direct_deg = 0, closure_phase_bias_direct_stderr_deg = 0;
 
   nlohmann::json to_json() const;
 };

@@ -4,6 +4,7 @@
 // resolved at every lag) and cached on disk; a candidate's leak on a baseline is then the power
 // sum of the other terms' curves at their separations. The best candidates are verified by the
 // full n-beam evaluation. Units: beam diameters.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -54,13 +55,25 @@ ScreeningCurves screening_curves(const Condition& condition, const Sampling& sam
                                  const ScreeningRequest& request, const EvaluateControl& control = {});
 
 // The screened evaluation of one layout (method "screened"); `detail` false skips the per-term
-// lists (the worst and the per-baseline totals are still filled).
+// lists (the worst and the per-baseline totals are still filled). `closure`: the triangles too, by
+// the screening model of the closure phase (docs/evaluate.md, "Ranking by closure phase"): per
+// closing pair of leaks sqrt(leak_1 leak_2 / (own_1 own_2)) from the curves (the size of its share
+// of the closure phase, radians, were it in quadrature with the own triple), summed per triangle
+// into closure_phase_bias_deg; the phases and amplitudes are not screened (NaN).
 LayoutEvaluation screen_layout(const Layout& layout, const std::vector<ScreeningCurves>& curves,
-                               const Sampling& sampling, bool detail = true);
+                               const Sampling& sampling, bool detail = true, bool closure = false);
 
 // Where the screening cache lives: $PUPILXT_CACHE, else $XDG_CACHE_HOME/pupilxt, else
 // ~/.cache/pupilxt.
 std::string default_cache_directory();
+
+// What rank orders the candidates by: the worst delta V^2; the worst |closure-phase bias| over
+// triangles and conditions (then the worst delta V^2); or both: the Pareto layers of the two
+// (then the worst delta V^2). Screened for every candidate, verified for the best.
+enum class RankMetric { delta_v2, closure_phase, both };
+const char* to_string(RankMetric metric);
+// "delta_v2", "closure_phase", "both" (dashes for underscores accepted); InputError names `field`.
+RankMetric rank_metric_of(const std::string& text, const std::string& field);
 
 struct RankOptions {
   SearchOptions search;                   // beams and constraints of the candidates
@@ -75,6 +88,7 @@ struct RankOptions {
   // its best telescope-to-position assignment (options.metric, smaller is better) instead of its
   // point-source worst delta V^2; screened from the term curves, verified for the best.
   std::optional<AssignOptions> assignment;
+  RankMetric metric = RankMetric::delta_v2;  // a point-source ranking's criterion (not with `assignment`)
 
   void validate() const;
   static Table<RankOptions> field_table();  // its own fields once: pupilxt/fields.hpp
@@ -89,6 +103,7 @@ void candidates_from_json(const nlohmann::json& document, const std::string& fie
 struct RankedLayout {
   LayoutEvaluation evaluation;            // verified, or screened
   double screened_worst_delta_v2 = 0;
+  double screened_worst_closure_phase_bias_deg = 0;  // with RankOptions::metric closure_phase or both
   int rank = 0;
   bool verified = false;
   std::optional<AssignResult> assignment;   // with RankOptions::assignment
@@ -98,6 +113,11 @@ struct CandidateSummary {
   Layout layout{{0, 1}, Rational{1, 1}};
   double worst_delta_v2 = 0;              // verified when verified, else screened
   double assignment_score = 0;            // the best assignment's score, with RankOptions::assignment
+  // With RankOptions::metric closure_phase or both: the worst |closure-phase bias| (verified, else
+  // the screening model's) and its triangle; with both, the Pareto layer of (delta V^2, it), 1 first.
+  double worst_closure_phase_bias_deg = 0;
+  std::array<int, 3> worst_triangle{0, 0, 0};
+  int pareto_layer = 0;
   int worst_beam_i = 0, worst_beam_j = 0;
   int rank = 0;
   bool verified = false;

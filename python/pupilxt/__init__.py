@@ -631,7 +631,7 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
 
 def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_length=None,
          slack=None, candidates=None, conditions=None, sampling=None, top=20, verify=3,
-         cache=True, progress=False, comm=None):
+         cache=True, metric="delta_v2", progress=False, comm=None):
     """Rank candidate layouts by their worst crosstalk, as ``pupilxt rank``.
 
     Candidates: every layout of `beams` beams from the search (`grid`, `min_spacing`, `min_baseline`,
@@ -669,6 +669,11 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     cache : bool, str or path-like, default True
         The screening cache: True: ``$PUPILXT_CACHE`` or ``~/.cache/pupilxt``; a folder; False (or
         None) for none.
+    metric : str, default "delta_v2"
+        What the candidates are ranked by (``RankOptions``' ``metric``, ``pupilxt rank --metric``):
+        ``"delta_v2"`` the worst delta V^2; ``"closure_phase"`` the worst |closure-phase bias| over
+        triangles and conditions (screened by the pairs-of-leaks model, verified by the full
+        simulation); ``"both"`` the Pareto layers of the two, with the Pareto front in length and both.
     progress : bool or callable, default False
         True shows a tqdm bar (or a plain stderr line without tqdm); a callable
         ``progress(what, done, total)`` is called instead.
@@ -727,7 +732,7 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._rank(
         *limits, layouts, names, conditions, sampling, _integer(top, "--top"), _integer(verify, "--verify"),
-        cache_directory, reporter, handle)), comm)
+        cache_directory, str(metric), reporter, handle)), comm)
 
 
 def _observation(array, target, telescopes, calibrator):

@@ -210,6 +210,9 @@ class CandidateSummary:
     worst_beams: Tuple[int, int]
     rank: int
     verified: bool
+    worst_closure_phase_bias_deg: float
+    worst_triangle: Tuple[int, int, int]
+    pareto_layer: int
 
 
 class RankedLayout:
@@ -217,6 +220,7 @@ class RankedLayout:
     screened_worst_delta_v2: float
     rank: int
     verified: bool
+    screened_worst_closure_phase_bias_deg: float
 
 
 class RankResult:
@@ -274,7 +278,8 @@ def rank(beams: int = ..., *, grid: Real = ..., min_spacing: Optional[Real] = ..
          gap: Optional[Real] = ..., max_length: Optional[Real] = ..., slack: Optional[Real] = ...,
          candidates: Optional[Iterable[LayoutLike]] = ..., conditions: Conditions = ...,
          sampling: Optional[Sampling] = ..., top: int = ..., verify: int = ...,
-         cache: Union[bool, PathLike, None] = ..., progress: Progress = ..., comm: Any = ...) -> RankResult: ...
+         cache: Union[bool, PathLike, None] = ..., metric: str = ..., progress: Progress = ...,
+         comm: Any = ...) -> RankResult: ...
 def assign(layout: LayoutLike, array: Observation, target: Observation, *,
            telescopes: Union[str, Sequence[str], None] = ..., calibrator: Optional[Observation] = ...,
            conditions: Conditions = ..., calibrator_conditions: Conditions = ...,

@@ -70,6 +70,41 @@ auto column_view(double BaselineCrosstalk::*member) {
   };
 }
 
+// The breakdown by leak as arrays [triangle, pair] (every triangle has its 6n - 9 pairs in one
+// order): the own peak (0 f_ij, 1 f_jk, 2 f_ik), the terms [triangle, pair, peak, (u, v)] (u = -1:
+// DC), the contributions. Empty arrays for a screened evaluation without triangles.
+py::dict leak_breakdown_of(const std::vector<TriangleClosure>& t) {
+  const py::ssize_t count = static_cast<py::ssize_t>(t.size());
+  const py::ssize_t pairs = t.empty() ? 0 : static_cast<py::ssize_t>(t[0].leaks.size());
+  py::array_t<int> own({count, pairs}), terms({count, pairs, py::ssize_t{3}, py::ssize_t{2}});
+  auto o = own.mutable_unchecked<2>();
+  auto m = terms.mutable_unchecked<4>();
+  for (py::ssize_t i = 0; i < count; ++i)
+    for (py::ssize_t l = 0; l < pairs; ++l) {
+      const TriangleLeak& x = t[i].leaks.at(static_cast<std::size_t>(l));
+      o(i, l) = x.own;
+      for (int p = 0; p < 3; ++p) m(i, l, p, 0) = x.term_u[p], m(i, l, p, 1) = x.term_v[p];
+    }
+  py::dict out;
+  out["own"] = own;
+  out["terms"] = terms;
+  const std::pair<const char*, double TriangleLeak::*> columns[] = {
+      {"t3_real", &TriangleLeak::t3_real},
+      {"t3_imag", &TriangleLeak::t3_imag},
+      {"closure_phase_deg", &TriangleLeak::closure_phase_deg},
+      {"closure_phase_stderr_deg", &TriangleLeak::closure_phase_stderr_deg},
+      {"t3_amplitude", &TriangleLeak::t3_amplitude},
+      {"t3_amplitude_stderr", &TriangleLeak::t3_amplitude_stderr}};
+  for (const auto& [name, member] : columns) {
+    py::array_t<double> column({count, pairs});
+    auto c = column.mutable_unchecked<2>();
+    for (py::ssize_t i = 0; i < count; ++i)
+      for (py::ssize_t l = 0; l < pairs; ++l) c(i, l) = t[i].leaks[static_cast<std::size_t>(l)].*member;
+    out[name] = column;
+  }
+  return out;
+}
+
 // Per triangle (worst condition), its figures as numpy arrays (copies: a few values each).
 py::dict triangles_of(const LayoutEvaluation& e) {
   const std::vector<TriangleClosure>& t = e.triangles;
@@ -98,13 +133,19 @@ py::dict triangles_of(const LayoutEvaluation& e) {
       {"t3_amplitude_bias", &TriangleClosure::t3_amplitude_bias},
       {"t3_amplitude_bias_stderr", &TriangleClosure::t3_amplitude_bias_stderr},
       {"closure_phase_direct_deg", &TriangleClosure::closure_phase_direct_deg},
-      {"closure_phase_direct_stderr_deg", &TriangleClosure::closure_phase_direct_stderr_deg}};
+      {"closure_phase_direct_stderr_deg", &TriangleClosure::closure_phase_direct_stderr_deg},
+      {"closure_phase_bias_pairs_deg", &TriangleClosure::closure_phase_bias_pairs_deg},
+      {"closure_phase_bias_pairs_stderr_deg", &TriangleClosure::closure_phase_bias_pairs_stderr_deg},
+      {"t3_amplitude_bias_pairs", &TriangleClosure::t3_amplitude_bias_pairs},
+      {"closure_phase_bias_direct_deg", &TriangleClosure::closure_phase_bias_direct_deg},
+      {"closure_phase_bias_direct_stderr_deg", &TriangleClosure::closure_phase_bias_direct_stderr_deg}};
   for (const auto& [name, member] : columns) {
     py::array_t<double> column(count);
     auto c = column.mutable_unchecked<1>();
     for (py::ssize_t i = 0; i < count; ++i) c(i) = t[i].*member;
     out[name] = column;
   }
+  out["leak"] = leak_breakdown_of(t);
   return out;
 }
 
@@ -369,7 +410,11 @@ void bind_physics(py::module_& m) {
                              "condition, closure_phase_deg and its stderr, closure_phase_bias_deg (against the own terms, "
                              "same realisations) and its stderr, closure_phase_own_deg, t3_amplitude (1 for a perfect point "
                              "source) and its stderr, t3_amplitude_own, t3_amplitude_bias and its stderr, the direct check "
-                             "(docs/evaluate.md, Closure phases); empty for two beams or a screened evaluation")
+                             "(docs/evaluate.md, Closure phases), the breakdown's prediction closure_phase_bias_pairs_deg "
+                             "and the single image's closure_phase_bias_direct_deg with their stderrs, and 'leak': the "
+                             "breakdown by leak as arrays [triangle, pair] (own peak, terms [.., peak, (u, v)], t3_real, "
+                             "t3_imag, closure_phase_deg, t3_amplitude and stderrs); empty for two beams or a screened "
+                             "evaluation")
       .def_readonly("seconds", &LayoutEvaluation::seconds, "wall time, s")
       .def("brief_report", &LayoutEvaluation::brief_report, "What `pupilxt evaluate` prints: a table of the baselines and the worst.")
       .def("to_json", [](const LayoutEvaluation& e) { return to_python(e.to_json()); },
@@ -398,12 +443,19 @@ void bind_physics(py::module_& m) {
       .def_property_readonly("worst_beams", [](const CandidateSummary& c) { return py::make_tuple(c.worst_beam_i, c.worst_beam_j); },
                              "(beam_i, beam_j) of its worst baseline")
       .def_readonly("rank", &CandidateSummary::rank, "1 = best")
-      .def_readonly("verified", &CandidateSummary::verified, "True when the full simulation gave the figure");
+      .def_readonly("verified", &CandidateSummary::verified, "True when the full simulation gave the figure")
+      .def_readonly("worst_closure_phase_bias_deg", &CandidateSummary::worst_closure_phase_bias_deg,
+                    "with metric closure_phase or both: worst |closure-phase bias|, deg (verified, else the screening model's)")
+      .def_property_readonly("worst_triangle", [](const CandidateSummary& c) { return py::make_tuple(c.worst_triangle[0], c.worst_triangle[1], c.worst_triangle[2]); },
+                             "(i, j, k) of its worst triangle (metric closure_phase or both)")
+      .def_readonly("pareto_layer", &CandidateSummary::pareto_layer, "metric both: its Pareto layer in (delta V^2, closure-phase bias), 1 first");
   py::class_<RankedLayout>(m, "RankedLayout", "One of the best candidates of a rank, with its evaluation.")
       .def_readonly("evaluation", &RankedLayout::evaluation, "its LayoutEvaluation")
       .def_readonly("screened_worst_delta_v2", &RankedLayout::screened_worst_delta_v2, "worst delta V^2 from the screening curves")
       .def_readonly("rank", &RankedLayout::rank, "1 = best")
-      .def_readonly("verified", &RankedLayout::verified, "True when the full simulation verified it");
+      .def_readonly("verified", &RankedLayout::verified, "True when the full simulation verified it")
+      .def_readonly("screened_worst_closure_phase_bias_deg", &RankedLayout::screened_worst_closure_phase_bias_deg,
+                    "the screening model's worst |closure-phase bias|, deg (metric closure_phase or both)");
   py::class_<RankResult> rank(m, "RankResult", "Candidates ranked by worst delta V^2; lengths in beam diameters.");
   rank.def_readonly("ranking", &RankResult::ranking, "the best `top`, best first")
       .def_readonly("all", &RankResult::all, "every candidate, by rank")
@@ -427,8 +479,10 @@ void bind_physics(py::module_& m) {
            const Decimal& gap, const Decimal& max_length, const Decimal& slack,
            const std::vector<Layout>& candidates, const std::vector<std::string>& names,
            const std::vector<Condition>& envelope, const Sampling& sampling, int top, int verify,
-           const std::string& cache, const py::object& progress, const std::optional<long long>& comm) {
+           const std::string& cache, const std::string& metric, const py::object& progress,
+           const std::optional<long long>& comm) {
           RankOptions o;
+          o.metric = rank_metric_of(metric, "metric");
           o.search = search_options(beams, grid, min_spacing, min_baseline, gap, max_length, slack);
           o.candidates = candidates;
           o.candidate_names = names;

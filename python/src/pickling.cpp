@@ -5,6 +5,8 @@
 // is a ValueError. What does not travel: the engine configuration a run keeps for its image
 // writers (a copy's images cannot be written), and a rank's search callbacks (progress, cancel,
 // processes: the query records the search); every figure and document is the original's.
+#include <algorithm>
+#include <array>
 #include <complex>
 
 #include <pybind11/complex.h>
@@ -68,7 +70,13 @@ double TriangleClosure::* const kTriangleReals[] = {
     &TriangleClosure::t3_amplitude_own,         &TriangleClosure::t3_amplitude_own_stderr,
     &TriangleClosure::t3_amplitude_bias,        &TriangleClosure::t3_amplitude_bias_stderr,
     &TriangleClosure::closure_phase_direct_deg, &TriangleClosure::closure_phase_direct_stderr_deg,
-    &TriangleClosure::t3_amplitude_direct,      &TriangleClosure::t3_amplitude_direct_stderr};
+    &TriangleClosure::t3_amplitude_direct,      &TriangleClosure::t3_amplitude_direct_stderr,
+    &TriangleClosure::closure_phase_bias_pairs_deg, &TriangleClosure::closure_phase_bias_pairs_stderr_deg,
+    &TriangleClosure::t3_amplitude_bias_pairs,  &TriangleClosure::t3_amplitude_bias_pairs_stderr,
+    &TriangleClosure::closure_phase_bias_direct_deg, &TriangleClosure::closure_phase_bias_direct_stderr_deg};
+double TriangleLeak::* const kTriangleLeakReals[] = {
+    &TriangleLeak::t3_real, &TriangleLeak::t3_imag, &TriangleLeak::closure_phase_deg, &TriangleLeak::closure_phase_stderr_deg,
+    &TriangleLeak::t3_amplitude, &TriangleLeak::t3_amplitude_stderr};
 double SimulationTiming::* const kTimingReals[] = {&SimulationTiming::screens, &SimulationTiming::propagation,
                                                    &SimulationTiming::combination, &SimulationTiming::total_wall};
 
@@ -95,8 +103,23 @@ BaselineCrosstalk baseline_from(const py::tuple& s) {
   return b;
 }
 
+py::tuple triangle_leak_state(const TriangleLeak& l) {
+  return py::make_tuple(l.own, l.term_u, l.term_v, reals_of(l, kTriangleLeakReals));
+}
+TriangleLeak triangle_leak_from(const py::tuple& state) {
+  const py::tuple s = state;
+  if (s.size() != 4) throw py::value_error("pickle: damaged TriangleLeak state (a field count differs)");
+  TriangleLeak l;
+  l.own = s[0].cast<int>();
+  l.term_u = s[1].cast<std::array<int, 3>>();
+  l.term_v = s[2].cast<std::array<int, 3>>();
+  set_reals(l, kTriangleLeakReals, s[3]);
+  return l;
+}
+
 py::tuple triangle_state(const TriangleClosure& t) {
-  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals));
+  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals),
+                        list_of(t.leaks, triangle_leak_state));
 }
 TriangleClosure triangle_from(const py::tuple& s) {
   TriangleClosure t;
@@ -105,6 +128,7 @@ TriangleClosure triangle_from(const py::tuple& s) {
   t.beam_k = s[2].cast<int>();
   t.independent = s[3].cast<bool>();
   set_reals(t, kTriangleReals, s[4]);
+  t.leaks = vector_of<TriangleLeak>(s[5], triangle_leak_from);
   return t;
 }
 
@@ -425,10 +449,11 @@ SearchOptions search_options_from(const py::handle& state) {
 py::tuple rank_options_state(const RankOptions& o) {
   return py::make_tuple(search_options_state(o.search), o.candidates, o.candidate_names, o.envelope, o.sampling, o.top,
                         o.verify, o.cache_directory,
-                        o.assignment ? py::object(assign_options_state(*o.assignment)) : py::object(py::none()));
+                        o.assignment ? py::object(assign_options_state(*o.assignment)) : py::object(py::none()),
+                        static_cast<int>(o.metric));
 }
 RankOptions rank_options_from(const py::handle& state) {
-  const py::tuple s = fields(state, 9, "RankOptions");
+  const py::tuple s = fields(state, 10, "RankOptions");
   RankOptions o;
   o.search = search_options_from(s[0]);
   o.candidates = s[1].cast<std::vector<Layout>>();
@@ -439,6 +464,7 @@ RankOptions rank_options_from(const py::handle& state) {
   o.verify = s[6].cast<int>();
   o.cache_directory = s[7].cast<std::string>();
   if (!s[8].is_none()) o.assignment = assign_options_from(s[8]);
+  o.metric = static_cast<RankMetric>(std::clamp(s[9].cast<int>(), 0, 2));
   return o;
 }
 
@@ -468,23 +494,28 @@ ScreeningCurves curves_from(const py::tuple& state) {
 
 py::tuple ranked_state(const RankedLayout& r) {
   return py::make_tuple(evaluation_state(r.evaluation), r.screened_worst_delta_v2, r.rank, r.verified,
-                        r.assignment ? py::object(assign_state(*r.assignment)) : py::object(py::none()));
+                        r.assignment ? py::object(assign_state(*r.assignment)) : py::object(py::none()),
+                        r.screened_worst_closure_phase_bias_deg);
 }
 RankedLayout ranked_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 5, "RankedLayout");
-  RankedLayout r{evaluation_from(s[0].cast<py::tuple>()), s[1].cast<double>(), s[2].cast<int>(), s[3].cast<bool>(),
-                 std::nullopt};
+  const py::tuple s = fields(state, 6, "RankedLayout");
+  RankedLayout r{evaluation_from(s[0].cast<py::tuple>()), s[1].cast<double>(), s[5].cast<double>(), s[2].cast<int>(),
+                 s[3].cast<bool>(), std::nullopt};
   if (!s[4].is_none()) r.assignment = assign_from(s[4].cast<py::tuple>());
   return r;
 }
 
 py::tuple summary_state(const CandidateSummary& c) {
-  return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified);
+  return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified,
+                        c.worst_closure_phase_bias_deg, c.worst_triangle, c.pareto_layer);
 }
 CandidateSummary summary_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 7, "CandidateSummary");
-  return {s[0].cast<Layout>(), s[1].cast<double>(), s[2].cast<double>(), s[3].cast<int>(),
-          s[4].cast<int>(),    s[5].cast<int>(),    s[6].cast<bool>()};
+  const py::tuple s = fields(state, 10, "CandidateSummary");
+  return {s[0].cast<Layout>(), s[1].cast<double>(),
+          s[2].cast<double>(), s[7].cast<double>(),
+          s[8].cast<std::array<int, 3>>(), s[9].cast<int>(),
+          s[3].cast<int>(),    s[4].cast<int>(),
+          s[5].cast<int>(),    s[6].cast<bool>()};
 }
 
 py::tuple rank_state(const RankResult& r) {

@@ -31,8 +31,17 @@ struct RankCommand {
   bool no_cache = false, quiet = false;
   std::string json_path;
   SkyArguments sky;                    // optional: rank by the best telescope assignment
-  std::string metric = "absolute";
+  std::string metric;                  // with --array: the assignment's; else RankOptions::metric
 };
+
+bool names_assignment_metric(const std::string& text) {
+  try {
+    (void)assign_metric_of(text);
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
 
 int run_rank(RankCommand& a, const CommandContext& context) {
   // rank makes its cache folder before any work (docs/evaluate.md): an output may go into it. A
@@ -61,11 +70,17 @@ int run_rank(RankCommand& a, const CommandContext& context) {
   o.verify = a.verify;
   if (a.sky.given()) {
     o.assignment = a.sky.resolve();
-    o.assignment->metric = assign_metric_of(a.metric);
+    o.assignment->metric = assign_metric_of(a.metric.empty() ? "absolute" : a.metric);
     o.assignment->seed = o.sampling.seed;
     o.assignment->threads = o.sampling.threads;
     o.assignment->validate(o.candidates.empty() ? o.search.beams : o.candidates[0].beam_count());
     (void)observable_hour_angles(o.assignment->array, o.assignment->target);
+  }
+  if (!a.sky.given() && !a.metric.empty()) {
+    if (names_assignment_metric(a.metric))  // it would be ignored (issue #21)
+      throw InputError("--metric", "'" + a.metric + "' scores an assignment and is given without --array and --target",
+                       "delta-v2, closure-phase or both; absolute, relative or bias with --array A --target T");
+    o.metric = rank_metric_of(a.metric, "--metric");
   }
   o.cache_directory = a.no_cache ? "" : (a.cache.empty() ? default_cache_directory() : a.cache);
   const bool root = context.is_root();
@@ -110,14 +125,11 @@ void add_rank_command(CLI::App& app, CommandContext& context) {
   cmd->add_flag("--no-cache", a->no_cache, "neither read nor write cached screening curves")->excludes(cache);
   cmd->add_option("--json", a->json_path, "write the ranking as JSON (docs/evaluate.md)");
   a->sky.add_to(*cmd, false);
-  auto* metric = cmd->add_option("--metric", a->metric, "with --array/--target, rank by: absolute, relative, bias (docs/assign.md)")
-      ->capture_default_str();
+  cmd->add_option("--metric", a->metric,
+                  "rank by: delta-v2 (default), closure-phase (worst |closure-phase bias|) or both (Pareto layers of the "
+                  "two); with --array/--target the assignment's: absolute (default), relative, bias (docs/assign.md)");
   cmd->add_flag("--quiet", a->quiet, "no progress or report");
-  cmd->callback([a, &context, metric] {
-    if (metric->count() > 0 && !a->sky.given())  // it would be ignored (issue #21)
-      throw InputError("--metric", "is given without --array and --target", "with --array A --target T");
-    context.exit_status = run_rank(*a, context);
-  });
+  cmd->callback([a, &context] { context.exit_status = run_rank(*a, context); });
 }
 
 }  // namespace pupilxt::cli

@@ -10,14 +10,55 @@
 
 namespace pupilxt::evaluate {
 
+std::optional<PistonClass> closing_sum(PistonClass a, PistonClass b) {
+  if (a.dc()) return b;
+  if (b.dc()) return a;
+  if (b.u == a.v && b.v == a.u) return PistonClass{};
+  if (b.u == a.v) return PistonClass{a.u, b.v};
+  if (b.v == a.u) return PistonClass{b.u, a.v};
+  return std::nullopt;
+}
+
+std::vector<ClosingTerms> closing_combinations(int i, int j, int k, int n) {
+  std::vector<PistonClass> classes{PistonClass{}};
+  for (int u = 0; u < n; ++u)
+    for (int v = 0; v < n; ++v)
+      if (u != v) classes.push_back({u, v});
+  const std::array<PistonClass, 3> own{PistonClass{i, j}, PistonClass{j, k}, PistonClass{i, k}};
+  std::vector<ClosingTerms> out;
+  for (const PistonClass& a : classes)
+    for (const PistonClass& b : classes) {
+      const std::optional<PistonClass> c = closing_sum(a, b);
+      if (!c) continue;
+      ClosingTerms t{{a, b, *c}, -1};
+      int owns = 0;
+      for (int p = 0; p < 3; ++p)
+        if (t.at[p] == own[p]) ++owns, t.own = p;
+      if (owns != 1) t.own = -1;
+      out.push_back(t);
+    }
+  return out;
+}
+
+TriangleLeak leak_of(const ClosingTerms& c) {
+  TriangleLeak leak;
+  leak.own = c.own;
+  for (int p = 0; p < 3; ++p) leak.term_u[p] = c.at[p].u, leak.term_v[p] = c.at[p].v;
+  return leak;
+}
+
 std::vector<Triangle> triangles_of(int n, const std::vector<std::size_t>& probe_of_pair) {
   using combination::Combiner;
   std::vector<Triangle> out;
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n; ++j)
-      for (int k = j + 1; k < n; ++k)
-        out.push_back({i, j, k, probe_of_pair[Combiner::pair_index(i, j, n)], probe_of_pair[Combiner::pair_index(j, k, n)],
-                       probe_of_pair[Combiner::pair_index(i, k, n)], i == 0});
+      for (int k = j + 1; k < n; ++k) {
+        Triangle t{i, j, k, probe_of_pair[Combiner::pair_index(i, j, n)], probe_of_pair[Combiner::pair_index(j, k, n)],
+                   probe_of_pair[Combiner::pair_index(i, k, n)], i == 0, {}};
+        for (const ClosingTerms& c : closing_combinations(i, j, k, n))
+          if (c.own >= 0) t.leak_pairs.push_back(c);
+        out.push_back(std::move(t));
+      }
   return out;
 }
 
@@ -80,35 +121,66 @@ cdouble slice_value(const PistonClasses& c) {
   return x;
 }
 
-}  // namespace
+cdouble value_of(const PistonClasses& c, PistonClass k, int n) {
+  return k.dc() ? c.dc : c.m[static_cast<std::size_t>(k.u) * n + k.v];
+}
 
-TripleProducts triple_products(const TermView& terms, const Triangle& t) {
-  const int n = terms.beams;
-  const PistonClasses a = classes_at(terms, t.q_ij), b = classes_at(terms, t.q_jk), c = classes_at(terms, t.q_ik);
-  const std::size_t ij = static_cast<std::size_t>(t.i) * n + t.j, jk = static_cast<std::size_t>(t.j) * n + t.k,
-                    ik = static_cast<std::size_t>(t.i) * n + t.k;
+using PeakClasses = std::array<PistonClasses, 3>;  // at f_ij, f_jk, f_ik
+
+PeakClasses classes_of(const TermView& terms, const Triangle& t) {
+  return {classes_at(terms, t.q_ij), classes_at(terms, t.q_jk), classes_at(terms, t.q_ik)};
+}
+
+TripleProducts products_of(const PeakClasses& c, const Triangle& t, int n) {
   TripleProducts p;
-  p.averaged = piston_average(a, b, c, n);
-  p.own = a.m[ij] * b.m[jk] * std::conj(c.m[ik]);
-  p.direct = slice_value(a) * slice_value(b) * std::conj(slice_value(c));
+  p.averaged = piston_average(c[0], c[1], c[2], n);
+  p.own = value_of(c[0], {t.i, t.j}, n) * value_of(c[1], {t.j, t.k}, n) * std::conj(value_of(c[2], {t.i, t.k}, n));
+  p.direct = slice_value(c[0]) * slice_value(c[1]) * std::conj(slice_value(c[2]));
   return p;
 }
 
+cdouble product_of(const PeakClasses& c, const ClosingTerms& combination, int n) {
+  return value_of(c[0], combination.at[0], n) * value_of(c[1], combination.at[1], n) *
+         std::conj(value_of(c[2], combination.at[2], n));
+}
+
+}  // namespace
+
+cdouble closing_product(const TermView& terms, const Triangle& t, const ClosingTerms& combination) {
+  return product_of(classes_of(terms, t), combination, terms.beams);
+}
+
+TripleProducts triple_products(const TermView& terms, const Triangle& t) {
+  return products_of(classes_of(terms, t), t, terms.beams);
+}
+
+std::size_t triangle_sum_count(const std::vector<Triangle>& triangles) {
+  std::size_t count = 0;
+  for (const Triangle& t : triangles) count += kTriangleSums + 2 * t.leak_pairs.size();
+  return count;
+}
+
 void accumulate_triangles(const TermView& terms, const std::vector<Triangle>& triangles, double* sums) {
+  const int n = terms.beams;
+  double* pairs = sums + kTriangleSums * triangles.size();
+  auto add = [](double*& to, const cdouble& z) {
+    to[0] += z.real();
+    to[1] += z.imag();
+    to += 2;
+  };
   for (const Triangle& t : triangles) {
-    const TripleProducts p = triple_products(terms, t);
-    for (const cdouble& z : {p.averaged, p.own, p.direct}) {
-      sums[0] += z.real();
-      sums[1] += z.imag();
-      sums += 2;
-    }
+    const PeakClasses c = classes_of(terms, t);
+    const TripleProducts p = products_of(c, t, n);
+    for (const cdouble& z : {p.averaged, p.own, p.direct}) add(sums, z);
+    for (const ClosingTerms& l : t.leak_pairs)
+      add(pairs, product_of(c, l, n));
   }
 }
 
 std::string implausible_triangles(const engine::BinSums& b, std::size_t first, std::size_t count, int beams) {
   const double n3 = static_cast<double>(beams) * beams * beams, f = std::max(b.sums[0], b.sums[1]);
   const double most = n3 * n3 * f * f * f;
-  for (std::size_t i = first; i < first + count * kTriangleSums; ++i)
+  for (std::size_t i = first; i < first + count; ++i)
     if (!(std::abs(b.sums[i]) <= most)) return "a bin whose triple product is not finite or beyond n^6 F^3";
   return "";
 }
@@ -153,12 +225,50 @@ double triple_norm(const engine::BinSums& b, std::size_t flux_index, int beams) 
   return n * n * n / (f * f * f) / b.realisations;
 }
 
+// Each leak pair's per-bin contribution C (normalised as T3) against the bins' mean own T3 O:
+// Im(C conj O) / |O|^2 is its share of the closure phase (radians), Re(C conj O) / |O| of the
+// amplitude; their means and errors over the bins. With the bins' own and direct T3 (`own`,
+// `direct`), the pairs' joint prediction and the single image's bias.
+void leak_breakdown(TriangleClosure& x, const std::vector<engine::BinSums>& bins, std::size_t at, const Triangle& t,
+                    int beams, const std::vector<cdouble>& own, const std::vector<cdouble>& direct) {
+  constexpr double kDegrees = 180 / std::numbers::pi;
+  const Phasor o = phasor_of(own), d = phasor_of(direct);
+  const cdouble mean_own = std::polar(o.amplitude, o.phase);
+  std::vector<cdouble> predicted = own;
+  for (std::size_t l = 0; l < t.leak_pairs.size(); ++l, at += 2) {
+    const ClosingTerms& c = t.leak_pairs[l];
+    std::vector<double> phase, amplitude;
+    cdouble mean(0, 0);
+    for (std::size_t b = 0; b < bins.size(); ++b) {
+      const cdouble z = cdouble(bins[b].sums[at], bins[b].sums[at + 1]) * triple_norm(bins[b], 0, beams);
+      predicted[b] += z;
+      mean += z / static_cast<double>(bins.size());
+      phase.push_back((z * std::conj(mean_own)).imag() / std::norm(mean_own));
+      amplitude.push_back((z * std::conj(mean_own)).real() / o.amplitude);
+    }
+    TriangleLeak leak = leak_of(c);
+    leak.t3_real = mean.real(), leak.t3_imag = mean.imag();
+    const auto ph = engine::mean_and_error(phase), am = engine::mean_and_error(amplitude);
+    leak.closure_phase_deg = ph.mean * kDegrees, leak.closure_phase_stderr_deg = ph.standard_error * kDegrees;
+    leak.t3_amplitude = am.mean, leak.t3_amplitude_stderr = am.standard_error;
+    x.leaks.push_back(leak);
+  }
+  const Phasor p = phasor_of(predicted);
+  x.closure_phase_bias_pairs_deg = std::remainder(p.phase - o.phase, 2 * std::numbers::pi) * kDegrees;
+  x.closure_phase_bias_pairs_stderr_deg = error_of(difference(p.across, o.across)) * kDegrees;
+  x.t3_amplitude_bias_pairs = p.amplitude - o.amplitude;
+  x.t3_amplitude_bias_pairs_stderr = error_of(difference(p.along, o.along));
+  x.closure_phase_bias_direct_deg = std::remainder(d.phase - o.phase, 2 * std::numbers::pi) * kDegrees;
+  x.closure_phase_bias_direct_stderr_deg = error_of(difference(d.across, o.across)) * kDegrees;
+}
+
 }  // namespace
 
 std::vector<TriangleClosure> closure_figures(const std::vector<engine::BinSums>& bins, std::size_t first,
                                              const std::vector<Triangle>& triangles, int beams) {
   constexpr double kDegrees = 180 / std::numbers::pi;
   std::vector<TriangleClosure> out;
+  std::size_t pairs_at = first + kTriangleSums * triangles.size();
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const std::size_t at = first + t * kTriangleSums;
     std::vector<cdouble> averaged, own, direct;
@@ -184,9 +294,22 @@ std::vector<TriangleClosure> closure_figures(const std::vector<engine::BinSums>&
     x.closure_phase_direct_deg = d.phase * kDegrees;
     x.closure_phase_direct_stderr_deg = error_of(d.across) * kDegrees;
     x.t3_amplitude_direct = d.amplitude, x.t3_amplitude_direct_stderr = error_of(d.along);
-    out.push_back(x);
+    leak_breakdown(x, bins, pairs_at, triangles[t], beams, own, direct);
+    pairs_at += 2 * triangles[t].leak_pairs.size();
+    out.push_back(std::move(x));
   }
   return out;
 }
 
 }  // namespace pupilxt::evaluate
+
+namespace pupilxt {
+
+std::vector<TriangleLeak> closing_leak_pairs(int i, int j, int k, int beams) {
+  std::vector<TriangleLeak> out;
+  for (const evaluate::ClosingTerms& c : evaluate::closing_combinations(i, j, k, beams))
+    if (c.own >= 0) out.push_back(evaluate::leak_of(c));
+  return out;
+}
+
+}  // namespace pupilxt

@@ -27,12 +27,13 @@ using cdouble = std::complex<double>;
 // then per baseline [|X|^2 direct, |X_dc|^2, then |X_t|^2 for every fringe term t = 2p (baseline
 // term) and 2p + 1 (mirror)], then the curve, then the triangles' triple products (bispectrum.hpp).
 struct SumLayout {
-  int beams = 0, pairs = 0, baselines = 0, curve = 0, triangles = 0;
+  int beams = 0, pairs = 0, baselines = 0, curve = 0;
+  std::size_t triangle_sums = 0;  // evaluate::triangle_sum_count
   std::size_t block() const { return 2 + 2 * static_cast<std::size_t>(pairs); }
   std::size_t base(int b) const { return 2 + b * block(); }
   std::size_t curve_base() const { return 2 + baselines * block(); }
   std::size_t triangle_base() const { return curve_base() + curve; }
-  std::size_t width() const { return triangle_base() + evaluate::kTriangleSums * triangles; }
+  std::size_t width() const { return triangle_base() + triangle_sums; }
 };
 
 // Why a checkpointed bin cannot come from these sums, or "": both fluxes are positive and differ
@@ -49,7 +50,7 @@ std::string implausible_bin(const engine::BinSums& b, const SumLayout& layout) {
     if (!(b.sums[i] >= 0 && b.sums[i] <= most)) return "a bin whose squared modulus is negative or beyond n^2 F^2";
   const double least = (1 - 1e-3) * b.sums[1] * b.sums[1] / static_cast<double>(b.realisations);
   if (layout.curve > 0 && !(b.sums[layout.curve_base()] >= least)) return "a bin whose V^2 at 0 is below n^2";
-  return evaluate::implausible_triangles(b, layout.triangle_base(), static_cast<std::size_t>(layout.triangles), layout.beams);
+  return evaluate::implausible_triangles(b, layout.triangle_base(), layout.triangle_sums, layout.beams);
 }
 
 struct ProbePlan {
@@ -208,9 +209,13 @@ nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, con
   nlohmann::json f = {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"sampling", s.numbers_key()},
                       {"image_grid", image_grid}, {"curves", curves}, {"version", kVersion}};
   if (!object.empty()) f["object_visibility"] = object_visibility_json(object);  // point-source checkpoints as before
-  // Sums of three or more beams hold the triangles' triple products since #23: a checkpoint written
-  // before them (another layout of sums) is refused as written for different parameters.
-  if (layout.beam_count() >= 3) f["triangle_sums"] = static_cast<int>(evaluate::kTriangleSums);
+  // Sums of three or more beams hold the triangles' triple products since #23 and their closing
+  // pairs of leaks since its breakdown: a checkpoint written before them (another layout of sums)
+  // is refused as written for different parameters.
+  if (layout.beam_count() >= 3) {
+    f["triangle_sums"] = static_cast<int>(evaluate::kTriangleSums);
+    f["triangle_leak_pair_sums"] = 2;
+  }
   return f;
 }
 
@@ -228,7 +233,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   const int n = layout.beam_count();
   const std::vector<evaluate::Triangle> triangles = evaluate::triangles_of(n, plan.probe_of_pair());
   SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), control.curves ? config->frequencies : 0,
-                 static_cast<int>(triangles.size())};
+                 evaluate::triangle_sum_count(triangles)};
   const double terms_bytes = 16.0 * static_cast<double>(q_count) * n * n;
   const engine::RunPlan run = engine::RunPlan::of(s, random, sums.width(), terms_bytes);
   const std::unique_ptr<engine::Engine> engine = engine::make_engine(*config, run);

@@ -1,4 +1,5 @@
 // The evaluation's JSON (docs/evaluate.md) and its short text report.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -54,6 +55,50 @@ nlohmann::json BaselineCrosstalk::to_json() const {
           {"delta_v2_direct_stderr", finite(x.delta_v2_direct_stderr)}};
 }
 
+namespace {
+
+// A term of the breakdown by leak: the DC term, or a pair's baseline or mirrored term.
+nlohmann::json term_json(int u, int v) {
+  if (u < 0) return {{"term", "dc"}};
+  return {{"term", u < v ? "baseline" : "mirrored"}, {"beams", {std::min(u, v), std::max(u, v)}}};
+}
+
+// The closing pairs of leaks, the largest share of the closure phase first: each names the peak
+// keeping its own term and the two leaking terms with their peaks.
+nlohmann::json leak_json(const TriangleClosure& x) {
+  const int peak[3][2] = {{x.beam_i, x.beam_j}, {x.beam_j, x.beam_k}, {x.beam_i, x.beam_k}};
+  std::vector<const TriangleLeak*> order;
+  for (const auto& l : x.leaks) order.push_back(&l);
+  std::stable_sort(order.begin(), order.end(), [](const TriangleLeak* a, const TriangleLeak* b) {
+    return std::abs(a->closure_phase_deg) > std::abs(b->closure_phase_deg);
+  });
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const TriangleLeak* l : order) {
+    nlohmann::json terms = nlohmann::json::array();
+    for (int p = 0; p < 3; ++p) {
+      if (p == l->own) continue;
+      nlohmann::json t = term_json(l->term_u[p], l->term_v[p]);
+      t["peak"] = {peak[p][0], peak[p][1]};
+      terms.push_back(t);
+    }
+    pairs.push_back({{"own", {peak[l->own][0], peak[l->own][1]}}, {"terms", terms},
+                     {"closure_phase_deg", finite(l->closure_phase_deg)},
+                     {"closure_phase_stderr_deg", finite(l->closure_phase_stderr_deg)},
+                     {"t3_amplitude", finite(l->t3_amplitude)}, {"t3_amplitude_stderr", finite(l->t3_amplitude_stderr)},
+                     {"t3", {finite(l->t3_real), finite(l->t3_imag)}}});
+  }
+  return {{"pairs", pairs},
+          {"closure_phase_bias_pairs_deg", finite(x.closure_phase_bias_pairs_deg)},
+          {"closure_phase_bias_pairs_stderr_deg", finite(x.closure_phase_bias_pairs_stderr_deg)},
+          {"closure_phase_bias_three_leaks_deg", finite(x.closure_phase_bias_deg - x.closure_phase_bias_pairs_deg)},
+          {"t3_amplitude_bias_pairs", finite(x.t3_amplitude_bias_pairs)},
+          {"t3_amplitude_bias_pairs_stderr", finite(x.t3_amplitude_bias_pairs_stderr)},
+          {"closure_phase_bias_direct_deg", finite(x.closure_phase_bias_direct_deg)},
+          {"closure_phase_bias_direct_stderr_deg", finite(x.closure_phase_bias_direct_stderr_deg)}};
+}
+
+}  // namespace
+
 nlohmann::json TriangleClosure::to_json() const {
   const TriangleClosure& x = *this;
   return {{"beams", {x.beam_i, x.beam_j, x.beam_k}},
@@ -73,7 +118,8 @@ nlohmann::json TriangleClosure::to_json() const {
           {"closure_phase_direct_deg", finite(x.closure_phase_direct_deg)},
           {"closure_phase_direct_stderr_deg", finite(x.closure_phase_direct_stderr_deg)},
           {"t3_amplitude_direct", finite(x.t3_amplitude_direct)},
-          {"t3_amplitude_direct_stderr", finite(x.t3_amplitude_direct_stderr)}};
+          {"t3_amplitude_direct_stderr", finite(x.t3_amplitude_direct_stderr)},
+          {"leak", leak_json(x)}};
 }
 
 namespace {

@@ -20,15 +20,30 @@ std::string positions_text(const Layout& l) {
   return s.str();
 }
 
-// What the ranking orders by (rank.cpp's `better`): the value, then the length, then the marks.
-double ranking_value(const RankResult& r, const CandidateSummary& c) {
-  return r.options.assignment ? c.assignment_score : c.worst_delta_v2;
+// What the ranking orders by (rank.cpp's `better`): the value (and, ranking by closure phase, the
+// worst delta V^2 next), then the length, then the marks.
+std::pair<double, double> ranking_value(const RankResult& r, const CandidateSummary& c) {
+  if (r.options.assignment) return {c.assignment_score, 0.0};
+  switch (r.options.metric) {
+    case RankMetric::closure_phase: return {c.worst_closure_phase_bias_deg, c.worst_delta_v2};
+    case RankMetric::both: return {c.pareto_layer, c.worst_delta_v2};
+    default: return {c.worst_delta_v2, 0.0};
+  }
+}
+
+const char* value_name_of(const RankResult& r) {
+  if (r.options.assignment) return "best_assignment_score";
+  switch (r.options.metric) {
+    case RankMetric::closure_phase: return "worst_closure_phase_bias_deg";
+    case RankMetric::both: return "pareto_layer";
+    default: return "worst_delta_v2";
+  }
 }
 
 // Per candidate (r.all is in rank order, so equal values are neighbours): how many share its
 // ranking value, and what told it from the next one down ("none" for the last).
 std::vector<nlohmann::json> rank_ties(const RankResult& r) {
-  const char* value_name = r.options.assignment ? "best_assignment_score" : "worst_delta_v2";
+  const char* value_name = value_name_of(r);
   std::vector<long long> group(r.all.size(), 1);
   for (std::size_t begin = 0, end = 0; begin < r.all.size(); begin = end) {
     while (end < r.all.size() && ranking_value(r, r.all[end]) == ranking_value(r, r.all[begin])) ++end;
@@ -37,11 +52,12 @@ std::vector<nlohmann::json> rank_ties(const RankResult& r) {
   }
   std::vector<nlohmann::json> ties;
   for (std::size_t i = 0; i < r.all.size(); ++i) {
-    const double value = ranking_value(r, r.all[i]);
+    const auto value = ranking_value(r, r.all[i]);
     std::string decided_by = "none";
     if (i + 1 < r.all.size()) {
       const CandidateSummary& next = r.all[i + 1];
-      decided_by = ranking_value(r, next) != value ? value_name
+      decided_by = ranking_value(r, next).first != value.first    ? value_name
+                   : ranking_value(r, next).second != value.second ? "worst_delta_v2"
                    : next.layout.length_in_beam_diameters() != r.all[i].layout.length_in_beam_diameters() ? "length"
                                                                                                       : "marks";
     }
@@ -80,6 +96,7 @@ nlohmann::json RankResult::to_json() const {
                     {"search_seconds", r.search_seconds}};
   j["candidates"] = r.all.size();
   const std::vector<nlohmann::json> ties = rank_ties(r);
+  const bool closure = r.options.metric != RankMetric::delta_v2;  // the closure-phase figures too
   nlohmann::json ranking = nlohmann::json::array();
   for (const auto& x : r.ranking) {
     nlohmann::json e = x.evaluation.to_json();
@@ -90,6 +107,7 @@ nlohmann::json RankResult::to_json() const {
     e["method"] = x.verified ? "verified" : "screened";
     e["length"] = x.evaluation.layout.length_in_beam_diameters();
     e["screened_worst_delta_v2"] = finite(x.screened_worst_delta_v2);
+    if (closure) e["screened_worst_closure_phase_bias_deg"] = finite(x.screened_worst_closure_phase_bias_deg);
     e["provenance"] = {{"seed", x.evaluation.sampling.seed},
                        {"realisations", x.evaluation.sampling.realisations},
                        {"pupil_px", x.evaluation.sampling.pupil_px},
@@ -110,6 +128,9 @@ nlohmann::json RankResult::to_json() const {
                       {"positions", r.all[i].layout.positions_in_beam_diameters()},
                       {"rank", r.all[i].rank},
                       {"verified", r.all[i].verified}});
+  if (closure)
+    for (std::size_t p = 0; p < r.pareto.size(); ++p)
+      pareto[p]["worst_closure_phase_bias_deg"] = finite(r.all[r.pareto[p]].worst_closure_phase_bias_deg);
   j["pareto"] = pareto;
   nlohmann::json all = nlohmann::json::array();
   for (const auto& c : r.all) {
@@ -120,6 +141,11 @@ nlohmann::json RankResult::to_json() const {
                    {"rank", c.rank},
                    {"verified", c.verified}});
     if (r.options.assignment) all.back()["best_assignment_score"] = finite(c.assignment_score);
+    if (closure) {
+      all.back()["worst_closure_phase_bias_deg"] = finite(c.worst_closure_phase_bias_deg);
+      all.back()["worst_triangle"] = c.worst_triangle;
+    }
+    if (r.options.metric == RankMetric::both) all.back()["pareto_layer"] = c.pareto_layer;
     all.back()["tie"] = ties[all.size() - 1];
   }
   j["all_candidates"] = all;
@@ -139,11 +165,22 @@ std::string RankResult::brief_report() const {
                   x.verified ? "verified" : "screened", x.evaluation.layout.length_in_beam_diameters(),
                   positions_text(x.evaluation.layout).c_str());
     s << line;
+    if (options.metric != RankMetric::delta_v2 && x.evaluation.worst.triangle >= 0) {
+      const TriangleClosure& t = x.evaluation.triangles[static_cast<std::size_t>(x.evaluation.worst.triangle)];
+      std::snprintf(line, sizeof line, "        worst |closure-phase bias| %.3e deg on triangle %d-%d-%d%s\n",
+                    std::abs(t.closure_phase_bias_deg), t.beam_i, t.beam_j, t.beam_k,
+                    x.verified ? "" : " (screening model)");
+      s << line;
+    }
   }
-  s << "Pareto front (length: worst delta V2):";
+  s << "Pareto front (length: worst delta V2" << (options.metric == RankMetric::delta_v2 ? "" : ", worst closure-phase bias deg")
+    << "):";
   for (int i : pareto) {
     std::snprintf(line, sizeof line, " %g: %.2e [%s]", all[i].layout.length_in_beam_diameters(), all[i].worst_delta_v2,
                   positions_text(all[i].layout).c_str());
+    if (options.metric != RankMetric::delta_v2)
+      std::snprintf(line, sizeof line, " %g: %.2e, %.2e [%s]", all[i].layout.length_in_beam_diameters(),
+                    all[i].worst_delta_v2, all[i].worst_closure_phase_bias_deg, positions_text(all[i].layout).c_str());
     s << line;
   }
   s << "\n";

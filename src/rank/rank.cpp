@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <map>
 #include <numeric>
+#include <tuple>
+#include <utility>
 
 #include "engine/lowering.hpp"
 #include "pupilxt/catalogue.hpp"
@@ -96,31 +98,74 @@ Candidates given_candidates(const RankOptions& o) {
 
 std::int64_t length_px(const Layout& l, int pupil_px) { return positions_in_pixels(l, pupil_px).back(); }
 
-// Best first: worst delta V^2, then the shorter layout, then the marks.
-bool better(double a_worst, const Layout& a, double b_worst, const Layout& b) {
+// A candidate's ranking value and what breaks its ties before the length: (score, 0) for delta V^2
+// and assignments; (worst |closure-phase bias|, worst delta V^2); (Pareto layer, worst delta V^2).
+using RankKey = std::pair<double, double>;
+
+// Best first: the key, then the shorter layout, then the marks.
+bool better(const RankKey& a_worst, const Layout& a, const RankKey& b_worst, const Layout& b) {
   if (a_worst != b_worst) return a_worst < b_worst;
   if (a.length_in_beam_diameters() != b.length_in_beam_diameters())
     return a.length_in_beam_diameters() < b.length_in_beam_diameters();
   return a.positions_in_beam_diameters() < b.positions_in_beam_diameters();
 }
 
-std::vector<int> pareto_front(const std::vector<CandidateSummary>& all) {
+// Whether a is at least as good as b in length, worst delta V^2 and worst closure-phase bias, and
+// better in one.
+bool dominates(const CandidateSummary& a, const CandidateSummary& b) {
+  const double la = a.layout.length_in_beam_diameters(), lb = b.layout.length_in_beam_diameters();
+  const bool no_worse = la <= lb && a.worst_delta_v2 <= b.worst_delta_v2 &&
+                        a.worst_closure_phase_bias_deg <= b.worst_closure_phase_bias_deg;
+  return no_worse && (la < lb || a.worst_delta_v2 < b.worst_delta_v2 ||
+                      a.worst_closure_phase_bias_deg < b.worst_closure_phase_bias_deg);
+}
+
+// Length against the metric's crosstalk figure (delta V^2 or closure-phase bias), shortest first;
+// for `both` every candidate no other dominates in the three (dominates()), by length.
+std::vector<int> pareto_front(const std::vector<CandidateSummary>& all, RankMetric metric) {
   std::vector<int> order(all.size());
   std::iota(order.begin(), order.end(), 0);
+  auto value = [metric](const CandidateSummary& c) {
+    return metric == RankMetric::closure_phase ? c.worst_closure_phase_bias_deg : c.worst_delta_v2;
+  };
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
     const double la = all[a].layout.length_in_beam_diameters(), lb = all[b].layout.length_in_beam_diameters();
-    return la != lb ? la < lb : all[a].worst_delta_v2 < all[b].worst_delta_v2;
+    return la != lb ? la < lb : value(all[a]) < value(all[b]);
   });
   std::vector<int> front;
+  if (metric == RankMetric::both) {
+    for (int i : order)
+      if (std::none_of(all.begin(), all.end(), [&](const CandidateSummary& other) { return dominates(other, all[i]); }))
+        front.push_back(i);
+    return front;
+  }
   double best = std::numeric_limits<double>::infinity();
   for (int i : order)
-    if (all[i].worst_delta_v2 < best) {
+    if (value(all[i]) < best) {
       if (!front.empty() && all[front.back()].layout.length_in_beam_diameters() == all[i].layout.length_in_beam_diameters())
         continue;  // the same length: only its best candidate
       front.push_back(i);
-      best = all[i].worst_delta_v2;
+      best = value(all[i]);
     }
   return front;
+}
+
+// The Pareto layers of points (x, y), both smaller better: layer 1 is dominated by none, layer
+// L + 1 only by points of layers <= L. By x (then y), each point joins the first layer whose
+// smallest y so far exceeds its y (those minima rise with the layer): O(N log N).
+std::vector<int> pareto_layers(const std::vector<double>& x, const std::vector<double>& y) {
+  std::vector<int> order(x.size()), layer(x.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return x[a] != x[b] ? x[a] < x[b] : y[a] < y[b]; });
+  std::vector<double> lowest;  // per layer, its smallest y so far
+  for (int i : order) {
+    const auto at = std::upper_bound(lowest.begin(), lowest.end(), y[i]);
+    const std::size_t l = static_cast<std::size_t>(at - lowest.begin());  // (a point equal to another goes below it)
+    if (l == lowest.size()) lowest.push_back(y[i]);
+    else lowest[l] = y[i];
+    layer[i] = static_cast<int>(l) + 1;
+  }
+  return layer;
 }
 
 }  // namespace
@@ -152,17 +197,36 @@ constexpr Field<RankOptions> kFields[] = {
     {"top", &RankOptions::top, {.lo = 1, .hi = 100000}, "layouts listed in full"},
     {"verify", &RankOptions::verify, {.lo = 0, .hi = 1000}, "best screened layouts verified by the full simulation"},
     {"cache_directory", &RankOptions::cache_directory, {}, "the screening cache's folder (shared by runs)", "", false, "--cache"},
+    // An enum, read and written by its owner; the command line shares --metric with the assignment's.
+    {"metric", {}, {}, "what point-source candidates are ranked by: the worst delta V^2, the worst |closure-phase bias| "
+     "over triangles and conditions, or both (Pareto layers of the two; the front in length and both)",
+     R"({"enum": ["delta_v2", "closure_phase", "both"], "default": "delta_v2"})", false, ""},
 };
+
+constexpr const char* kMetricNames[] = {"delta_v2", "closure_phase", "both"};
 
 }  // namespace
 
 Table<RankOptions> RankOptions::field_table() { return kFields; }
+
+const char* to_string(RankMetric metric) { return kMetricNames[static_cast<int>(metric)]; }
+
+RankMetric rank_metric_of(const std::string& text, const std::string& field) {
+  std::string key = text;
+  std::replace(key.begin(), key.end(), '-', '_');
+  for (int m = 0; m < 3; ++m)
+    if (key == kMetricNames[m]) return static_cast<RankMetric>(m);
+  throw InputError(field, "'" + text + "' is not a ranking metric", "delta_v2, closure_phase or both");
+}
 
 void RankOptions::validate() const {
   fields::check(field_table(), *this, "");
   if (envelope.empty()) throw InputError("conditions", "is empty", "at least one condition");
   sampling.validate();
   if (candidates.empty()) search.validate();
+  if (assignment && metric != RankMetric::delta_v2)
+    throw InputError("metric", std::string(to_string(metric)) + " ranks point-source layouts, not assignments",
+                     "delta_v2 with an assignment (its own metric decides)");
 }
 
 namespace {
@@ -178,7 +242,7 @@ void open_cache_folder(const std::string& folder, const cluster::Communicator& p
 }
 
 // Indices of the candidates, best first by `worst` (ties: shorter, then by marks).
-std::vector<int> ranked_order(const std::vector<double>& worst, const std::vector<Layout>& layouts) {
+std::vector<int> ranked_order(const std::vector<RankKey>& worst, const std::vector<Layout>& layouts) {
   std::vector<int> order(worst.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
@@ -216,7 +280,28 @@ AssignResult best_assignment(const LayoutEvaluation& e, const AssignOptions& opt
 struct Screened {
   LayoutEvaluation::Worst worst;
   double score;   // the ranking value: the best assignment's score, or the worst delta V^2
+  double closure = 0;                    // the worst |closure-phase bias|, deg (closure metrics)
+  std::array<int, 3> triangle{0, 0, 0};  // its triangle
 };
+
+// The worst |closure-phase bias| of an evaluation (screened or verified) and its triangle.
+std::pair<double, std::array<int, 3>> worst_closure(const LayoutEvaluation& e) {
+  if (e.worst.triangle < 0) return {0.0, {0, 0, 0}};
+  const TriangleClosure& t = e.triangles[static_cast<std::size_t>(e.worst.triangle)];
+  return {std::abs(t.closure_phase_bias_deg), {t.beam_i, t.beam_j, t.beam_k}};
+}
+
+// The ranking keys of every candidate from its current figures (verified, else screened).
+std::vector<RankKey> rank_keys(RankMetric metric, const std::vector<double>& score, const std::vector<double>& v2,
+                               const std::vector<double>& closure) {
+  std::vector<RankKey> keys(score.size());
+  const std::vector<int> layer = metric == RankMetric::both ? pareto_layers(v2, closure) : std::vector<int>{};
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    keys[i] = metric == RankMetric::delta_v2        ? RankKey{score[i], 0.0}
+              : metric == RankMetric::closure_phase ? RankKey{closure[i], v2[i]}
+                                                    : RankKey{layer[i], v2[i]};
+  return keys;
+}
 
 }  // namespace
 
@@ -234,6 +319,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.query = candidates.query;
   r.query["top"] = o.top;
   r.query["verify"] = o.verify;
+  r.query["metric"] = to_string(o.metric);
   if (o.assignment) {
     std::vector<std::string> telescopes;
     for (int t : o.assignment->telescopes) telescopes.push_back(o.assignment->array.stations[t].name);
@@ -262,18 +348,26 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   // Kept: the per-term detail is redone for the top only. Candidates are dealt to the processes.
   // With an observation the per-term detail is needed for every candidate (its leaks).
   const bool observed = o.assignment.has_value();
+  const bool closure = o.metric != RankMetric::delta_v2;  // the triangles' screening model too
   const std::vector<Screened> screened = cluster::map_items<Screened>(
       cluster::or_single(control.communicator), layouts.size(), [&](std::size_t i) {
-        const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed);
-        return Screened{e.worst, observed ? best_assignment(e, *o.assignment, 1).best.assignment.score : e.worst.delta_v2};
+        const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed, closure);
+        const auto [bias, triangle] = worst_closure(e);
+        return Screened{e.worst, observed ? best_assignment(e, *o.assignment, 1).best.assignment.score : e.worst.delta_v2,
+                        bias, triangle};
       });
-  std::vector<double> screened_worst, worst;
-  for (const auto& s : screened) screened_worst.push_back(s.score);
+  std::vector<double> worst, v2, closure_bias;
+  std::vector<std::array<int, 3>> worst_triangle;
+  for (const auto& s : screened) {
+    worst.push_back(s.score);
+    v2.push_back(s.worst.delta_v2);
+    closure_bias.push_back(s.closure);
+    worst_triangle.push_back(s.triangle);
+  }
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
-  worst = screened_worst;
-  std::vector<int> order = ranked_order(worst, layouts);
+  std::vector<int> order = ranked_order(rank_keys(o.metric, worst, v2, closure_bias), layouts);
   std::vector<std::optional<LayoutEvaluation>> verified(layouts.size());
   // The ranking uses each candidate's best available value (verified, else screened). A verified
   // figure can be worse than the screened one (screening misses what the full simulation holds),
@@ -289,24 +383,29 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
       verified[i] = verify_candidate(layouts[i], o, eval, control, "verifying " + std::to_string(++done) + "/" +
                                                                        std::to_string(std::max(done, to_verify)));
       worst[i] = observed ? best_assignment(*verified[i], *o.assignment, 1).best.assignment.score : verified[i]->worst.delta_v2;
+      v2[i] = verified[i]->worst.delta_v2;
+      std::tie(closure_bias[i], worst_triangle[i]) = worst_closure(*verified[i]);
     }
-    order = ranked_order(worst, layouts);
+    order = ranked_order(rank_keys(o.metric, worst, v2, closure_bias), layouts);
   }
+  const std::vector<int> layer = o.metric == RankMetric::both ? pareto_layers(v2, closure_bias) : std::vector<int>(layouts.size(), 0);
   r.verification_seconds = seconds_since(t1);
 
   for (std::size_t k = 0; k < order.size(); ++k) {
     const int i = order[k];
     const int rank = static_cast<int>(k) + 1;
     const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i].worst;
-    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, w.beam_i, w.beam_j, rank, verified[i].has_value()});
+    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, closure_bias[i], worst_triangle[i], layer[i],
+                     w.beam_i, w.beam_j, rank, verified[i].has_value()});
     if (static_cast<int>(k) >= o.top) continue;
-    LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true);
+    LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true, closure);
     if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];
-    RankedLayout ranked{std::move(e), screened[i].worst.delta_v2, rank, verified[i].has_value(), std::nullopt};
+    RankedLayout ranked{std::move(e), screened[i].worst.delta_v2, screened[i].closure, rank, verified[i].has_value(),
+                        std::nullopt};
     if (observed) ranked.assignment = best_assignment(ranked.evaluation, *o.assignment, o.assignment->top);
     r.ranking.push_back(std::move(ranked));
   }
-  r.pareto = pareto_front(r.all);
+  r.pareto = pareto_front(r.all, o.metric);
   return r;
 }
 

@@ -1,6 +1,7 @@
 // Screening curves: every beam of the condition stacked at one position (a term depends only on
 // its beams' fields, and moving a beam only shifts its terms), all terms resolved at every lag,
 // estimated per bin like the evaluation; cached on disk as JSON keyed by everything they depend on.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <complex>
@@ -203,6 +204,64 @@ void simulate_curves(ScreeningCurves& c, const Sampling& o, const ScreeningReque
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The triangles of i < j < k and their closing pairs of leaks (one enumeration per layout).
+struct ScreenedTriangle {
+  int i, j, k;
+  std::vector<TriangleLeak> pairs;
+};
+
+std::vector<ScreenedTriangle> triangles_of_beams(int n) {
+  std::vector<ScreenedTriangle> out;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j)
+      for (int k = j + 1; k < n; ++k) out.push_back({i, j, k, closing_leak_pairs(i, j, k, n)});
+  return out;
+}
+
+// The screening model of one condition's triangles (rank.hpp): each closing pair of leaks' share
+// sqrt(leak_1 leak_2 / (own_1 own_2)) radians, from the term curves at the layout's offsets, summed.
+std::vector<TriangleClosure> screened_triangles(const std::vector<ScreenedTriangle>& triangles, const std::vector<int>& px,
+                                                const ScreeningCurves& c) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), degrees = 180 / std::acos(-1.0);
+  const int n = static_cast<int>(px.size());
+  // The power of the term carrying phi_v - phi_u (u < 0: the DC term) at the peak of baseline (a, b).
+  auto power = [&](int u, int v, int a, int b) {
+    const long f = px[b] - px[a];
+    if (u < 0) return c.dc_at(f);
+    return c.pair_at(combination::Combiner::pair_index(std::min(u, v), std::max(u, v), n), f - (px[v] - px[u]));
+  };
+  std::vector<TriangleClosure> out;
+  for (const ScreenedTriangle& t : triangles) {
+    TriangleClosure x;
+    for (double* unscreened : {&x.closure_phase_deg, &x.closure_phase_stderr_deg, &x.closure_phase_bias_stderr_deg,
+                               &x.closure_phase_own_deg, &x.closure_phase_own_stderr_deg, &x.t3_amplitude,
+                               &x.t3_amplitude_stderr, &x.t3_amplitude_own, &x.t3_amplitude_own_stderr, &x.t3_amplitude_bias,
+                               &x.t3_amplitude_bias_stderr, &x.closure_phase_direct_deg, &x.closure_phase_direct_stderr_deg,
+                               &x.t3_amplitude_direct, &x.t3_amplitude_direct_stderr, &x.closure_phase_bias_pairs_deg,
+                               &x.closure_phase_bias_pairs_stderr_deg, &x.t3_amplitude_bias_pairs,
+                               &x.t3_amplitude_bias_pairs_stderr, &x.closure_phase_bias_direct_deg,
+                               &x.closure_phase_bias_direct_stderr_deg})
+      *unscreened = nan;
+    x.beam_i = t.i, x.beam_j = t.j, x.beam_k = t.k;
+    x.independent = t.i == 0;
+    const int peak[3][2] = {{t.i, t.j}, {t.j, t.k}, {t.i, t.k}};
+    double total = 0;
+    for (TriangleLeak l : t.pairs) {
+      double share = 1;
+      for (int p = 0; p < 3; ++p)
+        if (p != l.own) share *= std::sqrt(power(l.term_u[p], l.term_v[p], peak[p][0], peak[p][1]) /
+                                           power(peak[p][0], peak[p][1], peak[p][0], peak[p][1]));
+      l.t3_real = l.t3_imag = l.closure_phase_stderr_deg = l.t3_amplitude = l.t3_amplitude_stderr = nan;
+      l.closure_phase_deg = share * degrees;
+      total += share;
+      x.leaks.push_back(l);
+    }
+    x.closure_phase_bias_deg = total * degrees;
+    out.push_back(std::move(x));
+  }
+  return out;
+}
+
 }  // namespace
 
 double ScreeningCurves::pair_at(int pair, long offset) const { return at(pair_v2[pair], *this, offset); }
@@ -245,7 +304,7 @@ ScreeningCurves screening_curves(const Condition& condition, const Sampling& o, 
 }
 
 LayoutEvaluation screen_layout(const Layout& layout, const std::vector<ScreeningCurves>& curves,
-                               const Sampling& o, bool detail) {
+                               const Sampling& o, bool detail, bool closure) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   LayoutEvaluation e;
   e.layout = layout;
@@ -255,6 +314,7 @@ LayoutEvaluation screen_layout(const Layout& layout, const std::vector<Screening
   const auto& px = e.positions_px;
   const int n = layout.beam_count();
   const auto baselines = layout.baselines();
+  const std::vector<ScreenedTriangle> triangles = closure ? triangles_of_beams(n) : std::vector<ScreenedTriangle>{};
   for (const auto& c : curves) {
     ConditionEvaluation ce;
     ce.condition = c.condition;
@@ -300,6 +360,7 @@ LayoutEvaluation screen_layout(const Layout& layout, const std::vector<Screening
       std::stable_sort(x.mirrored.begin(), x.mirrored.end(), larger);
       ce.baselines.push_back(std::move(x));
     }
+    ce.triangles = screened_triangles(triangles, px, c);
     e.per_condition.push_back(std::move(ce));
   }
   summarise_worst(e);

@@ -49,7 +49,8 @@ ADDED_KEYS = {"remove_modes": "evaluate and rank conditions gained simulate's mo
               "tied_candidates": "inside rank's tie", "decided_by": "inside rank's tie",
               "triangles": "evaluate's closure phases per triangle of beams (#23 items 1 and 5)",
               "closure_phase_bias_deg": "evaluate's worst triangle (#23)", "closure_phase_bias_stderr_deg": "the same",
-              "triangle_beams": "the same", "triangle_condition": "the same"}
+              "triangle_beams": "the same", "triangle_condition": "the same",
+              "metric": "rank's query: what the candidates are ranked by (#23 item 4)"}
 
 
 def added(key):

@@ -439,3 +439,30 @@ def test_triangles_are_numpy_arrays_of_the_json_figures():
         assert list(triangles[name]) == [t[name] for t in document], name
     assert list(triangles["condition"]) == [t["condition"] for t in document]
     assert pupilxt.evaluate("0,2", sampling=TINY).triangles["beams"].shape == (0, 3)
+
+
+def test_triangles_leak_breakdown_is_numpy_arrays_of_the_json_pairs():
+    evaluation = pupilxt.evaluate("0,2,6,9", sampling=TINY)
+    leak = evaluation.triangles["leak"]
+    pairs = 6 * 4 - 9
+    assert leak["own"].shape == (4, pairs)
+    assert leak["terms"].shape == (4, pairs, 3, 2)
+    document = evaluation.to_json()["triangles"]
+    for t, entry in enumerate(document):
+        # The JSON lists the pairs largest first; the arrays keep one order: the same set of shares.
+        assert sorted(leak["closure_phase_deg"][t]) == sorted(p["closure_phase_deg"] for p in entry["leak"]["pairs"])
+        assert evaluation.triangles["closure_phase_bias_pairs_deg"][t] == entry["leak"]["closure_phase_bias_pairs_deg"]
+
+
+def test_rank_by_closure_phase_from_python():
+    result = pupilxt.rank(candidates=["0,2,6", "0,3,7", "0,2,7", "0,2,5"], sampling=TINY, verify=1, cache=False,
+                          metric="closure_phase")
+    assert result.to_json()["query"]["metric"] == "closure_phase"
+    assert result.all[0].verified
+    assert all(c.worst_closure_phase_bias_deg >= 0 for c in result.all)
+    assert len(result.all[0].worst_triangle) == 3
+    both = pupilxt.rank(candidates=["0,2,6", "0,3,7", "0,2,7", "0,2,5"], sampling=TINY, verify=1, cache=False,
+                        metric="both")
+    assert both.all[0].pareto_layer == 1
+    with pytest.raises(ValueError, match="metric"):
+        pupilxt.rank(candidates=["0,2,6", "0,3,7"], sampling=TINY, cache=False, metric="sideways")
