@@ -109,6 +109,18 @@ void rank_cost(const Sampling& o, int beams, const std::string& max_length, bool
                 result.ranking.empty() ? "-" : positions_of(result.ranking[0].evaluation.layout).c_str());
   }
   std::printf("  closure_phase / delta_v2: %.2fx; both / delta_v2: %.2fx\n", seconds[1] / seconds[0], seconds[2] / seconds[0]);
+  // The screening alone, on the last run's curves: per candidate without and with the triangles' model.
+  RankResult last;
+  r.metric = RankMetric::delta_v2;
+  r.verify = 0;
+  last = rank_layouts(r);
+  double screen[2] = {0, 0};
+  for (int closure = 0; closure < 2; ++closure)
+    screen[closure] = seconds_of([&] {
+      for (const auto& c : last.all) screen_layout(c.layout, last.curves, o, false, closure == 1);
+    });
+  std::printf("  screening per candidate: %.1f us by delta V^2, %.1f us with the closure-phase model (%.2fx)\n",
+              1e6 * screen[0] / last.all.size(), 1e6 * screen[1] / last.all.size(), screen[1] / screen[0]);
 }
 
 }  // namespace

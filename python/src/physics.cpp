@@ -414,7 +414,7 @@ void bind_physics(py::module_& m) {
                              "and the single image's closure_phase_bias_direct_deg with their stderrs, and 'leak': the "
                              "breakdown by leak as arrays [triangle, pair] (own peak, terms [.., peak, (u, v)], t3_real, "
                              "t3_imag, closure_phase_deg, t3_amplitude and stderrs); empty for two beams or a screened "
-                             "evaluation")
+                             "evaluation (but those of rank(metric='closure_phase' or 'both'): the screening model's)")
       .def_readonly("seconds", &LayoutEvaluation::seconds, "wall time, s")
       .def("brief_report", &LayoutEvaluation::brief_report, "What `pupilxt evaluate` prints: a table of the baselines and the worst.")
       .def("to_json", [](const LayoutEvaluation& e) { return to_python(e.to_json()); },
@@ -445,7 +445,7 @@ void bind_physics(py::module_& m) {
       .def_readonly("rank", &CandidateSummary::rank, "1 = best")
       .def_readonly("verified", &CandidateSummary::verified, "True when the full simulation gave the figure")
       .def_readonly("worst_closure_phase_bias_deg", &CandidateSummary::worst_closure_phase_bias_deg,
-                    "with metric closure_phase or both: worst |closure-phase bias|, deg (verified, else the screening model's)")
+                    "with metric closure_phase or both: worst |closure-phase bias|, degrees (verified, else the screening model's)")
       .def_property_readonly("worst_triangle", [](const CandidateSummary& c) { return py::make_tuple(c.worst_triangle[0], c.worst_triangle[1], c.worst_triangle[2]); },
                              "(i, j, k) of its worst triangle (metric closure_phase or both)")
       .def_readonly("pareto_layer", &CandidateSummary::pareto_layer, "metric both: its Pareto layer in (delta V^2, closure-phase bias), 1 first");
@@ -455,7 +455,7 @@ void bind_physics(py::module_& m) {
       .def_readonly("rank", &RankedLayout::rank, "1 = best")
       .def_readonly("verified", &RankedLayout::verified, "True when the full simulation verified it")
       .def_readonly("screened_worst_closure_phase_bias_deg", &RankedLayout::screened_worst_closure_phase_bias_deg,
-                    "the screening model's worst |closure-phase bias|, deg (metric closure_phase or both)");
+                    "the screening model's worst |closure-phase bias|, degrees (metric closure_phase or both)");
   py::class_<RankResult> rank(m, "RankResult", "Candidates ranked by worst delta V^2; lengths in beam diameters.");
   rank.def_readonly("ranking", &RankResult::ranking, "the best `top`, best first")
       .def_readonly("all", &RankResult::all, "every candidate, by rank")
