@@ -210,18 +210,25 @@ struct ScreenedTriangle {
   std::vector<TriangleLeak> pairs;
 };
 
-std::vector<ScreenedTriangle> triangles_of_beams(int n) {
-  std::vector<ScreenedTriangle> out;
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j)
-      for (int k = j + 1; k < n; ++k) out.push_back({i, j, k, closing_leak_pairs(i, j, k, n)});
+// Enumerated once per thread and beam count: screening calls this for every candidate.
+const std::vector<ScreenedTriangle>& triangles_of_beams(int n) {
+  thread_local int beams = -1;
+  thread_local std::vector<ScreenedTriangle> out;
+  if (beams != n) {
+    out.clear();
+    for (int i = 0; i < n; ++i)
+      for (int j = i + 1; j < n; ++j)
+        for (int k = j + 1; k < n; ++k) out.push_back({i, j, k, closing_leak_pairs(i, j, k, n)});
+    beams = n;
+  }
   return out;
 }
 
 // The screening model of one condition's triangles (rank.hpp): each closing pair of leaks' share
-// sqrt(leak_1 leak_2 / (own_1 own_2)) radians, from the term curves at the layout's offsets, summed.
+// sqrt(leak_1 leak_2 / (own_1 own_2)) radians, from the term curves at the layout's offsets, summed
+// (`detail`: each pair's share listed too).
 std::vector<TriangleClosure> screened_triangles(const std::vector<ScreenedTriangle>& triangles, const std::vector<int>& px,
-                                                const ScreeningCurves& c) {
+                                                const ScreeningCurves& c, bool detail) {
   const double nan = std::numeric_limits<double>::quiet_NaN(), degrees = 180 / std::acos(-1.0);
   const int n = static_cast<int>(px.size());
   // The power of the term carrying phi_v - phi_u (u < 0: the DC term) at the peak of baseline (a, b).
@@ -246,7 +253,7 @@ std::vector<TriangleClosure> screened_triangles(const std::vector<ScreenedTriang
     x.independent = t.i == 0;
     const int peak[3][2] = {{t.i, t.j}, {t.j, t.k}, {t.i, t.k}};
     double total = 0;
-    for (TriangleLeak l : t.pairs) {
+    for (TriangleLeak l : t.pairs) {  // a copy: its figures are this layout's
       double share = 1;
       for (int p = 0; p < 3; ++p)
         if (p != l.own) share *= std::sqrt(power(l.term_u[p], l.term_v[p], peak[p][0], peak[p][1]) /
@@ -254,7 +261,7 @@ std::vector<TriangleClosure> screened_triangles(const std::vector<ScreenedTriang
       l.t3_real = l.t3_imag = l.closure_phase_stderr_deg = l.t3_amplitude = l.t3_amplitude_stderr = nan;
       l.closure_phase_deg = share * degrees;
       total += share;
-      x.leaks.push_back(l);
+      if (detail) x.leaks.push_back(l);
     }
     x.closure_phase_bias_deg = total * degrees;
     out.push_back(std::move(x));
@@ -314,7 +321,8 @@ LayoutEvaluation screen_layout(const Layout& layout, const std::vector<Screening
   const auto& px = e.positions_px;
   const int n = layout.beam_count();
   const auto baselines = layout.baselines();
-  const std::vector<ScreenedTriangle> triangles = closure ? triangles_of_beams(n) : std::vector<ScreenedTriangle>{};
+  static const std::vector<ScreenedTriangle> kNone;
+  const std::vector<ScreenedTriangle>& triangles = closure ? triangles_of_beams(n) : kNone;
   for (const auto& c : curves) {
     ConditionEvaluation ce;
     ce.condition = c.condition;
@@ -360,7 +368,7 @@ LayoutEvaluation screen_layout(const Layout& layout, const std::vector<Screening
       std::stable_sort(x.mirrored.begin(), x.mirrored.end(), larger);
       ce.baselines.push_back(std::move(x));
     }
-    ce.triangles = screened_triangles(triangles, px, c);
+    ce.triangles = screened_triangles(triangles, px, c, detail);
     e.per_condition.push_back(std::move(ce));
   }
   summarise_worst(e);
