@@ -58,7 +58,7 @@ double triangle_seconds_per_realisation(int n, long repeats) {
   for (int p = 0; p < pairs; ++p) probe[static_cast<std::size_t>(p)] = static_cast<std::size_t>(p);
   const auto triangles = evaluate::triangles_of(n, probe);
   const std::vector<std::complex<double>> object;
-  std::vector<double> sums(evaluate::kTriangleSums * triangles.size());
+  std::vector<double> sums(evaluate::triangle_sum_count(triangles));
   const double s = seconds_of([&] {
     for (long r = 0; r < repeats; ++r)
       evaluate::accumulate_triangles({terms.data(), static_cast<std::size_t>(pairs), n, &object}, triangles, sums.data());
@@ -101,6 +101,50 @@ void closure_cost(const Sampling& o) {
   }
 }
 
+std::string positions_of(const Layout& l) {
+  std::string t;
+  for (double x : l.positions_in_beam_diameters()) t += (t.empty() ? "" : ",") + std::to_string(static_cast<long>(x));
+  return t;
+}
+
+// rank by the worst delta V^2 and by the worst closure-phase bias (#23 item 4), the same candidates,
+// no cache (each computes its curves, screens and verifies), each timed whole.
+void rank_cost(const Sampling& o, int beams, const std::string& max_length, bool pinhole) {
+  RankOptions r;
+  r.search.beams = beams;
+  r.search.max_length = Rational::from_double(std::stod(max_length), "max_length");
+  r.envelope = {mroi(pinhole)};
+  r.sampling = o;
+  r.cache_directory = "";
+  double seconds[3] = {0, 0, 0};
+  const RankMetric metrics[3] = {RankMetric::delta_v2, RankMetric::closure_phase, RankMetric::both};
+  for (int m = 0; m < 3; ++m) {
+    r.metric = metrics[m];
+    RankResult result;
+    seconds[m] = seconds_of([&] { result = rank_layouts(r); });
+    long verified = 0;
+    for (const auto& c : result.all) verified += c.verified;
+    std::printf("  rank --metric %-13s: %.2f s (%zu candidates; curves + screening %.2f s, verification %.2f s of %ld "
+                "layouts); best %s\n",
+                to_string(metrics[m]), seconds[m], result.all.size(), result.screening_seconds,
+                result.verification_seconds, verified,
+                result.ranking.empty() ? "-" : positions_of(result.ranking[0].evaluation.layout).c_str());
+  }
+  std::printf("  closure_phase / delta_v2: %.2fx; both / delta_v2: %.2fx\n", seconds[1] / seconds[0], seconds[2] / seconds[0]);
+  // The screening alone, on the last run's curves: per candidate without and with the triangles' model.
+  RankResult last;
+  r.metric = RankMetric::delta_v2;
+  r.verify = 0;
+  last = rank_layouts(r);
+  double screen[2] = {0, 0};
+  for (int closure = 0; closure < 2; ++closure)
+    screen[closure] = seconds_of([&] {
+      for (const auto& c : last.all) screen_layout(c.layout, last.curves, o, false, closure == 1);
+    });
+  std::printf("  screening per candidate: %.1f us by delta V^2, %.1f us with the closure-phase model (%.2fx)\n",
+              1e6 * screen[0] / last.all.size(), 1e6 * screen[1] / last.all.size(), screen[1] / screen[0]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -119,6 +163,13 @@ int main(int argc, char** argv) {
   app.add_flag("--closure", closure_only, "only the bispectrum's share of the 5-beam evaluation (#23)");
   bool detector_only = false;
   app.add_flag("--detector", detector_only, "only the detector's share of the 5-beam evaluation (#24)");
+  bool rank_only = false, rank_pinhole = false;
+  int rank_beams = 5;
+  std::string rank_length = "20";
+  app.add_flag("--rank", rank_only, "only rank's cost by delta V^2 against by closure phase (#23)");
+  app.add_option("--rank-beams", rank_beams, "beams of --rank's candidates")->capture_default_str();
+  app.add_option("--rank-max-length", rank_length, "their largest length, beam diameters")->capture_default_str();
+  app.add_flag("--rank-pinhole", rank_pinhole, "--rank with the pinhole");
   CLI11_PARSE(app, argc, argv);
   if (closure_only) {
     closure_cost(o);
@@ -126,6 +177,13 @@ int main(int argc, char** argv) {
   }
   if (detector_only) {
     detector_cost(o);
+    return 0;
+  }
+  if (rank_only) {
+    std::printf("rank of %d-beam candidates up to %s d, MROI worst case %s, %ld realisations, pupil %d px, threads %d\n",
+                rank_beams, rank_length.c_str(), rank_pinhole ? "with pinhole" : "no pinhole", o.realisations, o.pupil_px,
+                o.thread_count());
+    rank_cost(o, rank_beams, rank_length, rank_pinhole);
     return 0;
   }
 

@@ -253,6 +253,9 @@ class CandidateSummary:
     worst_total_error: float
     worst_sigma_v2: float
     total_error_at_magnitudes: FloatArray
+    worst_closure_phase_bias_deg: float
+    worst_triangle: Tuple[int, int, int]
+    pareto_layer: int
 
 
 class RankedLayout:
@@ -261,6 +264,7 @@ class RankedLayout:
     rank: int
     verified: bool
     error: Optional[TotalError]
+    screened_worst_closure_phase_bias_deg: float
 
 
 class RankResult:
@@ -322,7 +326,7 @@ def rank(beams: int = ..., *, grid: Real = ..., min_spacing: Optional[Real] = ..
          gap: Optional[Real] = ..., max_length: Optional[Real] = ..., slack: Optional[Real] = ...,
          candidates: Optional[Iterable[LayoutLike]] = ..., conditions: Conditions = ...,
          sampling: Optional[Sampling] = ..., top: int = ..., verify: int = ...,
-         cache: Union[bool, PathLike, None] = ..., detector: Union[Detector, Mapping[str, Any], None] = ...,
+         cache: Union[bool, PathLike, None] = ..., metric: str = ..., detector: Union[Detector, Mapping[str, Any], None] = ...,
          magnitudes: Optional[Sequence[Real]] = ..., progress: Progress = ..., comm: Any = ...) -> RankResult: ...
 def total_error(evaluation: LayoutEvaluation, detector: Union[Detector, Mapping[str, Any], None] = ...,
                 **fields: Any) -> TotalError: ...

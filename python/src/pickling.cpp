@@ -5,6 +5,8 @@
 // is a ValueError. What does not travel: the engine configuration a run keeps for its image
 // writers (a copy's images cannot be written), and a rank's search callbacks (progress, cancel,
 // processes: the query records the search); every figure and document is the original's.
+#include <algorithm>
+#include <array>
 #include <complex>
 
 #include <pybind11/complex.h>
@@ -68,7 +70,13 @@ double TriangleClosure::* const kTriangleReals[] = {
     &TriangleClosure::t3_amplitude_own,         &TriangleClosure::t3_amplitude_own_stderr,
     &TriangleClosure::t3_amplitude_bias,        &TriangleClosure::t3_amplitude_bias_stderr,
     &TriangleClosure::closure_phase_direct_deg, &TriangleClosure::closure_phase_direct_stderr_deg,
-    &TriangleClosure::t3_amplitude_direct,      &TriangleClosure::t3_amplitude_direct_stderr};
+    &TriangleClosure::t3_amplitude_direct,      &TriangleClosure::t3_amplitude_direct_stderr,
+    &TriangleClosure::closure_phase_bias_pairs_deg, &TriangleClosure::closure_phase_bias_pairs_stderr_deg,
+    &TriangleClosure::t3_amplitude_bias_pairs,  &TriangleClosure::t3_amplitude_bias_pairs_stderr,
+    &TriangleClosure::closure_phase_bias_direct_deg, &TriangleClosure::closure_phase_bias_direct_stderr_deg};
+double TriangleLeak::* const kTriangleLeakReals[] = {
+    &TriangleLeak::t3_real, &TriangleLeak::t3_imag, &TriangleLeak::closure_phase_deg, &TriangleLeak::closure_phase_stderr_deg,
+    &TriangleLeak::t3_amplitude, &TriangleLeak::t3_amplitude_stderr};
 double SimulationTiming::* const kTimingReals[] = {&SimulationTiming::screens, &SimulationTiming::propagation,
                                                    &SimulationTiming::combination, &SimulationTiming::total_wall};
 
@@ -95,13 +103,28 @@ BaselineCrosstalk baseline_from(const py::tuple& s) {
   return b;
 }
 
+py::tuple triangle_leak_state(const TriangleLeak& l) {
+  return py::make_tuple(l.own, l.term_u, l.term_v, reals_of(l, kTriangleLeakReals));
+}
+TriangleLeak triangle_leak_from(const py::tuple& state) {
+  const py::tuple s = state;
+  if (s.size() != 4) throw py::value_error("pickle: damaged TriangleLeak state (a field count differs)");
+  TriangleLeak l;
+  l.own = s[0].cast<int>();
+  l.term_u = s[1].cast<std::array<int, 3>>();
+  l.term_v = s[2].cast<std::array<int, 3>>();
+  set_reals(l, kTriangleLeakReals, s[3]);
+  return l;
+}
+
 py::tuple triangle_state(const TriangleClosure& t) {
   // object_terms and object_terms_per_bin (#23 item 3) as lists of reals: re, im, then the bins'
   std::vector<double> re, im, bins_re, bins_im;
   for (const auto& z : t.object_terms) re.push_back(z.real()), im.push_back(z.imag());
   for (const auto& bin : t.object_terms_per_bin)
     for (const auto& z : bin) bins_re.push_back(z.real()), bins_im.push_back(z.imag());
-  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals), re, im, bins_re, bins_im);
+  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals),
+                        list_of(t.leaks, triangle_leak_state), re, im, bins_re, bins_im);
 }
 TriangleClosure triangle_from(const py::tuple& s) {
   TriangleClosure t;
@@ -110,9 +133,10 @@ TriangleClosure triangle_from(const py::tuple& s) {
   t.beam_k = s[2].cast<int>();
   t.independent = s[3].cast<bool>();
   set_reals(t, kTriangleReals, s[4]);
-  if (s.size() > 8) {
-    const auto re = s[5].cast<std::vector<double>>(), im = s[6].cast<std::vector<double>>();
-    const auto bins_re = s[7].cast<std::vector<double>>(), bins_im = s[8].cast<std::vector<double>>();
+  t.leaks = vector_of<TriangleLeak>(s[5], triangle_leak_from);
+  if (s.size() > 9) {
+    const auto re = s[6].cast<std::vector<double>>(), im = s[7].cast<std::vector<double>>();
+    const auto bins_re = s[8].cast<std::vector<double>>(), bins_im = s[9].cast<std::vector<double>>();
     if (re.size() != im.size() || bins_re.size() != bins_im.size() || (re.empty() ? !bins_re.empty() : bins_re.size() % re.size()))
       throw py::value_error("a pickled triangle's object terms differ in length");
     for (std::size_t g = 0; g < re.size(); ++g) t.object_terms.emplace_back(re[g], im[g]);
@@ -469,16 +493,17 @@ SearchOptions search_options_from(const py::handle& state) {
 }
 
 py::tuple rank_options_state(const RankOptions& o) {
-  // The detector (docs/detector.md) last: states written before it have 9 fields.
+  // The closure-phase metric and the detector (docs/detector.md) last: states written before them
+  // have 9 fields.
   const py::object detector = o.detector ? py::object(py::str(o.detector->to_json().dump())) : py::object(py::none());
   return py::make_tuple(search_options_state(o.search), o.candidates, o.candidate_names, o.envelope, o.sampling, o.top,
                         o.verify, o.cache_directory,
                         o.assignment ? py::object(assign_options_state(*o.assignment)) : py::object(py::none()),
-                        py::make_tuple(detector, o.rank_by_total_error, o.magnitudes));
+                        static_cast<int>(o.metric), py::make_tuple(detector, o.rank_by_total_error, o.magnitudes));
 }
 RankOptions rank_options_from(const py::handle& state) {
   const auto t = state.cast<py::tuple>();
-  const py::tuple s = fields(state, t.size() == 9 ? 9 : 10, "RankOptions");
+  const py::tuple s = fields(state, t.size() == 9 ? 9 : 11, "RankOptions");
   RankOptions o;
   o.search = search_options_from(s[0]);
   o.candidates = s[1].cast<std::vector<Layout>>();
@@ -489,8 +514,9 @@ RankOptions rank_options_from(const py::handle& state) {
   o.verify = s[6].cast<int>();
   o.cache_directory = s[7].cast<std::string>();
   if (!s[8].is_none()) o.assignment = assign_options_from(s[8]);
-  if (s.size() == 10) {
-    const py::tuple d = fields(s[9], 3, "RankOptions detector");
+  if (s.size() == 11) {
+    o.metric = static_cast<RankMetric>(std::clamp(s[9].cast<int>(), 0, 2));
+    const py::tuple d = fields(s[10], 3, "RankOptions detector");
     if (!d[0].is_none()) o.detector = Detector::from_json(nlohmann::json::parse(d[0].cast<std::string>()), "detector");
     o.rank_by_total_error = d[1].cast<bool>();
     o.magnitudes = d[2].cast<std::vector<double>>();
@@ -524,32 +550,46 @@ ScreeningCurves curves_from(const py::tuple& state) {
 
 py::tuple ranked_state(const RankedLayout& r) {
   return py::make_tuple(evaluation_state(r.evaluation), r.screened_worst_delta_v2, r.rank, r.verified,
-                        r.assignment ? py::object(assign_state(*r.assignment)) : py::object(py::none()));
+                        r.assignment ? py::object(assign_state(*r.assignment)) : py::object(py::none()),
+                        r.screened_worst_closure_phase_bias_deg);
 }
 RankedLayout ranked_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 5, "RankedLayout");
-  RankedLayout r{evaluation_from(s[0].cast<py::tuple>()), s[1].cast<double>(), s[2].cast<int>(), s[3].cast<bool>(),
-                 std::nullopt, std::nullopt};
+  const auto t = state.cast<py::tuple>();
+  const py::tuple s = fields(state, t.size() == 5 ? 5 : 6, "RankedLayout");  // 5: written before the closure metric
+  RankedLayout r{evaluation_from(s[0].cast<py::tuple>()), s[1].cast<double>(), s.size() == 6 ? s[5].cast<double>() : 0.0,
+                 s[2].cast<int>(), s[3].cast<bool>(), std::nullopt, std::nullopt};
   if (!s[4].is_none()) r.assignment = assign_from(s[4].cast<py::tuple>());
   return r;
 }
 
 py::tuple summary_state(const CandidateSummary& c) {
-  py::list noise;  // with a detector (states written before it have 7 fields)
+  py::list noise;  // with a detector (states written before it have 7 fields, before the closure metric 8)
   for (const CandidateNoise& n : c.noise)
     noise.append(py::make_tuple(n.magnitude, n.worst_total_error, n.worst_sigma_v2, n.worst_beam_i, n.worst_beam_j));
   return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified,
-                        noise);
+                        noise, c.worst_closure_phase_bias_deg, c.worst_triangle, c.pareto_layer);
 }
 CandidateSummary summary_from(const py::tuple& state) {
-  const py::tuple s = fields(state, state.size() == 7 ? 7 : 8, "CandidateSummary");
-  CandidateSummary c{s[0].cast<Layout>(), s[1].cast<double>(), s[2].cast<double>(), s[3].cast<int>(),
-                     s[4].cast<int>(),    s[5].cast<int>(),    s[6].cast<bool>(), {}};
-  if (s.size() == 8)
+  const py::tuple s = fields(state, state.size() <= 8 ? state.size() : 11, "CandidateSummary");
+  if (s.size() < 7) throw py::value_error("pickle: damaged CandidateSummary state (a field count differs)");
+  CandidateSummary c;
+  c.layout = s[0].cast<Layout>();
+  c.worst_delta_v2 = s[1].cast<double>();
+  c.assignment_score = s[2].cast<double>();
+  c.worst_beam_i = s[3].cast<int>();
+  c.worst_beam_j = s[4].cast<int>();
+  c.rank = s[5].cast<int>();
+  c.verified = s[6].cast<bool>();
+  if (s.size() >= 8)
     for (const py::handle item : s[7].cast<py::list>()) {
       const py::tuple n = fields(item, 5, "CandidateNoise");
       c.noise.push_back({n[0].cast<double>(), n[1].cast<double>(), n[2].cast<double>(), n[3].cast<int>(), n[4].cast<int>()});
     }
+  if (s.size() == 11) {
+    c.worst_closure_phase_bias_deg = s[8].cast<double>();
+    c.worst_triangle = s[9].cast<std::array<int, 3>>();
+    c.pareto_layer = s[10].cast<int>();
+  }
   return c;
 }
 

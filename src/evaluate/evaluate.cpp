@@ -28,12 +28,13 @@ using cdouble = std::complex<double>;
 // term) and 2p + 1 (mirror)], then the curve, then the triangles' triple products (bispectrum.hpp).
 struct SumLayout {
   int beams = 0, pairs = 0, baselines = 0, curve = 0, triangles = 0;
+  std::size_t triangle_sums = 0;   // evaluate::triangle_sum_count: triple products, then closing leak pairs
   std::size_t object_groups = 0;   // per triangle, when EvaluateControl::object_terms (bispectrum.hpp)
   std::size_t block() const { return 2 + 2 * static_cast<std::size_t>(pairs); }
   std::size_t base(int b) const { return 2 + b * block(); }
   std::size_t curve_base() const { return 2 + baselines * block(); }
   std::size_t triangle_base() const { return curve_base() + curve; }
-  std::size_t object_base() const { return triangle_base() + evaluate::kTriangleSums * triangles; }
+  std::size_t object_base() const { return triangle_base() + triangle_sums; }
   std::size_t width() const { return object_base() + 2 * object_groups * triangles; }
 };
 
@@ -210,9 +211,13 @@ nlohmann::json fingerprint(const Layout& layout, const std::vector<int>& px, con
   nlohmann::json f = {{"positions_px", px}, {"condition", c.to_json(layout.beam_count())}, {"sampling", s.numbers_key()},
                       {"image_grid", image_grid}, {"curves", curves}, {"version", kVersion}};
   if (!object.empty()) f["object_visibility"] = object_visibility_json(object);  // point-source checkpoints as before
-  // Sums of three or more beams hold the triangles' triple products since #23: a checkpoint written
-  // before them (another layout of sums) is refused as written for different parameters.
-  if (layout.beam_count() >= 3) f["triangle_sums"] = static_cast<int>(evaluate::kTriangleSums);
+  // Sums of three or more beams hold the triangles' triple products since #23 and their closing
+  // pairs of leaks since its breakdown: a checkpoint written before them (another layout of sums)
+  // is refused as written for different parameters.
+  if (layout.beam_count() >= 3) {
+    f["triangle_sums"] = static_cast<int>(evaluate::kTriangleSums);
+    f["triangle_leak_pair_sums"] = 2;
+  }
   if (object_groups > 0) f["object_groups"] = object_groups;   // the object-resolved triple products
   return f;
 }
@@ -233,7 +238,7 @@ ConditionEvaluation evaluate_condition(const Layout& layout, const std::vector<i
   const evaluate::ObjectGroups groups(n);
   const bool object_terms = control.object_terms && control.object_visibility.empty() && !triangles.empty();
   SumLayout sums{n, n * (n - 1) / 2, static_cast<int>(plan.baselines.size()), control.curves ? config->frequencies : 0,
-                 static_cast<int>(triangles.size()), object_terms ? groups.count : 0};
+                 static_cast<int>(triangles.size()), evaluate::triangle_sum_count(triangles), object_terms ? groups.count : 0};
   const double terms_bytes = 16.0 * static_cast<double>(q_count) * n * n;
   const engine::RunPlan run = engine::RunPlan::of(s, random, sums.width(), terms_bytes);
   const std::unique_ptr<engine::Engine> engine = engine::make_engine(*config, run);

@@ -18,6 +18,7 @@ Checks (each failure is listed, exit 1 if any):
     Sampling (the table's plain fields), with the type the schema gives it.
 """
 import ast
+import inspect
 import glob
 import json
 import math
@@ -207,6 +208,40 @@ for cls in (pupilxt.Condition, pupilxt.Sampling):
         if key not in bound:
             failures.append(f"__init__.pyi: {cls.__name__}.{key} is declared but not bound")
 print(f"5. {attributes} bound attributes checked against the stubs")
+
+# 6. The Python functions' keyword defaults against the tables' defaults (one statement of each).
+def table_defaults(name):
+    out = {}
+    for line in run("schema", "--table", name).stdout.splitlines():
+        m = re.match(r"^\| `([a-z_0-9]+)` \|.*\(default ([^()]*)\) \|$", line)
+        if m:
+            out[m.group(1)] = m.group(2)
+    return out
+
+
+def same_default(python_value, text):
+    try:
+        return float(python_value) == float(text)
+    except (TypeError, ValueError):
+        return str(python_value) == text
+
+
+keyword_checks = [(pupilxt.rank, "rank", ["top", "verify"]),
+                  (pupilxt.assign, "assign", ["top", "exhaustive_beams", "restarts"]),
+                  (pupilxt.conditions_from_physical, "physical",
+                   ["telescope_diameter_m", "seeing_fwhm_arcsec", "r0_at_500nm_m", "seeing_factor", "wavelength_um",
+                    "zenith_angle_deg"])]
+defaults_checked = 0
+for function, table, keys in keyword_checks:
+    defaults = table_defaults(table)
+    parameters = inspect.signature(function).parameters
+    for key in keys:
+        defaults_checked += 1
+        if key not in defaults:
+            failures.append(f"`pupilxt schema --table {table}` gives no default for {key}")
+        elif parameters[key].default is inspect.Parameter.empty or not same_default(parameters[key].default, defaults[key]):
+            failures.append(f"pupilxt.{function.__name__}({key}={parameters[key].default!r}): the table's default is {defaults[key]}")
+print(f"6. {defaults_checked} Python keyword defaults checked against the tables")
 
 for f in failures:
     print("FAIL", f)
