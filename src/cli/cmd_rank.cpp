@@ -34,9 +34,11 @@ struct RankCommand {
   std::string magnitudes;              // FROM:TO:COUNT: the winner at each
 };
 
-bool names_assignment_metric(const std::string& text) {
+// Whether `parse` accepts what was typed (it throws InputError otherwise).
+template <class Parse>
+bool parses(const Parse& parse) {
   try {
-    (void)assign_metric_of(text);
+    parse();
     return true;
   } catch (const InputError&) {
     return false;
@@ -90,7 +92,8 @@ int run_rank(RankCommand& a, const CommandContext& context) {
     (void)a.detector.resolve(a.sky.resolution);  // a detector flag alone is refused
   }
   if (!a.sky.given() && !a.metric.empty()) {
-    if (names_assignment_metric(a.metric))  // it would be ignored (issue #21)
+    // closure-phase is both a ranking and an assignment metric: without an observation, the ranking's.
+    if (!parses([&] { rank_metric_of(a.metric, "--metric"); }) && parses([&] { assign_metric_of(a.metric); }))
       throw InputError("--metric", "'" + a.metric + "' scores an assignment and is given without --array and --target",
                        "delta-v2, closure-phase or both; absolute, relative or bias with --array A --target T");
     o.metric = rank_metric_of(a.metric, "--metric");
