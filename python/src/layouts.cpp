@@ -49,11 +49,40 @@ SearchOptions search_options(int beams, const std::string& grid, const Decimal& 
 
 namespace {
 
+// Layout's value semantics: ==, hash, a repr that rebuilds it, pickling with its attributes.
+void add_layout_values(py::class_<Layout>& layout) {
+  layout
+      .def(py::self == py::self)
+      .def("__hash__", [](const Layout& l) { return py::hash(py::make_tuple(py::tuple(py::cast(l.marks_in_steps())), l.grid_step().numerator, l.grid_step().denominator)); })
+      .def("__repr__", [](const py::object& self) {
+        const Layout& l = self.cast<const Layout&>();
+        std::string text = "pupilxt.Layout([";
+        for (std::size_t k = 0; k < l.marks_in_steps().size(); ++k)
+          text += (k ? ", " : "") + steps_text(l.marks_in_steps()[k], l.grid_step());
+        text += "], grid=" + l.grid_step().to_string();
+        const std::string name = py::str(py::getattr(self, "name", py::str(""))).cast<std::string>();
+        return name.empty() ? text + ")" : text + ", name=" + py::repr(py::str(name)).cast<std::string>() + ")";
+      })
+      // Pickled as its marks, grid and attributes (the catalogue name): deepcopy and processes.
+      .def(py::pickle(
+          [](const py::object& self) {
+            const Layout& l = self.cast<const Layout&>();
+            return py::make_tuple(l.marks_in_steps(), l.grid_step().numerator, l.grid_step().denominator,
+                                  self.attr("__dict__"));
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 4) throw py::value_error("Layout: damaged pickle state");
+            Layout layout(state[0].cast<std::vector<std::int64_t>>(),
+                          Rational{state[1].cast<std::int64_t>(), state[2].cast<std::int64_t>()});
+            return std::make_pair(std::move(layout), state[3].cast<py::dict>());
+          }));
+}
+
 // Layout: positions on an exact grid, its figures, value semantics; the catalogue's readers.
 void bind_layout_type(py::module_& m) {
-  py::class_<Layout>(m, "Layout", py::dynamic_attr(),
-                    "Beam positions of a combiner, in beam diameters d, on a grid of rational step; first beam at 0.")
-      .def(py::init([](const py::object& positions, const py::object& grid) {
+  py::class_<Layout> layout(m, "Layout", py::dynamic_attr(),
+                    "Beam positions of a combiner, in beam diameters d, on a grid of rational step; first beam at 0.");
+  layout.def(py::init([](const py::object& positions, const py::object& grid) {
              std::string text;
              const std::string grid_text = grid.is_none() ? "0.01" : decimal_text(grid, "grid");
              if (py::isinstance<py::str>(positions)) {
@@ -96,31 +125,8 @@ void bind_layout_type(py::module_& m) {
       .def("mirrored", &Layout::mirrored, "The layout seen in a mirror (positions length - x).")
       .def("canonical", &Layout::canonical, "The one of the layout and its mirror that a search lists.")
       .def("to_json", [](const Layout& l) { return to_python(to_json(l)); },
-           "The layout as pupilxt's JSON writes it: positions, grid, length, baselines (beam diameters).")
-      .def(py::self == py::self)
-      .def("__hash__", [](const Layout& l) { return py::hash(py::make_tuple(py::tuple(py::cast(l.marks_in_steps())), l.grid_step().numerator, l.grid_step().denominator)); })
-      .def("__repr__", [](const py::object& self) {
-        const Layout& l = self.cast<const Layout&>();
-        std::string text = "pupilxt.Layout([";
-        for (std::size_t k = 0; k < l.marks_in_steps().size(); ++k)
-          text += (k ? ", " : "") + steps_text(l.marks_in_steps()[k], l.grid_step());
-        text += "], grid=" + l.grid_step().to_string();
-        const std::string name = py::str(py::getattr(self, "name", py::str(""))).cast<std::string>();
-        return name.empty() ? text + ")" : text + ", name=" + py::repr(py::str(name)).cast<std::string>() + ")";
-      })
-      // Pickled as its marks, grid and attributes (the catalogue name): deepcopy and processes.
-      .def(py::pickle(
-          [](const py::object& self) {
-            const Layout& l = self.cast<const Layout&>();
-            return py::make_tuple(l.marks_in_steps(), l.grid_step().numerator, l.grid_step().denominator,
-                                  self.attr("__dict__"));
-          },
-          [](const py::tuple& state) {
-            if (state.size() != 4) throw py::value_error("Layout: damaged pickle state");
-            Layout layout(state[0].cast<std::vector<std::int64_t>>(),
-                          Rational{state[1].cast<std::int64_t>(), state[2].cast<std::int64_t>()});
-            return std::make_pair(std::move(layout), state[3].cast<py::dict>());
-          }));
+           "The layout as pupilxt's JSON writes it: positions, grid, length, baselines (beam diameters).");
+  add_layout_values(layout);
 
   m.def("_layout_from_json", [](const py::object& document, const std::string& grid, const std::string& field) {
     return layout_from_json(from_python(document, field), grid_step(grid), field);

@@ -336,9 +336,9 @@ void bind_detector(py::module_& m) {
   m.def("_total_error", [](const LayoutEvaluation& e, const Detector& d) { return layout_error(e, d); });
 }
 
-}  // namespace
 
-void bind_physics(py::module_& m) {
+// The descriptions: the beam model, Condition and Sampling (from their tables), the conditions' readers.
+void bind_descriptions(py::module_& m) {
   py::enum_<BeamModel>(m, "BeamModel")
       .value("atmosphere", BeamModel::atmosphere)
       .value("classical", BeamModel::classical)
@@ -389,8 +389,10 @@ void bind_physics(py::module_& m) {
       .def("validate", &Sampling::validate, py::arg("prefix") = "", "Raise ValueError naming the first field out of its range.")
       .def("to_json", [](const Sampling& s) { return to_python(s.to_json()); }, "Every field as a dict (Sampling(**d) rebuilds it).");
   value_semantics(sampling, "Sampling", [](const Sampling& s) { return s.to_json(); }, sampling_from_kwargs);
-  bind_detector(m);
+}
 
+// simulate: its result and the call.
+py::class_<SimulationResult> bind_simulate(py::module_& m) {
   py::class_<SimulationResult> simulation(m, "SimulationResult", "Two-beam V^2 curves; spatial frequency in beam diameters.");
   simulation.def_readonly("condition", &SimulationResult::condition, "the Condition simulated")
       .def_readonly("sampling", &SimulationResult::sampling, "the Sampling used")
@@ -428,7 +430,12 @@ void bind_physics(py::module_& m) {
               progress);
           return result;
         });
+  return simulation;
+}
 
+// evaluate: the leaks, the baselines, the result and the call.
+// A baseline's figures and the leaks that make its delta V^2.
+void bind_baselines(py::module_& m) {
   py::class_<TermLeak>(m, "TermLeak", "One MTF term's leak onto a baseline's peak; positions in beam diameters.")
       .def_readonly("beam_i", &TermLeak::beam_i, "first beam of the leaking term's pair (0-based, position order)")
       .def_readonly("beam_j", &TermLeak::beam_j, "second beam of the leaking term's pair")
@@ -449,6 +456,10 @@ void bind_physics(py::module_& m) {
       .def_readonly("mirrored", &BaselineCrosstalk::mirrored, "the mirrored terms' leaks (TermLeak), largest first")
       .def("to_json", [](const BaselineCrosstalk& b) { return to_python(b.to_json()); }, "The baseline as evaluate's JSON writes it.");
 
+}
+
+py::class_<LayoutEvaluation> bind_evaluate(py::module_& m) {
+  bind_baselines(m);
   py::class_<LayoutEvaluation> evaluation(m, "LayoutEvaluation",
                                           "Crosstalk of a layout, worst case over the conditions; per-baseline arrays.");
   evaluation.def_readonly("name", &LayoutEvaluation::name, "catalogue name, \"\" if none")
@@ -506,7 +517,6 @@ void bind_physics(py::module_& m) {
       .def("brief_report", &LayoutEvaluation::brief_report, "What `pupilxt evaluate` prints: a table of the baselines and the worst.")
       .def("to_json", [](const LayoutEvaluation& e) { return to_python(e.to_json()); },
            "The document `pupilxt evaluate --json` writes.");
-  add_result_pickling(simulation, evaluation);
 
   m.def("_evaluate",
         [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, bool curves,
@@ -524,7 +534,11 @@ void bind_physics(py::module_& m) {
               progress);
           return result;
         });
+  return evaluation;
+}
 
+// A rank's candidates and its ranked layouts.
+void bind_rank_entries(py::module_& m) {
   py::class_<CandidateSummary>(m, "CandidateSummary", "One candidate of a rank: its layout and worst delta V^2.")
       .def_readonly("layout", &CandidateSummary::layout, "the candidate Layout")
       .def_readonly("worst_delta_v2", &CandidateSummary::worst_delta_v2, "worst delta V^2 over baselines and conditions")
@@ -554,6 +568,10 @@ void bind_physics(py::module_& m) {
       .def_readonly("error", &RankedLayout::error, "with a detector: its TotalError at the detector's magnitude (None without)")
       .def_readonly("screened_worst_closure_phase_bias_deg", &RankedLayout::screened_worst_closure_phase_bias_deg,
                     "the screening model's worst |closure-phase bias|, degrees (metric closure_phase or both)");
+}
+
+void bind_rank(py::module_& m) {
+  bind_rank_entries(m);
   py::class_<RankResult> rank(m, "RankResult", "Candidates ranked by worst delta V^2; lengths in beam diameters.");
   rank.def_readonly("ranking", &RankResult::ranking, "the best `top`, best first")
       .def_readonly("all", &RankResult::all, "every candidate, by rank")
@@ -604,6 +622,17 @@ void bind_physics(py::module_& m) {
               progress);
           return result;
         });
+}
+
+}  // namespace
+
+void bind_physics(py::module_& m) {
+  bind_descriptions(m);
+  bind_detector(m);
+  py::class_<SimulationResult> simulation = bind_simulate(m);
+  py::class_<LayoutEvaluation> evaluation = bind_evaluate(m);
+  add_result_pickling(simulation, evaluation);
+  bind_rank(m);
 }
 
 }  // namespace pupilxt::python

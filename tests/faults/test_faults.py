@@ -448,9 +448,10 @@ def too_large(binary, env):
     # Each really exceeds the memory (the estimate of engine::make_engine: the workspaces, the
     # propagation grid, every bin's sums). An image grid of 1e6 alone (about 1 GiB at 1024 px) or
     # 1e9 realisations in 1e5 bins of a small run fit, and are long runs, not refusals.
+    # The library names the key (propagation_grid); the command line says the flag typed.
     cases = [
         ("pupil 1024 px, propagation grid 2e9", ["simulate", "--pupil-px", "1024", "--propagation-grid", "2000000000"],
-         (5,), ["propagation_grid"]),
+         (5,), ["--propagation-grid"]),
         ("pupil 1024 px, image grid 1e6, 1e5 realisations in 1e5 bins",
          ["simulate", "--pupil-px", "1024", "--image-grid", "1000000", "--realisations", "100000", "--bins", "100000"],
          (5,), ["memory"]),
