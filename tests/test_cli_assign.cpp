@@ -25,7 +25,8 @@ nlohmann::json read(const std::filesystem::path& p) {
 TEST_CASE("cli assign: the best of 720 CHARA assignments, its JSON agrees with itself and with evaluate") {
   const auto dir = fresh_temp_folder("pupilxt-cli-assign");
   const auto json = dir / "assign.json";
-  const auto r = run_pupilxt("assign --layout chara-mirc-x" + kObservation + kTiny + " --ra 6 --json " + json.string() +
+  // evaluate --array keeps the condition's per-position deltas: assign is asked for the same model.
+  const auto r = run_pupilxt("assign --layout chara-mirc-x --delta-model per_position" + kObservation + kTiny + " --ra 6 --json " + json.string() +
                              " --oifits " + (dir / "best.fits").string());
   REQUIRE(r.status == 0);
   const auto doc = read(json);
@@ -50,6 +51,40 @@ TEST_CASE("cli assign: the best of 720 CHARA assignments, its JSON agrees with i
   const auto& b = edoc["calibrated"]["snapshots"][1]["baselines"];
   REQUIRE(a.size() == b.size());
   for (std::size_t k = 0; k < a.size(); ++k) CHECK(a[k]["v2_calibrated"] == b[k]["v2_calibrated"]);
+}
+
+TEST_CASE("cli assign: CHARA's beams get their telescopes' deltas; the delay-line throws are reported") {
+  const auto dir = fresh_temp_folder("pupilxt-cli-assign-paths");
+  const auto json = dir / "assign.json";
+  const auto r = run_pupilxt("assign --layout chara-mirc-x" + kObservation + kTiny + " --json " + json.string());
+  REQUIRE(r.status == 0);
+  const auto doc = read(json);
+  const auto& paths = doc["telescope_paths"];
+  REQUIRE(paths.is_object());
+  CHECK(paths["model"] == "per_telescope");
+  CHECK(paths["engine_runs"] == 3);   // one stacked simulation per snapshot
+  REQUIRE(paths["snapshots"].size() == 3);
+  int outside = 0;
+  for (const auto& s : paths["snapshots"]) {
+    REQUIRE(s["telescopes"].size() == 6);
+    bool all_in = true;
+    for (const auto& t : s["telescopes"]) {
+      const double throw_m = t["delay_line_throw_m"].get<double>();
+      CHECK(t["throw_in_range"] == (throw_m >= -1e-6 && throw_m <= 91.6));
+      all_in = all_in && t["throw_in_range"].get<bool>();
+      CHECK(t["delta"].get<double>() > 0);
+    }
+    CHECK(s["delay_lines_in_range"] == all_in);
+    outside += all_in ? 0 : 1;
+  }
+  CHECK(paths["snapshots_out_of_range"] == outside);
+  // per_position turns the model off; an unknown model is a one-line error.
+  const auto p = run_pupilxt("assign --layout chara-mirc-x --delta-model per_position" + kObservation + kTiny + " --json " +
+                             (dir / "plain.json").string());
+  REQUIRE(p.status == 0);
+  CHECK(read(dir / "plain.json")["telescope_paths"].is_null());
+  const auto bad = run_pupilxt("assign --layout chara-mirc-x --delta-model sideways" + kObservation + kTiny);
+  CHECK(bad.status == 2);
 }
 
 TEST_CASE("cli assign: bad observations are one line, exit 2, nothing written") {

@@ -176,7 +176,8 @@ TEST_CASE("rank keeps its verifications' finished bins in the cache: a rerun res
 }
 
 // tests/golden/rank-small's run: its all_candidates hold a tie of 2 at 1.0316e-3 (lengths 11 and
-// 12) and one of 5 at 1.0407e-3 (lengths 11, 11, 11, 12, 12), ordered by length, then marks.
+// 12, the same next-worst baseline) and one of 5 at 1.0407e-3 (lengths 11, 12, 12, 11, 11 in rank
+// order), ordered by the next-worst baseline's delta V^2, then length, then marks (#22 item 4).
 TEST_CASE("rank reports each candidate's tied group and what told it from the next one down") {
   const auto dir = fresh_temp_folder("pupilxt-rank-ties");
   const auto json = dir / "rank.json";
@@ -194,7 +195,8 @@ TEST_CASE("rank reports each candidate's tied group and what told it from the ne
   CHECK(decided[0] == "worst_delta_v2");
   CHECK(std::vector<long long>(tied.begin() + 2, tied.begin() + 9) == std::vector<long long>{2, 2, 5, 5, 5, 5, 5});
   CHECK(std::vector<std::string>(decided.begin() + 2, decided.begin() + 9) ==
-        std::vector<std::string>{"length", "worst_delta_v2", "marks", "marks", "length", "marks", "worst_delta_v2"});
+        std::vector<std::string>{"length", "worst_delta_v2", "next_worst_baseline", "marks", "next_worst_baseline", "marks",
+                                 "worst_delta_v2"});
   CHECK(decided.back() == "none");
   CHECK(doc["ranking"][2]["tie"] == all[2]["tie"]);   // the ranking's entries carry the same
 }

@@ -109,6 +109,64 @@ constexpr double kDefaultSpectralResolution = 50;
 constexpr double kVis2ErrFloor = 1e-5;
 const char* to_string(AssignMetric metric);
 
+// Per-telescope propagation (docs/assign.md "Per-telescope propagation"): each beam's delta is its
+// telescope's, from its internal path at each snapshot: common_path_m + the station's fixed path
+// (delay_line_fixed_offset_m + PoP) + the delay-line throw for the pointing (DelaySolution), at
+// the array's light_path_beam_diameter_m, plus the combiner's compressed leg; delta = 4 lambda z /
+// (pi d^2) per leg (propagation_delta) at the snapshot's wavelength. The condition's deltas and
+// gamma are then unused; its alpha, beta, T, modes, pinhole and L0 stay.
+struct TelescopePathOptions {
+  // "auto": per telescope when the array gives light paths (light_path_beam_diameter_m and every
+  // used station's delay_line_fixed_offset_m), else per position; "per_telescope"; "per_position".
+  std::string delta_model = "auto";
+  // The path every telescope shares at the light-path diameter (the reference station's light
+  // pipe with PoP and delay line at 0, and the lab's path to the beam reducer). No public
+  // configuration gives it: 250 m is an estimate of CHARA's (S1 lies 171 m from the stations'
+  // centroid, the central lab; MROI's paper figure is 260.3 m). It shifts every delta alike.
+  double common_path_m = 250;
+  // The combiner's compressed leg: by default the paper's MROI worst case (13 mm over 14.19 m).
+  double compressed_beam_diameter_m = PhysicalConditions::mroi_worst_case().legs.back().beam_diameter_m;
+  double compressed_path_m = PhysicalConditions::mroi_worst_case().legs.back().length_per_beam_m.front();
+
+  // Whether `array` with `telescopes` gets per-telescope deltas; InputError(delta_model) when
+  // per_telescope is asked of an array without light paths.
+  bool per_telescope(const Array& array, const std::vector<int>& telescopes) const;
+  void validate(const std::string& prefix = "") const;
+  static Table<TelescopePathOptions> field_table();  // every field once: pupilxt/fields.hpp
+};
+
+// One snapshot's delay lines and deltas, per telescope in AssignOptions::telescopes order.
+struct TelescopePathSnapshot {
+  double hour_angle_h = 0, wavelength_um = 0;
+  DelaySolution delays;
+  std::vector<double> path_m;             // common + fixed + throw, at the light-path diameter
+  std::vector<double> delta;              // the beam's delta (every leg)
+};
+
+// The term curves of the telescopes stacked at one position with their deltas at one snapshot:
+// a pair's term depends on its two telescopes only, so any assignment's breakdown is read off them.
+struct TelescopeTermCurves {
+  std::vector<std::vector<double>> pair_v2, pair_v2_stderr;   // [telescope pair][lag px]
+  std::vector<double> dc_v2, dc_v2_stderr;                    // [lag px]
+  bool periodic = false;                  // pinhole: lags fold modulo image_grid
+  int image_grid = 0;
+  long realisations = 0;
+};
+
+// Everything per-telescope propagation needs, once per observation: usable for any layout whose
+// offsets are within max_offset_px (rank computes it once for all its candidates).
+struct TelescopeDeltas {
+  bool enabled = false;                   // false: the fixed per-position deltas (nothing else is set)
+  TelescopePathOptions options;
+  std::vector<TelescopePathSnapshot> snapshots;   // hour angles outer, wavelengths inner (as the search's)
+  std::vector<std::vector<TelescopeTermCurves>> target, calibrator;   // [condition][snapshot]; calibrator empty: the target's
+  long max_offset_px = 0;
+  int pupil_px = 0;
+  long engine_runs = 0;                   // stacked simulations run
+  double seconds = 0;
+  int out_of_range() const;               // snapshots with a throw outside its delay line's range
+};
+
 struct AssignOptions {
   Array array;
   std::vector<int> telescopes;            // station indices, one per beam (empty: array.default_telescopes)
@@ -123,6 +181,7 @@ struct AssignOptions {
   // lambda / delta-lambda of each channel: only the OIFITS EFF_BAND (the simulation is
   // monochromatic per channel). 50: MIRC-X's and MYSTIC's lowest prism mode.
   double spectral_resolution = kDefaultSpectralResolution;
+  TelescopePathOptions paths;             // per-telescope propagation
 
   static Target point_calibrator();
   // One table; InputError naming the field. `beams`: the layout's.
@@ -155,6 +214,13 @@ struct AssignResult {
     std::string decided_by;               // "metric", "relative_error", "bias", "absolute_error", "permutation", "none"
   };
   Tie best_tie, worst_tie;
+  // Per-telescope propagation's delay lines and deltas (snapshots empty: per-position deltas).
+  bool per_telescope_delta = false;
+  std::vector<TelescopePathSnapshot> telescope_paths;
+  std::vector<Condition> envelope, calibrator_envelope;   // as asked (per-telescope runs evaluate nothing)
+  Sampling sampling;
+  long delta_engine_runs = 0;
+  double delta_seconds = 0;
   // The point-source breakdowns it was derived from (assign_telescopes; empty from search_assignments).
   std::vector<LayoutEvaluation> evaluations;   // [0] the target's conditions, [1] the calibrator's if they differ
   double search_seconds = 0, evaluation_seconds = 0;
@@ -175,8 +241,22 @@ AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatr
                                 const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
                                 const std::atomic<bool>* cancel = nullptr);
 
+// The per-telescope deltas of an observation (snapshots: observable_hour_angles x wavelengths)
+// and, when enabled, the stacked term curves of every condition at every snapshot, for offsets up
+// to max_offset_px (twice the longest layout, px of sampling.pupil_px). One simulation per
+// condition and snapshot. enabled false (per-position deltas) runs nothing.
+TelescopeDeltas telescope_deltas(const AssignOptions& options, const std::vector<Condition>& envelope,
+                                 const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
+                                 long max_offset_px, int image_grid, const EvaluateControl& control = {});
+
+// search_assignments with per-telescope deltas: each assignment's breakdown at each snapshot read
+// off `deltas`' curves (pupil px of deltas.pupil_px).
+AssignResult search_assignments(const Layout& layout, const TelescopeDeltas& deltas, const AssignOptions& options,
+                                const std::atomic<bool>* cancel = nullptr);
+
 // evaluate_layout over `envelope` (and over `calibrator_envelope` when it is not empty: the
-// calibrator observed in other conditions, e.g. seeing alpha x 1.2), then search_assignments.
+// calibrator observed in other conditions, e.g. seeing alpha x 1.2), then search_assignments;
+// with per-telescope propagation (options.paths) telescope_deltas instead of the evaluation.
 AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition>& envelope,
                                const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
                                const AssignOptions& options, const EvaluateControl& control = {},

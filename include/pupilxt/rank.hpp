@@ -101,6 +101,7 @@ struct CandidateSummary {
   int worst_beam_i = 0, worst_beam_j = 0;
   int rank = 0;
   bool verified = false;
+  double next_worst_delta_v2 = 0;         // the tie-break: the second-largest baseline delta V^2 (-inf: one baseline)
 };
 
 struct RankResult {

@@ -20,9 +20,11 @@ struct Station {
   std::string name;                        // e.g. "S1"
   double east_m = 0, north_m = 0, up_m = 0;  // from the array's reference point, local horizon frame
   // The light path from the station to the lab where the array's configuration gives it (CHARA:
-  // ASPRO2's CHARA.xml): read, checked and written back; no model uses it yet.
+  // ASPRO2's CHARA.xml): what assign's per-telescope propagation is made of (docs/assign.md).
   std::optional<double> delay_line_fixed_offset_m{};   // ASPRO2 delayLineFixedOffset
   std::vector<double> pop_optical_length_m{};          // [k]: the optical length through PoP k+1 (empty: not given)
+  std::optional<int> default_pop{};                    // the PoP used (1-based; CHARA: telescopes.chara DEFPOP)
+  std::optional<double> delay_line_max_throw_m{};      // the delay line's optical range [0, max] (ASPRO2 maximumThrow)
   static Table<Station> field_table();  // every field once: pupilxt/fields.hpp
 };
 
@@ -34,6 +36,9 @@ struct Array {
   double longitude_deg = 0;                // east positive
   double altitude_m = 0;                   // above the WGS84 ellipsoid
   double telescope_diameter_m = 1;
+  // The beam's diameter from the telescope through the delay lines to the lab's beam reducer
+  // (0: not given; then no per-telescope propagation).
+  double light_path_beam_diameter_m = 0;
   std::vector<Station> stations;
   std::vector<std::string> default_telescopes;  // the stations used when none are named
 
@@ -71,6 +76,32 @@ struct ProjectedBaseline {
 ProjectedBaseline project(const Array& array, const Station& a, const Station& b, double hour_angle_h,
                           double declination_deg);
 double elevation_deg(const Array& array, double hour_angle_h, double declination_deg);
+
+// Each telescope's delay-line throw at one pointing: the throws equalise the paths, station k's
+// w_k (its position projected on the source direction, metres, relative to the first) plus its
+// fixed path (delay_line_fixed_offset_m + its PoP's optical length, ASPRO2's model) plus its throw
+// is the same for all: throw_k = C + w_k - fixed_k. C is centred in the range every delay line
+// allows ([0, delay_line_max_throw_m]; no upper end where none is given), so that the throws are
+// as far from both ends as the pointing lets them be; without any range the shortest throw is 0.
+struct DelaySolution {
+  std::vector<double> w_m, fixed_m, throw_m;   // per telescope, in the order asked
+  std::vector<int> pop;                        // the PoP used (1-based; 0: the station has none)
+  std::vector<bool> within;                    // throw_m inside [0, max] (true where no max is given)
+  bool in_range = true;                        // every throw within its delay line's range
+  // How much C may move with every throw in range (negative: how far the ranges miss; +inf where
+  // no range is given).
+  double slack_m = 0;
+  double internal_m(std::size_t k) const { return fixed_m[k] + throw_m[k]; }   // fixed path + throw
+};
+// telescopes: station indices; pops: the PoP of each (1-based; empty: each station's default_pop, else 1).
+DelaySolution delay_solution(const Array& array, const std::vector<int>& telescopes, double hour_angle_h,
+                             double declination_deg, const std::vector<int>& pops = {});
+// The PoPs for a night (one per telescope, 1-based; 0 where the station has none), as ASPRO2 picks
+// them: the combination that keeps the most hour angles within every delay line's range, then the
+// one with the largest smallest slack over the night, then the first met (PoP1 first, the first
+// telescope's PoP varying fastest).
+std::vector<int> best_pops(const Array& array, const std::vector<int>& telescopes, const std::vector<double>& hour_angles_h,
+                           double declination_deg);
 
 enum class TargetModel { point, uniform_disk, limb_darkened_disk, binary };
 

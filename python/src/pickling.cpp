@@ -375,10 +375,54 @@ py::tuple assign_state(const AssignResult& r) {
                         r.calibrator_conditions_differ, r.hour_angles_h, r.method, r.permutations, r.scored,
                         list_of(r.ranking, assignment_state), detail_state(r.best), detail_state(r.worst),
                         tie_state(r.best_tie), tie_state(r.worst_tie), list_of(r.evaluations, evaluation_state),
-                        py::make_tuple(r.search_seconds, r.evaluation_seconds));
+                        py::make_tuple(r.search_seconds, r.evaluation_seconds), telescope_paths_state(r));
 }
+// Per-telescope propagation's part of an AssignResult (#22): its options, the snapshots' delay
+// lines and deltas, the envelope and sampling asked for.
+py::tuple path_snapshot_state(const TelescopePathSnapshot& p) {
+  std::vector<int> within(p.delays.within.begin(), p.delays.within.end());
+  return py::make_tuple(p.hour_angle_h, p.wavelength_um, p.delays.w_m, p.delays.fixed_m, p.delays.throw_m, p.delays.pop,
+                        within, p.delays.in_range, p.delays.slack_m, p.path_m, p.delta);
+}
+TelescopePathSnapshot path_snapshot_from(const py::tuple& state) {
+  const py::tuple s = fields(state, 11, "TelescopePathSnapshot");
+  TelescopePathSnapshot p;
+  p.hour_angle_h = s[0].cast<double>(), p.wavelength_um = s[1].cast<double>();
+  p.delays.w_m = s[2].cast<std::vector<double>>(), p.delays.fixed_m = s[3].cast<std::vector<double>>();
+  p.delays.throw_m = s[4].cast<std::vector<double>>(), p.delays.pop = s[5].cast<std::vector<int>>();
+  for (int w : s[6].cast<std::vector<int>>()) p.delays.within.push_back(w != 0);
+  p.delays.in_range = s[7].cast<bool>(), p.delays.slack_m = s[8].cast<double>();
+  p.path_m = s[9].cast<std::vector<double>>(), p.delta = s[10].cast<std::vector<double>>();
+  return p;
+}
+py::tuple telescope_paths_state(const AssignResult& r) {
+  nlohmann::json envelope = nlohmann::json::array(), calibrator = nlohmann::json::array();
+  const int n = r.layout.beam_count();
+  for (const auto& c : r.envelope) envelope.push_back(c.to_json(n));
+  for (const auto& c : r.calibrator_envelope) calibrator.push_back(c.to_json(n));
+  return py::make_tuple(fields::write(TelescopePathOptions::field_table(), r.options.paths).dump(), r.per_telescope_delta,
+                        list_of(r.telescope_paths, path_snapshot_state), r.delta_engine_runs, r.delta_seconds,
+                        envelope.dump(), calibrator.dump(), r.sampling.to_json().dump());
+}
+void set_telescope_paths(AssignResult& r, const py::handle& state) {
+  const py::tuple s = fields(state, 8, "AssignResult telescope paths");
+  const nlohmann::json options = nlohmann::json::parse(s[0].cast<std::string>());
+  for (const Field<TelescopePathOptions>& f : TelescopePathOptions::field_table())
+    if (options.contains(f.key)) fields::read(f, r.options.paths, options.at(f.key), f.key);
+  r.per_telescope_delta = s[1].cast<bool>();
+  r.telescope_paths = vector_of<TelescopePathSnapshot>(s[2], path_snapshot_from);
+  r.delta_engine_runs = s[3].cast<long>();
+  r.delta_seconds = s[4].cast<double>();
+  for (const auto& c : nlohmann::json::parse(s[5].cast<std::string>())) r.envelope.push_back(Condition::from_json(c, "envelope"));
+  for (const auto& c : nlohmann::json::parse(s[6].cast<std::string>()))
+    r.calibrator_envelope.push_back(Condition::from_json(c, "calibrator_envelope"));
+  for (const auto& [key, value] : nlohmann::json::parse(s[7].cast<std::string>()).items())
+    r.sampling.set_from_json(key, value, "sampling");
+}
+
 AssignResult assign_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 16, "AssignResult");
+  // 16 fields: a state written before per-telescope propagation (read with per-position deltas).
+  const py::tuple s = fields(state, state.size() == 16 ? 16 : 17, "AssignResult");
   AssignResult r;
   r.options = assign_options_from(s[0]);
   r.layout = s[1].cast<Layout>();
@@ -398,6 +442,7 @@ AssignResult assign_from(const py::tuple& state) {
   const py::tuple t = fields(s[15], 2, "AssignResult timing");
   r.search_seconds = t[0].cast<double>();
   r.evaluation_seconds = t[1].cast<double>();
+  if (s.size() == 17) set_telescope_paths(r, s[16]);
   return r;
 }
 
@@ -479,12 +524,15 @@ RankedLayout ranked_from(const py::tuple& state) {
 }
 
 py::tuple summary_state(const CandidateSummary& c) {
-  return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified);
+  return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified,
+                        c.next_worst_delta_v2);
 }
+// A 7-field state (before the next-worst tie-break) reads with next_worst_delta_v2 = 0.
 CandidateSummary summary_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 7, "CandidateSummary");
+  const auto t = state.cast<py::tuple>();
+  const py::tuple s = fields(state, t.size() == 7 ? 7 : 8, "CandidateSummary");
   return {s[0].cast<Layout>(), s[1].cast<double>(), s[2].cast<double>(), s[3].cast<int>(),
-          s[4].cast<int>(),    s[5].cast<int>(),    s[6].cast<bool>()};
+          s[4].cast<int>(),    s[5].cast<int>(),    s[6].cast<bool>(),   s.size() == 8 ? s[7].cast<double>() : 0.0};
 }
 
 py::tuple rank_state(const RankResult& r) {

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <set>
 
+#include "engine/lowering.hpp"
 #include "pupilxt/assign.hpp"
 #include "pupilxt/fields.hpp"
 #include "pupilxt/io.hpp"
@@ -79,6 +80,7 @@ void AssignOptions::validate(int beams) const {
   target.validate("target.");
   calibrator.validate("calibrator.");
   fields::check(field_table(), *this, "");
+  paths.validate();
   if (metric == AssignMetric::diameter_bias && target.model != TargetModel::uniform_disk)
     throw InputError("metric", "diameter_bias needs a uniform-disk target, not " + std::string(pupilxt::to_string(target.model)),
                      "absolute_error or relative_error, or a uniform-disk target");
@@ -93,6 +95,7 @@ AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition
   if (o.telescopes.empty()) o.telescopes = o.array.telescopes({}, "telescopes");
   o.validate(layout.beam_count());
   (void)observable_hour_angles(o.array, o.target);  // before minutes of simulation
+  const bool per_telescope = o.paths.per_telescope(o.array, o.telescopes);
   std::vector<LayoutEvaluation> evaluations;
   EvaluateControl target_control = control;
   target_control.curves = false;
@@ -106,11 +109,22 @@ AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition
   for (const auto& c : evaluations[0].per_condition) target_leaks.push_back(LeakMatrix::from(c));
   if (evaluations.size() > 1)
     for (const auto& c : evaluations[1].per_condition) calibrator_leaks.push_back(LeakMatrix::from(c));
-  const double evaluation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  AssignResult r = search_assignments(layout, target_leaks, calibrator_leaks, o, control.cancel);
+  double evaluation_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  AssignResult r;
+  if (per_telescope) {
+    // Each beam's delta is its telescope's: the stacked curves per snapshot score the assignments
+    // (the evaluation above stays the layout's point-source figure at the condition's deltas).
+    const long longest_px = positions_in_pixels(layout, sampling.pupil_px).back();
+    const int grid = engine::image_grid(sampling, static_cast<int>(longest_px));
+    const TelescopeDeltas deltas = telescope_deltas(o, envelope, calibrator_envelope, sampling, 2 * longest_px, grid, control);
+    r = search_assignments(layout, deltas, o, control.cancel);
+  } else {
+    r = search_assignments(layout, target_leaks, calibrator_leaks, o, control.cancel);
+  }
   r.layout_name = layout_name;
   for (const auto& c : envelope) r.condition_labels.push_back(c.label());
   r.evaluations = std::move(evaluations);
+  r.envelope = envelope, r.calibrator_envelope = calibrator_envelope, r.sampling = sampling;
   r.evaluation_seconds = evaluation_seconds;
   return r;
 }

@@ -254,23 +254,24 @@ DiameterFit fit_uniform_disk(const std::vector<double>& baseline_m, const std::v
   return fit;
 }
 
-AssignmentDetail calibrate_assignment(const std::vector<LeakMatrix>& target_leaks,
-                                      const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
-                                      const std::vector<int>& telescope_of_position, const std::vector<double>& hour_angles_h) {
+namespace assign {
+
+AssignmentDetail calibrate_with(const LeaksAt& leaks, int conditions, bool shared, const AssignOptions& options,
+                                const std::vector<int>& telescope_of_position, const std::vector<double>& hour_angles_h) {
   const SkyTable sky(options, hour_angles_h);
   const std::vector<int> order = sky.order_of(telescope_of_position);
   AssignmentDetail detail;
   detail.assignment.telescope_of_position = telescope_of_position;
-  const bool shared = calibrator_leaks.empty();
   std::vector<double> lengths, lambdas, calibrated;
   double worst_condition_error = -1;
-  for (std::size_t c = 0; c < target_leaks.size(); ++c) {
-    const LeakMatrix& cal = shared ? target_leaks[c] : calibrator_leaks[c];
+  for (int c = 0; c < conditions; ++c) {
     std::vector<double> cl, cw, cv;
     double condition_error = 0;
     for (int s = 0; s < sky.snapshots(); ++s) {
-      Snapshot snap = assign::calibrate_snapshot(target_leaks[c], cal, shared, sky, s, order, options);
-      snap.condition = static_cast<int>(c);
+      const LeakMatrix target = leaks(c, s, false);
+      const LeakMatrix cal = shared ? target : leaks(c, s, true);
+      Snapshot snap = calibrate_snapshot(target, cal, shared, sky, s, order, options);
+      snap.condition = c;
       for (const auto& x : snap.baselines) {
         cl.push_back(x.sky_baseline_m), cw.push_back(snap.wavelength_um), cv.push_back(x.v2_calibrated);
         detail.assignment.worst_relative_error = std::max(detail.assignment.worst_relative_error, std::abs(x.relative_error));
@@ -287,8 +288,21 @@ AssignmentDetail calibrate_assignment(const std::vector<LeakMatrix>& target_leak
   }
   if (options.target.model == TargetModel::uniform_disk)
     detail.night_fit = fit_uniform_disk(lengths, lambdas, calibrated, options.target.diameter_mas);
-  detail.assignment.score = assign::score_of(detail.assignment, options.metric);
+  detail.assignment.score = score_of(detail.assignment, options.metric);
   return detail;
+}
+
+}  // namespace assign
+
+AssignmentDetail calibrate_assignment(const std::vector<LeakMatrix>& target_leaks,
+                                      const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
+                                      const std::vector<int>& telescope_of_position, const std::vector<double>& hour_angles_h) {
+  const bool shared = calibrator_leaks.empty();
+  auto leaks = [&](int c, int, bool calibrator) {
+    return calibrator ? calibrator_leaks[static_cast<std::size_t>(c)] : target_leaks[static_cast<std::size_t>(c)];
+  };
+  return assign::calibrate_with(leaks, static_cast<int>(target_leaks.size()), shared, options, telescope_of_position,
+                                hour_angles_h);
 }
 
 }  // namespace pupilxt

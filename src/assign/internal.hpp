@@ -2,6 +2,7 @@
 // Shared by the calibration of one assignment and the search over all of them: the breakdown as a
 // dense matrix, and the sky precomputed per snapshot for every pair of the chosen telescopes, so
 // that scoring an assignment is only gathers and dot products.
+#include <functional>
 #include <vector>
 
 #include "pupilxt/assign.hpp"
@@ -45,6 +46,38 @@ class SkyTable {
   std::vector<int> stations_;
   std::vector<double> v2_, v2c_, jacobian_, u_, v_;
 };
+
+// Per-telescope deltas laid out for one layout. For condition c at snapshot s, telescope pair t
+// (Combiner::pair_index over AssignOptions::telescopes) and the layout's baseline b and term pair
+// p: the weight pair t puts on b when it feeds p (its baseline term at f_b - f_p plus its mirror at
+// f_b + f_p; own + own mirror when b = p), and the DC leak per baseline. An assignment's dense
+// leaks are then gathers; its LeakMatrix holds the same sums, so the detail equals the search.
+class TelescopeLeaks {
+ public:
+  TelescopeLeaks(const Layout& layout, const TelescopeDeltas& deltas);
+  int conditions() const { return static_cast<int>(deltas_.target.size()); }
+  bool shared() const { return deltas_.calibrator.empty(); }
+  // order[k]: index into the telescopes of the one at position k.
+  void gather(int c, int s, bool calibrator, const std::vector<int>& order, DenseLeaks& out) const;
+  LeakMatrix matrix(int c, int s, bool calibrator, const std::vector<int>& order) const;
+
+ private:
+  const TelescopeTermCurves& curves(int c, int s, bool calibrator) const;
+  const std::vector<double>& table(int c, int s, bool calibrator) const;
+  int pair_of(const std::vector<int>& order, int p) const;
+  const TelescopeDeltas& deltas_;
+  int n_ = 0, pairs_ = 0;
+  std::vector<int> position_i_, position_j_;
+  std::vector<double> frequency_;            // beam diameters
+  std::vector<long> offset_px_;              // [p] f_p in pupil px
+  std::vector<std::vector<double>> target_, calibrator_;   // [c * snapshots + s][(t * pairs + b) * pairs + p]
+};
+
+// The calibrated figures of one assignment with each (condition, snapshot)'s leaks from `leaks`
+// (target, and calibrator when calibrator is true); `shared`: the calibrator's are the target's.
+using LeaksAt = std::function<LeakMatrix(int c, int s, bool calibrator)>;
+AssignmentDetail calibrate_with(const LeaksAt& leaks, int conditions, bool shared, const AssignOptions& options,
+                                const std::vector<int>& telescope_of_position, const std::vector<double>& hour_angles_h);
 
 Snapshot calibrate_snapshot(const LeakMatrix& target, const LeakMatrix& calibrator, bool shared, const SkyTable& sky,
                             int snapshot, const std::vector<int>& order, const AssignOptions& options);

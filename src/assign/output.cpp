@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "pupilxt/assign.hpp"
+#include "pupilxt/fields.hpp"
 #include "pupilxt/io.hpp"
 
 namespace pupilxt {
@@ -49,6 +50,59 @@ nlohmann::json fit_json(const DiameterFit& f) {
   if (!f.fitted) return nullptr;
   return {{"diameter_mas", f.diameter_mas}, {"bias_mas", f.bias_mas}, {"bias_percent", f.bias_percent},
           {"rms_residual", f.rms_residual}};
+}
+
+// Per-telescope propagation: each snapshot's delay-line throws (flagged outside their range), paths
+// and deltas, per telescope (null when the deltas are per position).
+nlohmann::json telescope_paths_json(const AssignResult& r) {
+  if (!r.per_telescope_delta) return nullptr;
+  nlohmann::json snapshots = nlohmann::json::array();
+  int outside = 0;
+  for (const auto& p : r.telescope_paths) {
+    nlohmann::json telescopes = nlohmann::json::array();
+    for (std::size_t k = 0; k < p.delta.size(); ++k)
+      telescopes.push_back({{"station", r.options.array.stations[r.options.telescopes[k]].name},
+                            {"pop", p.delays.pop[k]},
+                            {"w_m", p.delays.w_m[k]},
+                            {"fixed_path_m", p.delays.fixed_m[k]},
+                            {"delay_line_throw_m", p.delays.throw_m[k]},
+                            {"throw_in_range", static_cast<bool>(p.delays.within[k])},
+                            {"path_m", p.path_m[k]},
+                            {"delta", p.delta[k]}});
+    outside += p.delays.in_range ? 0 : 1;
+    snapshots.push_back({{"hour_angle_h", p.hour_angle_h}, {"wavelength_um", p.wavelength_um},
+                         {"delay_lines_in_range", p.delays.in_range}, {"telescopes", telescopes}});
+  }
+  return {{"model", "per_telescope"}, {"light_path_beam_diameter_m", r.options.array.light_path_beam_diameter_m},
+          {"snapshots_out_of_range", outside}, {"engine_runs", r.delta_engine_runs}, {"seconds", r.delta_seconds},
+          {"snapshots", snapshots}};
+}
+
+// The text report's delay-line table: one line per snapshot, the throws in metres.
+std::string telescope_paths_report(const AssignResult& r) {
+  if (!r.per_telescope_delta) return "";
+  std::ostringstream s;
+  char line[64];
+  s << "per-telescope propagation: delay-line throws (m) and deltas per snapshot (* outside the delay line's range)\n  HA (h)  lambda";
+  for (int t : r.options.telescopes) {
+    std::snprintf(line, sizeof line, "  %15s", r.options.array.stations[t].name.c_str());
+    s << line;
+  }
+  s << "\n";
+  int outside = 0;
+  for (const auto& p : r.telescope_paths) {
+    std::snprintf(line, sizeof line, "  %+6.2f  %6.3f", p.hour_angle_h, p.wavelength_um);
+    s << line;
+    for (std::size_t k = 0; k < p.delta.size(); ++k) {
+      std::snprintf(line, sizeof line, "  %7.2f%c %6.4f", p.delays.throw_m[k], p.delays.within[k] ? ' ' : '*', p.delta[k]);
+      s << line;
+    }
+    s << (p.delays.in_range ? "" : "  OUT OF RANGE") << "\n";
+    outside += p.delays.in_range ? 0 : 1;
+  }
+  s << "  " << outside << " of " << r.telescope_paths.size() << " snapshots outside the delay lines' range; "
+    << r.delta_engine_runs << " stacked simulations, " << r.delta_seconds << " s\n";
+  return s.str();
 }
 
 nlohmann::json assignment_json(const Assignment& a, const Array& array) {
@@ -122,8 +176,12 @@ nlohmann::json AssignResult::to_json() const {
   nlohmann::json conditions = nlohmann::json::array(), calibrator_conditions = nlohmann::json::array();
   if (!evaluations.empty())
     for (const auto& c : evaluations[0].per_condition) conditions.push_back(c.condition.to_json(n));
+  else
+    for (const auto& c : envelope) conditions.push_back(c.to_json(n));
   if (evaluations.size() > 1)
     for (const auto& c : evaluations[1].per_condition) calibrator_conditions.push_back(c.condition.to_json(n));
+  else
+    for (const auto& c : calibrator_envelope) calibrator_conditions.push_back(c.to_json(n));
   nlohmann::json query = {{"layout", layout.positions_in_beam_diameters()},
                           {"array", options.array.key.empty() ? nlohmann::json(options.array.name) : nlohmann::json(options.array.key)},
                           {"telescopes", station_names(options.array, options.telescopes)},
@@ -138,6 +196,8 @@ nlohmann::json AssignResult::to_json() const {
                           {"seed", options.seed},
                           {"spectral_resolution", options.spectral_resolution}};
   if (!evaluations.empty()) query["sampling"] = evaluations[0].sampling.to_json();
+  else if (per_telescope_delta) query["sampling"] = sampling.to_json();
+  query["telescope_paths"] = fields::write(TelescopePathOptions::field_table(), options.paths);
   nlohmann::json j = document_head("assign", query);
   nlohmann::json layout_json = pupilxt::to_json(layout);
   layout_json["name"] = layout_name.empty() ? nlohmann::json(nullptr) : nlohmann::json(layout_name);
@@ -168,6 +228,7 @@ nlohmann::json AssignResult::to_json() const {
   j["worst"] = worst.to_json(options.array);
   j["best"]["tie"] = tie_json(best_tie);
   j["worst"]["tie"] = tie_json(worst_tie);
+  j["telescope_paths"] = telescope_paths_json(*this);
   return j;
 }
 
@@ -181,6 +242,7 @@ std::string AssignResult::brief_report() const {
     << (options.target.model == TargetModel::point ? "" : ", " + std::to_string(options.target.diameter_mas) + " mas") << ")\n";
   s << method << ": " << scored << " of " << permutations << " assignments scored in " << search_seconds << " s, by "
     << to_string(options.metric) << "\n";
+  s << telescope_paths_report(*this);
   auto names = [&](const Assignment& a) {
     std::string t;
     for (int k : a.telescope_of_position) t += (t.empty() ? "" : " ") + options.array.stations[k].name;

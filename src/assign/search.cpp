@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <random>
 #include <string>
@@ -82,7 +83,7 @@ class Scorer {
  public:
   Scorer(const std::vector<LeakMatrix>& target, const std::vector<LeakMatrix>& calibrator, const SkyTable& sky,
          const AssignOptions& options)
-      : sky_(sky), options_(options), pairs_(target.front().pairs) {
+      : sky_(sky), options_(options), pairs_(target.front().pairs), conditions_(static_cast<int>(target.size())) {
     for (std::size_t c = 0; c < target.size(); ++c) {
       target_.push_back(assign::dense(target[c]));
       calibrator_.push_back(assign::dense(calibrator.empty() ? target[c] : calibrator[c]));
@@ -90,11 +91,18 @@ class Scorer {
     position_i_ = target.front().position_i;
     position_j_ = target.front().position_j;
   }
+  // Per-telescope deltas: each snapshot's leaks gathered for the assignment scored.
+  Scorer(const assign::TelescopeLeaks& telescope, const Layout& layout, const SkyTable& sky, const AssignOptions& options)
+      : sky_(sky), options_(options), pairs_(static_cast<int>(layout.baselines().size())),
+        conditions_(telescope.conditions()), telescope_(&telescope) {
+    for (const auto& q : layout.baselines()) position_i_.push_back(q.beam_i), position_j_.push_back(q.beam_j);
+  }
 
   AssignMetric metric() const { return options_.metric; }
 
   // order[k]: index into options.telescopes of the telescope at position k.
   Assignment score(const std::vector<int>& order, std::vector<double>& scratch) const {
+    thread_local Gathered local;   // per-telescope deltas: this thread's gathered leaks
     Assignment out;
     scratch.resize(3 * static_cast<std::size_t>(pairs_));
     double* v2 = scratch.data();
@@ -105,11 +113,14 @@ class Scorer {
         const int a = order[position_i_[p]], z = order[position_j_[p]];
         v2[p] = sky_.v2(s, a, z), v2c[p] = sky_.calibrator_v2(s, a, z), jac[p] = sky_.jacobian(s, a, z);
       }
-      for (std::size_t c = 0; c < target_.size(); ++c) {
+      for (int c = 0; c < conditions_; ++c) {
+        const DenseLeaks& target = leaks(c, s, false, order, local.target);
+        const DenseLeaks& calibrator =
+            telescope_ && telescope_->shared() ? target : leaks(c, s, true, order, local.calibrator);
         double jj = 0, je = 0;
         for (int b = 0; b < pairs_; ++b) {
-          const double m = assign::through_leaks(target_[c], b, v2);
-          const double cal = assign::through_leaks(calibrator_[c], b, v2c);
+          const double m = assign::through_leaks(target, b, v2);
+          const double cal = assign::through_leaks(calibrator, b, v2c);
           const double error = m / cal * v2c[b] - v2[b];
           out.worst_error = std::max(out.worst_error, std::abs(error));
           if (v2[b] != 0) out.worst_relative_error = std::max(out.worst_relative_error, std::abs(error / v2[b]));
@@ -126,9 +137,19 @@ class Scorer {
   }
 
  private:
+  struct Gathered {
+    DenseLeaks target, calibrator;
+  };
+  const DenseLeaks& leaks(int c, int s, bool calibrator, const std::vector<int>& order, DenseLeaks& scratch) const {
+    if (!telescope_) return (calibrator ? calibrator_ : target_)[static_cast<std::size_t>(c)];
+    telescope_->gather(c, s, calibrator, order, scratch);
+    return scratch;
+  }
   const SkyTable& sky_;
   const AssignOptions& options_;
   int pairs_;
+  int conditions_;
+  const assign::TelescopeLeaks* telescope_ = nullptr;
   std::vector<DenseLeaks> target_, calibrator_;
   std::vector<int> position_i_, position_j_;
 };
@@ -327,26 +348,20 @@ Leaders local_search(const Scorer& scorer, int n, const AssignOptions& options, 
 
 }  // namespace
 
-AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatrix>& target_leaks,
-                                const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
-                                const std::atomic<bool>* cancel) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const int n = layout.beam_count();
+namespace {
+
+// The checks every search makes; the options with their telescopes filled in.
+AssignOptions checked(const Layout& layout, const AssignOptions& options) {
   AssignOptions o = options;
   if (o.telescopes.empty()) o.telescopes = o.array.telescopes({}, "telescopes");
-  o.validate(n);
-  if (target_leaks.empty()) throw InputError("conditions", "is empty", "at least one condition");
-  if (!calibrator_leaks.empty() && calibrator_leaks.size() != target_leaks.size())
-    throw InputError("calibrator_conditions", "has " + std::to_string(calibrator_leaks.size()) + " conditions",
-                     "as many as the target's (" + std::to_string(target_leaks.size()) + ")");
-  for (const auto& m : target_leaks)
-    if (m.beams != n) throw InputError("evaluation", "is of another layout", "a breakdown of this layout");
-  AssignResult r;
-  r.layout = layout;
-  r.hour_angles_h = observable_hour_angles(o.array, o.target);
-  r.calibrator_conditions_differ = !calibrator_leaks.empty();
-  const SkyTable sky(o, r.hour_angles_h);
-  const Scorer scorer(target_leaks, calibrator_leaks, sky, o);
+  o.validate(layout.beam_count());
+  return o;
+}
+
+// The search itself, whatever the leaks: ranked, the best and the worst in detail, the ties.
+using Detail = std::function<AssignmentDetail(const std::vector<int>& telescope_of_position)>;
+void run_search(const Scorer& scorer, const Detail& detail, int n, const AssignOptions& o, AssignResult& r,
+                const std::atomic<bool>* cancel) {
   const int threads = threads_used(o.threads);
   r.permutations = 1;
   for (int k = 2; k <= n; ++k) r.permutations *= k;
@@ -361,10 +376,8 @@ AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatr
   }
   for (std::size_t k = 0; k < leaders.best.size() && k < static_cast<std::size_t>(o.top); ++k)
     r.ranking.push_back(leaders.best[k].assignment);
-  r.best = calibrate_assignment(target_leaks, calibrator_leaks, o, leaders.best.front().assignment.telescope_of_position,
-                                r.hour_angles_h);
-  r.worst = calibrate_assignment(target_leaks, calibrator_leaks, o, leaders.worst.front().assignment.telescope_of_position,
-                                 r.hour_angles_h);
+  r.best = detail(leaders.best.front().assignment.telescope_of_position);
+  r.worst = detail(leaders.worst.front().assignment.telescope_of_position);
   // A local search offers one assignment many times: its tallies would count repeats.
   const bool counted = r.method == "exhaustive";
   r.best_tie = {counted ? leaders.best_ties.count : -1,
@@ -372,7 +385,63 @@ AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatr
   r.worst_tie = {counted ? leaders.worst_ties.count : -1,
                  leaders.worst.size() > 1 ? deciding(leaders.worst[1], leaders.worst[0]) : "none"};
   r.options = o;
-  r.search_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatrix>& target_leaks,
+                                const std::vector<LeakMatrix>& calibrator_leaks, const AssignOptions& options,
+                                const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = layout.beam_count();
+  const AssignOptions o = checked(layout, options);
+  if (target_leaks.empty()) throw InputError("conditions", "is empty", "at least one condition");
+  if (!calibrator_leaks.empty() && calibrator_leaks.size() != target_leaks.size())
+    throw InputError("calibrator_conditions", "has " + std::to_string(calibrator_leaks.size()) + " conditions",
+                     "as many as the target's (" + std::to_string(target_leaks.size()) + ")");
+  for (const auto& m : target_leaks)
+    if (m.beams != n) throw InputError("evaluation", "is of another layout", "a breakdown of this layout");
+  AssignResult r;
+  r.layout = layout;
+  r.hour_angles_h = observable_hour_angles(o.array, o.target);
+  r.calibrator_conditions_differ = !calibrator_leaks.empty();
+  const SkyTable sky(o, r.hour_angles_h);
+  const Scorer scorer(target_leaks, calibrator_leaks, sky, o);
+  run_search(scorer, [&](const std::vector<int>& telescopes) {
+    return calibrate_assignment(target_leaks, calibrator_leaks, o, telescopes, r.hour_angles_h);
+  }, n, o, r, cancel);
+  r.search_seconds = seconds_since(t0);
+  return r;
+}
+
+AssignResult search_assignments(const Layout& layout, const TelescopeDeltas& deltas, const AssignOptions& options,
+                                const std::atomic<bool>* cancel) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const AssignOptions o = checked(layout, options);
+  if (!deltas.enabled || deltas.target.empty()) throw InputError("delta_model", "no per-telescope deltas were made", "per_telescope");
+  AssignResult r;
+  r.layout = layout;
+  r.hour_angles_h = observable_hour_angles(o.array, o.target);
+  r.calibrator_conditions_differ = !deltas.calibrator.empty();
+  const SkyTable sky(o, r.hour_angles_h);
+  if (static_cast<std::size_t>(sky.snapshots()) != deltas.snapshots.size())
+    throw InputError("telescope deltas", "were made for another observation", "those of this target and array");
+  const assign::TelescopeLeaks leaks(layout, deltas);
+  const Scorer scorer(leaks, layout, sky, o);
+  run_search(scorer, [&](const std::vector<int>& telescopes) {
+    const std::vector<int> order = sky.order_of(telescopes);
+    auto at = [&](int c, int s, bool calibrator) { return leaks.matrix(c, s, calibrator, order); };
+    return assign::calibrate_with(at, leaks.conditions(), leaks.shared(), o, telescopes, r.hour_angles_h);
+  }, layout.beam_count(), o, r, cancel);
+  r.per_telescope_delta = true;
+  r.telescope_paths = deltas.snapshots;
+  r.delta_engine_runs = deltas.engine_runs;
+  r.delta_seconds = deltas.seconds;
+  r.search_seconds = seconds_since(t0);
   return r;
 }
 

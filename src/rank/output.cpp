@@ -20,7 +20,7 @@ std::string positions_text(const Layout& l) {
   return s.str();
 }
 
-// What the ranking orders by (rank.cpp's `better`): the value, then the length, then the marks.
+// What the ranking orders by (rank.cpp's `better`): the value, then the next-worst baseline, the length, the marks.
 double ranking_value(const RankResult& r, const CandidateSummary& c) {
   return r.options.assignment ? c.assignment_score : c.worst_delta_v2;
 }
@@ -42,6 +42,7 @@ std::vector<nlohmann::json> rank_ties(const RankResult& r) {
     if (i + 1 < r.all.size()) {
       const CandidateSummary& next = r.all[i + 1];
       decided_by = ranking_value(r, next) != value ? value_name
+                   : next.next_worst_delta_v2 != r.all[i].next_worst_delta_v2 ? "next_worst_baseline"
                    : next.layout.length_in_beam_diameters() != r.all[i].layout.length_in_beam_diameters() ? "length"
                                                                                                       : "marks";
     }

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 
@@ -96,9 +98,11 @@ Candidates given_candidates(const RankOptions& o) {
 
 std::int64_t length_px(const Layout& l, int pupil_px) { return positions_in_pixels(l, pupil_px).back(); }
 
-// Best first: worst delta V^2, then the shorter layout, then the marks.
-bool better(double a_worst, const Layout& a, double b_worst, const Layout& b) {
+// Best first: worst delta V^2 (or the best assignment's score), then the next-worst baseline's
+// delta V^2, then the shorter layout, then the marks.
+bool better(double a_worst, double a_next, const Layout& a, double b_worst, double b_next, const Layout& b) {
   if (a_worst != b_worst) return a_worst < b_worst;
+  if (a_next != b_next) return a_next < b_next;
   if (a.length_in_beam_diameters() != b.length_in_beam_diameters())
     return a.length_in_beam_diameters() < b.length_in_beam_diameters();
   return a.positions_in_beam_diameters() < b.positions_in_beam_diameters();
@@ -177,13 +181,24 @@ void open_cache_folder(const std::string& folder, const cluster::Communicator& p
   create_folders(folder, "cache folder");
 }
 
-// Indices of the candidates, best first by `worst` (ties: shorter, then by marks).
-std::vector<int> ranked_order(const std::vector<double>& worst, const std::vector<Layout>& layouts) {
+// Indices of the candidates, best first by `worst` (ties: the next-worst baseline, shorter, then by marks).
+std::vector<int> ranked_order(const std::vector<double>& worst, const std::vector<double>& next,
+                              const std::vector<Layout>& layouts) {
   std::vector<int> order(worst.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return better(worst[a], layouts[a], worst[b], layouts[b]); });
+                   [&](int a, int b) { return better(worst[a], next[a], layouts[a], worst[b], next[b], layouts[b]); });
   return order;
+}
+
+// The second-largest point-source delta V^2 over the baselines (each at its worst condition);
+// -inf with one baseline, so that it never decides.
+double next_worst_delta_v2(const LayoutEvaluation& e) {
+  std::vector<double> v;
+  for (const auto& b : e.baselines) v.push_back(b.delta_v2);
+  if (v.size() < 2) return -std::numeric_limits<double>::infinity();
+  std::partial_sort(v.begin(), v.begin() + 2, v.end(), std::greater<>());
+  return v[1];
 }
 
 // The full evaluation of one candidate with independent realisations (seed + 1) on the same grids;
@@ -216,6 +231,7 @@ AssignResult best_assignment(const LayoutEvaluation& e, const AssignOptions& opt
 struct Screened {
   LayoutEvaluation::Worst worst;
   double score;   // the ranking value: the best assignment's score, or the worst delta V^2
+  double next;    // the tie-break: the next-worst baseline's delta V^2
 };
 
 }  // namespace
@@ -262,18 +278,33 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   // Kept: the per-term detail is redone for the top only. Candidates are dealt to the processes.
   // With an observation the per-term detail is needed for every candidate (its leaks).
   const bool observed = o.assignment.has_value();
+  // Per-telescope propagation (docs/assign.md): the telescopes' curves per snapshot, once for every
+  // candidate; each candidate's best assignment is scored from them, verified or not.
+  TelescopeDeltas deltas;
+  if (observed) {
+    AssignOptions a = *o.assignment;
+    if (a.telescopes.empty()) a.telescopes = a.array.telescopes({}, "telescopes");
+    deltas = telescope_deltas(a, o.envelope, {}, eval, 2 * longest, eval.image_grid, control);
+  }
+  auto best_assignment = [&](const LayoutEvaluation& e, const AssignOptions& options, int top) {
+    if (!deltas.enabled) return pupilxt::best_assignment(e, options, top);
+    AssignOptions a = options;
+    a.top = top;
+    return search_assignments(e.layout, deltas, a);
+  };
   const std::vector<Screened> screened = cluster::map_items<Screened>(
       cluster::or_single(control.communicator), layouts.size(), [&](std::size_t i) {
         const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed);
-        return Screened{e.worst, observed ? best_assignment(e, *o.assignment, 1).best.assignment.score : e.worst.delta_v2};
+        return Screened{e.worst, observed ? best_assignment(e, *o.assignment, 1).best.assignment.score : e.worst.delta_v2,
+                        next_worst_delta_v2(e)};
       });
-  std::vector<double> screened_worst, worst;
-  for (const auto& s : screened) screened_worst.push_back(s.score);
+  std::vector<double> screened_worst, worst, next;
+  for (const auto& s : screened) screened_worst.push_back(s.score), next.push_back(s.next);
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
   worst = screened_worst;
-  std::vector<int> order = ranked_order(worst, layouts);
+  std::vector<int> order = ranked_order(worst, next, layouts);
   std::vector<std::optional<LayoutEvaluation>> verified(layouts.size());
   // The ranking uses each candidate's best available value (verified, else screened). A verified
   // figure can be worse than the screened one (screening misses what the full simulation holds),
@@ -289,8 +320,9 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
       verified[i] = verify_candidate(layouts[i], o, eval, control, "verifying " + std::to_string(++done) + "/" +
                                                                        std::to_string(std::max(done, to_verify)));
       worst[i] = observed ? best_assignment(*verified[i], *o.assignment, 1).best.assignment.score : verified[i]->worst.delta_v2;
+      next[i] = next_worst_delta_v2(*verified[i]);
     }
-    order = ranked_order(worst, layouts);
+    order = ranked_order(worst, next, layouts);
   }
   r.verification_seconds = seconds_since(t1);
 
@@ -298,7 +330,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
     const int i = order[k];
     const int rank = static_cast<int>(k) + 1;
     const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i].worst;
-    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, w.beam_i, w.beam_j, rank, verified[i].has_value()});
+    r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, w.beam_i, w.beam_j, rank, verified[i].has_value(), next[i]});
     if (static_cast<int>(k) >= o.top) continue;
     LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true);
     if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];

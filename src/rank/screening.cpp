@@ -13,6 +13,7 @@
 #include "combination/combiner.hpp"
 #include "engine/lowering.hpp"
 #include "engine/runner.hpp"
+#include "engine/stacked.hpp"
 #include "rank/cache.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/rank.hpp"
@@ -87,29 +88,13 @@ namespace pupilxt {
 
 namespace {
 
-using cdouble = std::complex<double>;
-
-// The lag as the curve is stored: |offset|, folded into [0, N/2] when the terms are N-periodic.
-long folded(const ScreeningCurves& c, long offset) {
-  long a = std::labs(offset);
-  if (c.periodic) {
-    a %= c.image_grid;
-    if (a > c.image_grid / 2) a = c.image_grid - a;
-  }
-  return a;
-}
 
 double at(const std::vector<double>& curve, const ScreeningCurves& c, long offset) {
-  const long a = folded(c, offset);
-  return a < static_cast<long>(curve.size()) ? curve[a] : 0.0;
+  return engine::curve_at(curve, offset, c.periodic, c.image_grid);
 }
 
 int curve_lags(const Condition& condition, const Sampling& o, const ScreeningRequest& r) {
-  long lags = r.max_offset_px + 1;
-  if (condition.pinhole) return static_cast<int>(std::min<long>(lags, r.image_grid / 2 + 1));
-  // With a stop every term lies within the stop's autocorrelation support.
-  if (condition.has_stop()) lags = std::min<long>(lags, 2L * engine::disc_half(condition.beta * o.pupil_px / 2.0) + 1);
-  return static_cast<int>(lags);
+  return engine::stacked_lags(condition, o, r.max_offset_px, r.image_grid);
 }
 
 nlohmann::json cache_key(const Condition& condition, const Sampling& o, const ScreeningRequest& r, int lags) {
@@ -152,54 +137,16 @@ void write_cache(const std::string& path, const nlohmann::json& key, const Scree
 void simulate_curves(ScreeningCurves& c, const Sampling& o, const ScreeningRequest& r, int lags,
                      const EvaluateControl& control) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int n = r.beams;
-  const int pairs = n * (n - 1) / 2;
-  engine::LoweringRequest request{lags, {}};
-  for (int k = 0; k < lags; ++k) request.term_lags.push_back(k);
-  Sampling sampling = o;
-  sampling.image_grid = r.image_grid;
-  const engine::EngineConfig config = engine::engine_config(std::vector<int>(n, 0), c.condition, sampling, request);
-  const std::size_t width = 1 + static_cast<std::size_t>(lags) * (1 + pairs);
-  engine::RunPlan plan = engine::RunPlan::of(o, engine::is_random(c.condition), width, 16.0 * n * n * lags);
-  plan.memory_field = "memory";
-  const std::unique_ptr<engine::Engine> engine = engine::make_engine(config, plan);
   engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
   rc.cancel = control.cancel;
   rc.communicator = control.communicator;
-  auto make_worker = [&]() -> engine::Accumulate {
-    auto terms = std::make_shared<std::vector<cdouble>>(static_cast<std::size_t>(n) * n * lags);
-    return [&, terms, n, pairs, lags](long realisation, engine::Engine::Workspace& work, double* s) {
-      engine->realise(o.seed, realisation, work, {nullptr, terms->data()});
-      const cdouble* t = terms->data();
-      auto term = [&](int index, int k) { return t[static_cast<std::size_t>(index) * lags + k]; };
-      for (int k = 0; k < lags; ++k) {
-        cdouble dc(0, 0);
-        for (int b = 0; b < n; ++b) dc += term(b, k);
-        if (k == 0) s[0] += dc.real();
-        s[1 + k] += std::norm(dc);
-        // The mirror at +lag is the baseline term at -lag: averaging both makes the curve symmetric.
-        for (int p = 0; p < pairs; ++p)
-          s[1 + static_cast<std::size_t>(1 + p) * lags + k] += 0.5 * (std::norm(term(n + 2 * p, k)) + std::norm(term(n + 2 * p + 1, k)));
-      }
-    };
-  };
-  const auto bins = engine::run_realisations(*engine, plan, make_worker, rc);
-  auto curve = [&](std::size_t offset, std::vector<double>& mean, std::vector<double>& error) {
-    mean.assign(lags, 0.0);
-    error.assign(lags, 0.0);
-    for (int k = 0; k < lags; ++k) {
-      const auto m = engine::over_bins(
-          bins, [&](const engine::BinSums& b) { return b.sums[offset + k] * engine::bin_norm(b, 0, n); });
-      mean[k] = m.mean;
-      error[k] = m.standard_error;
-    }
-  };
-  curve(1, c.dc_v2, c.dc_v2_stderr);
-  c.pair_v2.resize(pairs);
-  c.pair_v2_stderr.resize(pairs);
-  for (int p = 0; p < pairs; ++p) curve(1 + static_cast<std::size_t>(1 + p) * lags, c.pair_v2[p], c.pair_v2_stderr[p]);
-  c.realisations = plan.realisations;
+  engine::StackedCurves s = engine::stacked_term_curves(c.condition, o, r.beams, r.image_grid, lags, rc);
+  c.dc_v2 = std::move(s.dc_v2);
+  c.dc_v2_stderr = std::move(s.dc_v2_stderr);
+  c.pair_v2 = std::move(s.pair_v2);
+  c.pair_v2_stderr = std::move(s.pair_v2_stderr);
+  c.realisations = s.realisations;
   c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

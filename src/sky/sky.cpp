@@ -35,6 +35,8 @@ constexpr Field<Array> kArrayFields[] = {
     {"altitude_m", &Array::altitude_m, {.lo = -1e3, .hi = 1e4, .unit = "m"}, "altitude above the WGS84 ellipsoid", "", false, nullptr, nullptr, true},
     {"telescope_diameter_m", &Array::telescope_diameter_m, {.lo = 0, .hi = 100, .lo_open = true, .unit = "m"},
      "the telescopes' diameter", "", false, nullptr, nullptr, true},
+    {"light_path_beam_diameter_m", &Array::light_path_beam_diameter_m, {.lo = 0, .hi = 10, .unit = "m"},
+     "the beam's diameter from the telescopes through the delay lines (0: not given, no per-telescope propagation)"},
     {"default_telescopes", {}, {}, "the stations used when none are named (2 or more)",
      R"({"type": "array", "minItems": 2, "items": {"type": "string"}})", false, nullptr, nullptr, true},
     {"stations", {}, {}, "the stations (2 to 64)",
@@ -52,6 +54,11 @@ constexpr Field<Station> kStationFields[] = {
     {"pop_optical_length_m", {}, {.lo = -kMaxLightPath_m, .hi = kMaxLightPath_m, .unit = "m"},
      "the optical length through each PoP (1 to 16); may be left out",
      R"({"type": "array", "minItems": 1, "maxItems": 16, "items": {"type": "number", "minimum": -1000, "maximum": 1000}})"},
+    {"default_pop", {}, {.lo = 1, .hi = 16}, "the PoP in use, 1-based (telescopes.chara DEFPOP); may be left out",
+     R"({"type": "integer", "minimum": 1, "maximum": 16})"},
+    {"delay_line_max_throw_m", {}, {.lo = 0, .hi = kMaxLightPath_m, .lo_open = true, .unit = "m"},
+     "the delay line's optical range, from 0 to this (ASPRO2 maximumThrow); may be left out",
+     R"({"type": "number", "exclusiveMinimum": 0, "maximum": 1000})"},
 };
 
 const Range& light_path_range() { return kStationFields[4].range; }
@@ -76,6 +83,21 @@ std::vector<double> pops_from_json(const nlohmann::json& value, const std::strin
   return lengths;
 }
 
+int pop_from_json(const nlohmann::json& value, const std::string& field) {
+  const Range& range = kStationFields[6].range;
+  if (!value.is_number_integer()) throw InputError(field, "must be an integer", range.text());
+  const int pop = value.get<int>();
+  range.check(field, pop);
+  return pop;
+}
+
+double max_throw_from_json(const nlohmann::json& value, const std::string& field) {
+  const Range& range = kStationFields[7].range;
+  const double metres = real_from_json(value, field, range.text());
+  range.check(field, metres);
+  return metres;
+}
+
 Station station_from_json(const nlohmann::json& value, const std::string& field) {
   const std::string keys = fields::keys<Station>(kStationFields);
   if (!value.is_object()) throw InputError(field, "must be a JSON object", "a station with " + keys);
@@ -85,7 +107,9 @@ Station station_from_json(const nlohmann::json& value, const std::string& field)
     if (!f) throw InputError(field + "." + key, "unknown station key", keys);
     if (fields::read(*f, station, v, field + "." + key)) continue;
     if (key == "delay_line_fixed_offset_m") station.delay_line_fixed_offset_m = light_path_from_json(v, field + "." + key);
-    else station.pop_optical_length_m = pops_from_json(v, field + "." + key);
+    else if (key == "pop_optical_length_m") station.pop_optical_length_m = pops_from_json(v, field + "." + key);
+    else if (key == "default_pop") station.default_pop = pop_from_json(v, field + "." + key);
+    else station.delay_line_max_throw_m = max_throw_from_json(v, field + "." + key);
   }
   fields::check_required<Station>(kStationFields, value, field);
   return station;
@@ -125,6 +149,9 @@ void validate_stations(const std::vector<Station>& stations, const std::string& 
     if (!seen.insert(stations[i].name).second)
       throw InputError(f + ".name", "'" + stations[i].name + "' names two stations", "each station name once");
     fields::check<Station>(kStationFields, stations[i], f + ".");
+    if (stations[i].default_pop && *stations[i].default_pop > static_cast<int>(std::max<std::size_t>(1, stations[i].pop_optical_length_m.size())))
+      throw InputError(f + ".default_pop", std::to_string(*stations[i].default_pop) + " is not one of its PoPs",
+                       "1 to the number of pop_optical_length_m entries");
     // Two telescopes at one place give a baseline of length 0 (issue #21: it was accepted).
     for (std::size_t j = 0; j < i; ++j)
       if (stations[j].east_m == stations[i].east_m && stations[j].north_m == stations[i].north_m &&
@@ -194,6 +221,8 @@ nlohmann::json Array::to_json() const {
     nlohmann::json station = fields::write<Station>(kStationFields, s);
     if (s.delay_line_fixed_offset_m) station["delay_line_fixed_offset_m"] = *s.delay_line_fixed_offset_m;
     if (!s.pop_optical_length_m.empty()) station["pop_optical_length_m"] = s.pop_optical_length_m;
+    if (s.default_pop) station["default_pop"] = *s.default_pop;
+    if (s.delay_line_max_throw_m) station["delay_line_max_throw_m"] = *s.delay_line_max_throw_m;
     stations_json.push_back(station);
   }
   nlohmann::json j = fields::write<Array>(kArrayFields, *this);
@@ -292,6 +321,71 @@ double elevation_deg(const Array& array, double hour_angle_h, double declination
   const double sine = std::sin(phi) * std::sin(dec) + std::cos(phi) * std::cos(dec) * std::cos(h);
   // Rounding can take the sine a hair beyond 1 at the zenith.
   return std::asin(std::clamp(sine, -1.0, 1.0)) / kRadiansPerDegree;
+}
+
+}  // namespace pupilxt
+
+namespace pupilxt {
+
+DelaySolution delay_solution(const Array& array, const std::vector<int>& telescopes, double hour_angle_h,
+                             double declination_deg, const std::vector<int>& pops) {
+  DelaySolution d;
+  const Station& first = array.stations.at(static_cast<std::size_t>(telescopes.at(0)));
+  // C must satisfy 0 <= C + w_k - fixed_k <= max_k for every k: C in [lo, hi].
+  double lo = -kInfinity, hi = kInfinity;
+  for (std::size_t k = 0; k < telescopes.size(); ++k) {
+    const Station& s = array.stations.at(static_cast<std::size_t>(telescopes[k]));
+    const int pop = !pops.empty() ? pops.at(k) : s.default_pop.value_or(s.pop_optical_length_m.empty() ? 0 : 1);
+    const double through_pop = pop > 0 && static_cast<std::size_t>(pop) <= s.pop_optical_length_m.size()
+                                   ? s.pop_optical_length_m[static_cast<std::size_t>(pop - 1)] : 0.0;
+    d.pop.push_back(pop);
+    d.w_m.push_back(project(array, first, s, hour_angle_h, declination_deg).w_m);
+    d.fixed_m.push_back(s.delay_line_fixed_offset_m.value_or(0.0) + through_pop);
+    lo = std::max(lo, d.fixed_m[k] - d.w_m[k]);
+    if (s.delay_line_max_throw_m) hi = std::min(hi, d.fixed_m[k] - d.w_m[k] + *s.delay_line_max_throw_m);
+  }
+  const double c = std::isfinite(hi) ? 0.5 * (lo + hi) : lo;
+  d.slack_m = hi - lo;
+  for (std::size_t k = 0; k < telescopes.size(); ++k) {
+    const Station& s = array.stations[static_cast<std::size_t>(telescopes[k])];
+    d.throw_m.push_back(c + d.w_m[k] - d.fixed_m[k]);
+    // A micrometre of rounding at either end is inside.
+    const bool inside = d.throw_m[k] >= -1e-6 && (!s.delay_line_max_throw_m || d.throw_m[k] <= *s.delay_line_max_throw_m + 1e-6);
+    d.within.push_back(inside);
+    d.in_range = d.in_range && inside;
+  }
+  return d;
+}
+
+std::vector<int> best_pops(const Array& array, const std::vector<int>& telescopes, const std::vector<double>& hour_angles_h,
+                           double declination_deg) {
+  std::vector<int> counts, pops;
+  for (int t : telescopes) {
+    const int n = static_cast<int>(array.stations.at(static_cast<std::size_t>(t)).pop_optical_length_m.size());
+    counts.push_back(n);
+    pops.push_back(n > 0 ? 1 : 0);
+  }
+  std::vector<int> best = pops;
+  int best_inside = -1;
+  double best_slack = -kInfinity;
+  for (;;) {
+    int inside = 0;
+    double slack = kInfinity;
+    for (double h : hour_angles_h) {
+      const DelaySolution d = delay_solution(array, telescopes, h, declination_deg, pops);
+      inside += d.in_range ? 1 : 0;
+      slack = std::min(slack, d.slack_m);
+    }
+    if (inside > best_inside || (inside == best_inside && slack > best_slack)) best = pops, best_inside = inside, best_slack = slack;
+    // The next combination (odometer over the stations that have PoPs).
+    std::size_t k = 0;
+    while (k < pops.size() && (counts[k] == 0 || pops[k] == counts[k])) {
+      if (counts[k] > 0) pops[k] = 1;
+      ++k;
+    }
+    if (k == pops.size()) return best;
+    ++pops[k];
+  }
 }
 
 }  // namespace pupilxt

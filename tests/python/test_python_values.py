@@ -4,6 +4,7 @@ unit, computed reals within 1e-9 of a grid multiple), keyword-only arguments, pi
 ==, hash and reprs that show the values. Each interpreter crash the issue lists runs in a
 subprocess, so a segfault fails its test instead of the whole run."""
 import copy
+import json
 import os
 import pickle
 import subprocess
@@ -311,15 +312,25 @@ def _tiny_assign(target=None):
                           telescopes="S1,E1,W1", sampling=TINY)
 
 
-def test_rank_and_assign_results_pickle_and_deepcopy():
+def test_rank_and_assign_results_pickle_and_deepcopy(tmp_path):
     for result in (_tiny_rank(), _tiny_assign()):
         for copied in (pickle.loads(pickle.dumps(result)), copy.deepcopy(result)):
             assert type(copied) is type(result)
             assert copied.to_json() == result.to_json()  # timings included: the fields themselves
             assert copied.brief_report() == result.brief_report()
             assert copied == result
-    assigned = pickle.loads(pickle.dumps(_tiny_assign()))
-    again = pupilxt.calibrate(assigned.evaluations[0], "chara", ASSIGN_TARGET, telescopes=assigned.best_telescopes)
+    # CHARA gives light paths: assign's beams have their telescopes' deltas (#22), which the pickle keeps.
+    chara = pickle.loads(pickle.dumps(_tiny_assign())).to_json()
+    assert chara["telescope_paths"]["model"] == "per_telescope"
+    # calibrate() is the per-position model (evaluate's): the identity holds on an array without light paths.
+    chara = chara["array"]
+    chara.pop("light_path_beam_diameter_m")
+    plain = tmp_path / "chara-without-light-paths.json"
+    plain.write_text(json.dumps(chara))
+    assigned = pickle.loads(pickle.dumps(pupilxt.assign("0,2,6", str(plain), ASSIGN_TARGET, telescopes="S1,E1,W1",
+                                                        sampling=TINY)))
+    assert assigned.to_json()["telescope_paths"] is None
+    again = pupilxt.calibrate(assigned.evaluations[0], str(plain), ASSIGN_TARGET, telescopes=assigned.best_telescopes)
     assert again["snapshots"] == assigned.to_json()["best"]["snapshots"]
 
 

@@ -1,0 +1,228 @@
+// Per-telescope propagation: each telescope's internal path at each snapshot (the delay lines'
+// throws for the pointing, sky's DelaySolution), its delta over the legs, and the telescopes'
+// term curves stacked at one position with those deltas (one simulation per condition and
+// snapshot), laid out per layout so that scoring an assignment stays gathers and dot products.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "assign/internal.hpp"
+#include "combination/combiner.hpp"
+#include "engine/lowering.hpp"
+#include "engine/stacked.hpp"
+#include "pupilxt/assign.hpp"
+#include "pupilxt/fields.hpp"
+#include "pupilxt/io.hpp"
+
+namespace pupilxt {
+
+namespace {
+
+constexpr Field<TelescopePathOptions> kPathFields[] = {
+    {"delta_model", &TelescopePathOptions::delta_model, {},
+     "each beam's propagation delta: per_telescope (its telescope's internal path at each snapshot), per_position "
+     "(the condition's deltas by pupil position), or auto (per_telescope where the array gives light paths)",
+     R"({"enum": ["auto", "per_telescope", "per_position"], "default": "auto"})", false, ""},
+    {"common_path_m", &TelescopePathOptions::common_path_m, {.lo = 0, .hi = 1e4, .unit = "m"},
+     "path every telescope shares at the light-path beam diameter (an estimate: no public configuration gives it)"},
+    {"compressed_beam_diameter_m", &TelescopePathOptions::compressed_beam_diameter_m,
+     {.lo = 0, .hi = 1, .lo_open = true, .unit = "m"}, "the combiner's compressed beam diameter"},
+    {"compressed_path_m", &TelescopePathOptions::compressed_path_m, {.lo = 0, .hi = 1e4, .unit = "m"},
+     "the compressed beam's path to the combiner"},
+};
+
+bool has_light_paths(const Array& array, const std::vector<int>& telescopes) {
+  if (!(array.light_path_beam_diameter_m > 0)) return false;
+  for (int t : telescopes)
+    if (!array.stations.at(static_cast<std::size_t>(t)).delay_line_fixed_offset_m) return false;
+  return true;
+}
+
+// The telescopes' path and delta at one hour angle and wavelength.
+TelescopePathSnapshot path_snapshot(const AssignOptions& o, const std::vector<int>& pops, double hour_angle_h,
+                                    double wavelength_um) {
+  TelescopePathSnapshot p;
+  p.hour_angle_h = hour_angle_h;
+  p.wavelength_um = wavelength_um;
+  p.delays = delay_solution(o.array, o.telescopes, hour_angle_h, o.target.declination_deg, pops);
+  const double compressed = propagation_delta(wavelength_um, o.paths.compressed_path_m, o.paths.compressed_beam_diameter_m);
+  for (std::size_t k = 0; k < o.telescopes.size(); ++k) {
+    const double z = o.paths.common_path_m + p.delays.internal_m(k);
+    if (z < 0)
+      throw InputError("common_path_m", "leaves station " + o.array.stations[o.telescopes[k]].name + " a path of " +
+                       number_text(z) + " m at hour angle " + number_text(hour_angle_h) + " h",
+                       "a common path that keeps every telescope's path >= 0");
+    p.path_m.push_back(z);
+    p.delta.push_back(propagation_delta(wavelength_um, z, o.array.light_path_beam_diameter_m) + compressed);
+  }
+  return p;
+}
+
+// The stacked curves of one condition with the snapshot's deltas.
+TelescopeTermCurves stacked(const Condition& base, const TelescopePathSnapshot& p, const Sampling& sampling,
+                            long max_offset_px, int image_grid, const engine::RunControl& rc) {
+  Condition c = base;
+  c.deltas = p.delta;
+  c.validate(static_cast<int>(p.delta.size()), "telescope delta: ");
+  const int lags = engine::stacked_lags(c, sampling, max_offset_px, image_grid);
+  engine::StackedCurves s = engine::stacked_term_curves(c, sampling, static_cast<int>(p.delta.size()), image_grid, lags, rc);
+  TelescopeTermCurves t{std::move(s.pair_v2), std::move(s.pair_v2_stderr), std::move(s.dc_v2), std::move(s.dc_v2_stderr),
+                        c.pinhole, image_grid, s.realisations};
+  return t;
+}
+
+}  // namespace
+
+Table<TelescopePathOptions> TelescopePathOptions::field_table() { return kPathFields; }
+
+void TelescopePathOptions::validate(const std::string& prefix) const {
+  if (delta_model != "auto" && delta_model != "per_telescope" && delta_model != "per_position")
+    throw InputError(prefix + "delta_model", "'" + delta_model + "' is not a model", "auto, per_telescope or per_position");
+  fields::check(field_table(), *this, prefix);
+}
+
+bool TelescopePathOptions::per_telescope(const Array& array, const std::vector<int>& telescopes) const {
+  if (delta_model == "per_position") return false;
+  const bool available = has_light_paths(array, telescopes);
+  if (delta_model == "per_telescope" && !available)
+    throw InputError("delta_model", "per_telescope needs light paths, which " + array.name + " does not give for these stations",
+                     "light_path_beam_diameter_m and every station's delay_line_fixed_offset_m in the array, or per_position");
+  return available;
+}
+
+int TelescopeDeltas::out_of_range() const {
+  int n = 0;
+  for (const auto& s : snapshots) n += s.delays.in_range ? 0 : 1;
+  return n;
+}
+
+TelescopeDeltas telescope_deltas(const AssignOptions& options, const std::vector<Condition>& envelope,
+                                 const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
+                                 long max_offset_px, int image_grid, const EvaluateControl& control) {
+  const auto t0 = std::chrono::steady_clock::now();
+  TelescopeDeltas d;
+  d.options = options.paths;
+  d.enabled = options.paths.per_telescope(options.array, options.telescopes);
+  if (!d.enabled) return d;
+  d.max_offset_px = max_offset_px;
+  d.pupil_px = sampling.pupil_px;
+  const std::vector<double> hours = observable_hour_angles(options.array, options.target);
+  // One PoP setting for the night, as an observer (and ASPRO2) would choose it.
+  const std::vector<int> pops = best_pops(options.array, options.telescopes, hours, options.target.declination_deg);
+  for (double h : hours)
+    for (double lambda : options.target.wavelengths_um) d.snapshots.push_back(path_snapshot(options, pops, h, lambda));
+  const std::size_t runs = d.snapshots.size() * (envelope.size() + calibrator_envelope.size());
+  engine::RunControl rc;
+  rc.cancel = control.cancel;
+  rc.communicator = control.communicator;
+  auto simulate = [&](const std::vector<Condition>& conditions, std::vector<std::vector<TelescopeTermCurves>>& out) {
+    for (const Condition& c : conditions) {
+      out.emplace_back();
+      for (const auto& snapshot : d.snapshots) {
+        const std::string stage = "telescope deltas " + std::to_string(d.engine_runs + 1) + "/" + std::to_string(runs);
+        if (control.progress) rc.progress = [&](long done, long total) { control.progress(stage, done, total); };
+        out.back().push_back(stacked(c, snapshot, sampling, max_offset_px, image_grid, rc));
+        ++d.engine_runs;
+      }
+    }
+  };
+  simulate(envelope, d.target);
+  simulate(calibrator_envelope, d.calibrator);
+  d.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return d;
+}
+
+namespace assign {
+
+TelescopeLeaks::TelescopeLeaks(const Layout& layout, const TelescopeDeltas& deltas) : deltas_(deltas) {
+  n_ = layout.beam_count();
+  const std::vector<int> px = positions_in_pixels(layout, deltas.pupil_px);
+  for (const auto& q : layout.baselines()) {
+    position_i_.push_back(q.beam_i);
+    position_j_.push_back(q.beam_j);
+    frequency_.push_back(layout.to_beam_diameters(q.separation_in_steps));
+    offset_px_.push_back(px[q.beam_j] - px[q.beam_i]);
+  }
+  pairs_ = static_cast<int>(offset_px_.size());
+  if (2 * *std::max_element(offset_px_.begin(), offset_px_.end()) > deltas.max_offset_px)
+    throw InputError("layout", "is longer than the telescope deltas were simulated for", "a layout within their offsets");
+  const std::size_t p2 = static_cast<std::size_t>(pairs_) * pairs_;
+  auto lay_out = [&](const TelescopeTermCurves& c) {
+    std::vector<double> t(static_cast<std::size_t>(pairs_) * p2);
+    auto at = [&](int pair, long offset) { return engine::curve_at(c.pair_v2[pair], offset, c.periodic, c.image_grid); };
+    for (int pair = 0; pair < pairs_; ++pair)
+      for (int b = 0; b < pairs_; ++b)
+        for (int p = 0; p < pairs_; ++p) {
+          const long f = offset_px_[b], g = offset_px_[p];
+          // LeakMatrix::weight's sum, in its order: (own or baseline term) + mirrored term.
+          t[pair * p2 + static_cast<std::size_t>(b) * pairs_ + p] = (b == p ? at(pair, 0) : at(pair, f - g)) + at(pair, f + g);
+        }
+    return t;
+  };
+  for (const auto& per_snapshot : deltas.target)
+    for (const auto& c : per_snapshot) target_.push_back(lay_out(c));
+  for (const auto& per_snapshot : deltas.calibrator)
+    for (const auto& c : per_snapshot) calibrator_.push_back(lay_out(c));
+}
+
+const TelescopeTermCurves& TelescopeLeaks::curves(int c, int s, bool calibrator) const {
+  return (calibrator && !shared() ? deltas_.calibrator : deltas_.target)[static_cast<std::size_t>(c)][static_cast<std::size_t>(s)];
+}
+
+const std::vector<double>& TelescopeLeaks::table(int c, int s, bool calibrator) const {
+  const std::size_t k = static_cast<std::size_t>(c) * deltas_.snapshots.size() + static_cast<std::size_t>(s);
+  return calibrator && !shared() ? calibrator_[k] : target_[k];
+}
+
+int TelescopeLeaks::pair_of(const std::vector<int>& order, int p) const {
+  const int a = order[position_i_[p]], z = order[position_j_[p]];
+  return combination::Combiner::pair_index(std::min(a, z), std::max(a, z), n_);
+}
+
+void TelescopeLeaks::gather(int c, int s, bool calibrator, const std::vector<int>& order, DenseLeaks& out) const {
+  const std::vector<double>& t = table(c, s, calibrator);
+  const TelescopeTermCurves& curve = curves(c, s, calibrator);
+  const std::size_t p2 = static_cast<std::size_t>(pairs_) * pairs_;
+  out.pairs = pairs_;
+  out.weight.resize(p2);
+  out.dc.resize(static_cast<std::size_t>(pairs_));
+  for (int p = 0; p < pairs_; ++p) {
+    const double* column = t.data() + static_cast<std::size_t>(pair_of(order, p)) * p2 + p;
+    for (int b = 0; b < pairs_; ++b) out.weight[static_cast<std::size_t>(b) * pairs_ + p] = column[static_cast<std::size_t>(b) * pairs_];
+  }
+  for (int b = 0; b < pairs_; ++b) out.dc[b] = engine::curve_at(curve.dc_v2, offset_px_[b], curve.periodic, curve.image_grid);
+}
+
+LeakMatrix TelescopeLeaks::matrix(int c, int s, bool calibrator, const std::vector<int>& order) const {
+  const TelescopeTermCurves& k = curves(c, s, calibrator);
+  auto at = [&](const std::vector<double>& curve, long offset) { return engine::curve_at(curve, offset, k.periodic, k.image_grid); };
+  LeakMatrix m;
+  m.beams = n_, m.pairs = pairs_;
+  m.position_i = position_i_, m.position_j = position_j_, m.spatial_frequency = frequency_;
+  const std::size_t p = static_cast<std::size_t>(pairs_);
+  m.baseline_term.assign(p, std::vector<double>(p, 0.0));
+  m.mirrored_term = m.term_variance_baseline = m.term_variance_mirrored = m.baseline_term;
+  for (int b = 0; b < pairs_; ++b) {
+    const long f = offset_px_[b];
+    const int own = pair_of(order, b);
+    m.own.push_back(at(k.pair_v2[own], 0));
+    m.own_stderr.push_back(at(k.pair_v2_stderr[own], 0));
+    m.dc.push_back(at(k.dc_v2, f));
+    m.dc_stderr.push_back(at(k.dc_v2_stderr, f));
+    for (int q = 0; q < pairs_; ++q) {
+      const int t = pair_of(order, q);
+      const long g = offset_px_[q];
+      if (q != b) {
+        m.baseline_term[b][q] = at(k.pair_v2[t], f - g);
+        m.term_variance_baseline[b][q] = std::pow(at(k.pair_v2_stderr[t], f - g), 2);
+      }
+      m.mirrored_term[b][q] = at(k.pair_v2[t], f + g);
+      m.term_variance_mirrored[b][q] = std::pow(at(k.pair_v2_stderr[t], f + g), 2);
+    }
+  }
+  return m;
+}
+
+}  // namespace assign
+
+}  // namespace pupilxt

@@ -1,0 +1,158 @@
+// Per-telescope propagation (#22 item 2): the delay lines equalise the paths at every pointing,
+// a snapshot outside a delay line's range is flagged, each beam's delta is its telescope's and
+// changes over the night, and a layout and its mirror fed in reverse score the same.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "pupilxt/assign.hpp"
+#include "pupilxt/conditions.hpp"
+#include "pupilxt/io.hpp"
+#include "pupilxt/sky.hpp"
+
+using namespace pupilxt;
+
+namespace {
+
+// Four stations on a north-south-east Y, with light paths: fixed offsets, two PoPs each and 60 m
+// delay lines, 12.5 cm beams.
+Array light_path_array() {
+  Array a;
+  a.name = "test array with light paths";
+  a.latitude_deg = 34;
+  a.light_path_beam_diameter_m = 0.125;
+  a.stations = {{"A", 0, 0, 0}, {"B", 30, 40, 0}, {"C", -50, 60, 1}, {"D", 20, 110, -2}};
+  const double fixed[4] = {0, 12, 31, -5};
+  for (int k = 0; k < 4; ++k) {
+    a.stations[k].delay_line_fixed_offset_m = fixed[k];
+    a.stations[k].pop_optical_length_m = {0.0, 40.0};
+    a.stations[k].delay_line_max_throw_m = 60.0;
+  }
+  a.default_telescopes = {"A", "B", "C", "D"};
+  return a;
+}
+
+Sampling tiny() {
+  Sampling s;
+  s.pupil_px = 24;
+  s.realisations = 100;
+  s.bins = 4;
+  s.threads = 1;
+  return s;
+}
+
+AssignOptions observation(const Array& array, int hour_angles) {
+  AssignOptions o;
+  o.array = array;
+  o.telescopes = {0, 1, 2, 3};
+  o.target.model = TargetModel::uniform_disk;
+  o.target.diameter_mas = 1.5;
+  o.target.declination_deg = 20;
+  o.target.hour_angle_min_h = -2, o.target.hour_angle_max_h = 2, o.target.hour_angles = hour_angles;
+  o.target.wavelengths_um = {1.65};
+  o.top = 24;   // every one of the 4! assignments listed
+  o.threads = 1;
+  return o;
+}
+
+std::string key(const std::vector<int>& telescopes) {
+  std::string k;
+  for (int t : telescopes) k += std::to_string(t) + ",";
+  return k;
+}
+
+}  // namespace
+
+TEST_CASE("telescope delta: the throws equalise the paths; a pointing beyond the delay lines is flagged") {
+  const Array chara = resolve_array("chara", "--array");
+  const std::vector<int> six = chara.telescopes({}, "telescopes");
+  int flagged = 0;
+  for (double h = -6; h <= 6; h += 0.5) {
+    const DelaySolution d = delay_solution(chara, six, h, 30);
+    bool inside = true;
+    for (std::size_t k = 0; k < six.size(); ++k) {
+      // w_k + fixed_k + ... : the throw minus w plus the fixed path is one constant for every telescope.
+      CHECK(d.throw_m[k] - d.w_m[k] + d.fixed_m[k] == doctest::Approx(d.throw_m[0] - d.w_m[0] + d.fixed_m[0]).epsilon(1e-12));
+      const double max = *chara.stations[six[k]].delay_line_max_throw_m;
+      CHECK(d.within[k] == (d.throw_m[k] >= -1e-6 && d.throw_m[k] <= max + 1e-6));
+      inside = inside && d.within[k];
+      // The default PoPs of CHARA's file: every station's PoP optical length is then 0.
+      CHECK(d.fixed_m[k] == *chara.stations[six[k]].delay_line_fixed_offset_m);
+    }
+    CHECK(d.in_range == inside);
+    CHECK(d.in_range == (d.slack_m >= 0));
+    flagged += d.in_range ? 0 : 1;
+  }
+  // 330 m of baseline against 91 m of delay line with the default PoPs: much of the night is out of range.
+  CHECK(flagged > 0);
+  // The PoPs chosen for a night keep at least as many hour angles in range as the default ones.
+  const std::vector<double> night{-3, -2, -1, 0, 1, 2, 3};
+  const std::vector<int> pops = best_pops(chara, six, night, 30);
+  int chosen = 0, defaults = 0;
+  for (double h : night) {
+    chosen += delay_solution(chara, six, h, 30, pops).in_range ? 1 : 0;
+    defaults += delay_solution(chara, six, h, 30).in_range ? 1 : 0;
+  }
+  CHECK(chosen >= defaults);
+  CHECK(chosen > 0);
+}
+
+TEST_CASE("telescope delta: each beam's delta is its telescope's path over the legs, and changes over the night") {
+  const AssignOptions o = observation(light_path_array(), 3);
+  REQUIRE(o.paths.per_telescope(o.array, o.telescopes));
+  const TelescopeDeltas d = telescope_deltas(o, {}, {}, tiny(), 0, 0);   // no condition: the paths only
+  REQUIRE(d.snapshots.size() == 3);
+  CHECK(d.engine_runs == 0);
+  bool changes = false;
+  for (const auto& s : d.snapshots)
+    for (std::size_t k = 0; k < 4; ++k) {
+      CHECK(s.path_m[k] == doctest::Approx(o.paths.common_path_m + s.delays.fixed_m[k] + s.delays.throw_m[k]).epsilon(1e-12));
+      const double expected = propagation_delta(1.65, s.path_m[k], 0.125) +
+                              propagation_delta(1.65, o.paths.compressed_path_m, o.paths.compressed_beam_diameter_m);
+      CHECK(s.delta[k] == doctest::Approx(expected).epsilon(1e-12));
+      changes = changes || std::abs(s.delta[k] - d.snapshots[0].delta[k]) > 1e-6;
+    }
+  CHECK(changes);
+  // An array without light paths keeps the per-position deltas; asking for per_telescope is an error.
+  AssignOptions plain = o;
+  plain.array.light_path_beam_diameter_m = 0;
+  CHECK_FALSE(plain.paths.per_telescope(plain.array, plain.telescopes));
+  plain.paths.delta_model = "per_telescope";
+  CHECK_THROWS_AS((void)plain.paths.per_telescope(plain.array, plain.telescopes), InputError);
+  plain.paths.delta_model = "sideways";
+  CHECK_THROWS_AS(plain.paths.validate(), InputError);
+}
+
+TEST_CASE("telescope delta: a layout and its mirror fed in reverse score the same") {
+  // With per-position deltas they do not: the mirror puts each telescope on a position of other
+  // delta (#22: up to 41 % apart). Per telescope, every term is its two telescopes' wherever it
+  // sits, so the mirrored layout with the reversed assignment holds the same terms at the same
+  // separations: the scores agree within the Monte-Carlo error (here exactly: one set of curves).
+  const AssignOptions o = observation(light_path_array(), 2);
+  const Layout layout({0, 2, 7, 10}, Rational{1, 1});
+  const Layout mirror({0, 3, 8, 10}, Rational{1, 1});
+  Condition c = Condition::mroi_worst_case();
+  const long max_offset = 2 * 10 * tiny().pupil_px;
+  const TelescopeDeltas d = telescope_deltas(o, {c}, {}, tiny(), max_offset, 5000 + 10 * tiny().pupil_px);
+  CHECK(d.engine_runs == 2);
+  const AssignResult a = search_assignments(layout, d, o);
+  const AssignResult m = search_assignments(mirror, d, o);
+  REQUIRE(a.ranking.size() == 24);
+  REQUIRE(m.ranking.size() == 24);
+  std::map<std::string, Assignment> mirrored;
+  for (const auto& x : m.ranking) mirrored[key(x.telescope_of_position)] = x;
+  for (const auto& x : a.ranking) {
+    std::vector<int> reversed(x.telescope_of_position.rbegin(), x.telescope_of_position.rend());
+    const Assignment& y = mirrored.at(key(reversed));
+    CHECK(y.worst_error == doctest::Approx(x.worst_error).epsilon(1e-12));
+    CHECK(y.worst_relative_error == doctest::Approx(x.worst_relative_error).epsilon(1e-12));
+    CHECK(y.worst_bias_mas == doctest::Approx(x.worst_bias_mas).epsilon(1e-12));
+  }
+  CHECK(m.best.assignment.score == doctest::Approx(a.best.assignment.score).epsilon(1e-12));
+  // The detail repeats the search's arithmetic.
+  CHECK(a.best.assignment.worst_error == a.ranking.front().worst_error);
+  CHECK(a.per_telescope_delta);
+  CHECK(a.telescope_paths.size() == 2);
+}
