@@ -156,3 +156,30 @@ TEST_CASE("telescope delta: a layout and its mirror fed in reverse score the sam
   CHECK(a.per_telescope_delta);
   CHECK(a.telescope_paths.size() == 2);
 }
+
+TEST_CASE("telescope delta: the catalogue's light paths are their sources' (CHARA.xml, telescopes.chara, MROI.xml)") {
+  const Array chara = resolve_array("chara", "--array");
+  CHECK(chara.light_path_beam_diameter_m == 0.125);
+  const std::map<std::string, std::pair<int, double>> pops_and_throws{
+      {"S1", {1, 91.48}}, {"S2", {2, 91.54}}, {"E1", {1, 91.28}}, {"E2", {3, 91.32}}, {"W1", {3, 91.54}}, {"W2", {5, 91.32}}};
+  for (const auto& s : chara.stations) {
+    const int pop = pops_and_throws.at(s.name).first;
+    CHECK(s.default_pop == pop);
+    CHECK(s.delay_line_max_throw_m == pops_and_throws.at(s.name).second);
+    CHECK(s.pop_optical_length_m.at(static_cast<std::size_t>(pop - 1)) == 0.0);   // DEFPOP: the reference PoP
+  }
+  const Array mroi = resolve_array("mroi", "--array");
+  CHECK(mroi.light_path_beam_diameter_m == 0.095);
+  const std::map<std::string, double> fixed{{"W0", 0.0}, {"W1", 7.52}, {"W9", 200.32}, {"N9", 200.24}, {"S1", 8.56}, {"S9", 174.94}};
+  for (const auto& s : mroi.stations) {
+    CHECK(s.delay_line_max_throw_m == 380.0);
+    CHECK(s.pop_optical_length_m.empty());
+    if (fixed.count(s.name)) CHECK(*s.delay_line_fixed_offset_m == fixed.at(s.name));
+  }
+  // A default PoP the station does not have is an error naming it.
+  nlohmann::json doc = chara.to_json();
+  doc["stations"][0]["default_pop"] = 6;
+  CHECK_THROWS_WITH_AS((void)Array::from_json(doc, "chara"), doctest::Contains("default_pop"), InputError);
+  // Written back as read.
+  CHECK(Array::from_json(chara.to_json(), "chara").to_json() == chara.to_json());
+}
