@@ -370,13 +370,6 @@ AssignResult::Tie tie_from(const py::handle& state) {
   return {s[0].cast<long long>(), s[1].cast<std::string>()};
 }
 
-py::tuple assign_state(const AssignResult& r) {
-  return py::make_tuple(assign_options_state(r.options), r.layout, r.layout_name, r.condition_labels,
-                        r.calibrator_conditions_differ, r.hour_angles_h, r.method, r.permutations, r.scored,
-                        list_of(r.ranking, assignment_state), detail_state(r.best), detail_state(r.worst),
-                        tie_state(r.best_tie), tie_state(r.worst_tie), list_of(r.evaluations, evaluation_state),
-                        py::make_tuple(r.search_seconds, r.evaluation_seconds), telescope_paths_state(r));
-}
 // Per-telescope propagation's part of an AssignResult (#22): its options, the snapshots' delay
 // lines and deltas, the envelope and sampling asked for.
 py::tuple path_snapshot_state(const TelescopePathSnapshot& p) {
@@ -396,13 +389,9 @@ TelescopePathSnapshot path_snapshot_from(const py::tuple& state) {
   return p;
 }
 py::tuple telescope_paths_state(const AssignResult& r) {
-  nlohmann::json envelope = nlohmann::json::array(), calibrator = nlohmann::json::array();
-  const int n = r.layout.beam_count();
-  for (const auto& c : r.envelope) envelope.push_back(c.to_json(n));
-  for (const auto& c : r.calibrator_envelope) calibrator.push_back(c.to_json(n));
   return py::make_tuple(fields::write(TelescopePathOptions::field_table(), r.options.paths).dump(), r.per_telescope_delta,
-                        list_of(r.telescope_paths, path_snapshot_state), r.delta_engine_runs, r.delta_seconds,
-                        envelope.dump(), calibrator.dump(), r.sampling.to_json().dump());
+                        list_of(r.telescope_paths, path_snapshot_state), r.delta_engine_runs, r.delta_seconds, r.envelope,
+                        r.calibrator_envelope, r.sampling);
 }
 void set_telescope_paths(AssignResult& r, const py::handle& state) {
   const py::tuple s = fields(state, 8, "AssignResult telescope paths");
@@ -413,16 +402,20 @@ void set_telescope_paths(AssignResult& r, const py::handle& state) {
   r.telescope_paths = vector_of<TelescopePathSnapshot>(s[2], path_snapshot_from);
   r.delta_engine_runs = s[3].cast<long>();
   r.delta_seconds = s[4].cast<double>();
-  for (const auto& c : nlohmann::json::parse(s[5].cast<std::string>())) r.envelope.push_back(Condition::from_json(c, "envelope"));
-  for (const auto& c : nlohmann::json::parse(s[6].cast<std::string>()))
-    r.calibrator_envelope.push_back(Condition::from_json(c, "calibrator_envelope"));
-  for (const auto& [key, value] : nlohmann::json::parse(s[7].cast<std::string>()).items())
-    r.sampling.set_from_json(key, value, "sampling");
+  r.envelope = s[5].cast<std::vector<Condition>>();
+  r.calibrator_envelope = s[6].cast<std::vector<Condition>>();
+  r.sampling = s[7].cast<Sampling>();
 }
 
+py::tuple assign_state(const AssignResult& r) {
+  return py::make_tuple(assign_options_state(r.options), r.layout, r.layout_name, r.condition_labels,
+                        r.calibrator_conditions_differ, r.hour_angles_h, r.method, r.permutations, r.scored,
+                        list_of(r.ranking, assignment_state), detail_state(r.best), detail_state(r.worst),
+                        tie_state(r.best_tie), tie_state(r.worst_tie), list_of(r.evaluations, evaluation_state),
+                        py::make_tuple(r.search_seconds, r.evaluation_seconds), telescope_paths_state(r));
+}
 AssignResult assign_from(const py::tuple& state) {
-  // 16 fields: a state written before per-telescope propagation (read with per-position deltas).
-  const py::tuple s = fields(state, state.size() == 16 ? 16 : 17, "AssignResult");
+  const py::tuple s = fields(state, 17, "AssignResult");
   AssignResult r;
   r.options = assign_options_from(s[0]);
   r.layout = s[1].cast<Layout>();
@@ -442,7 +435,7 @@ AssignResult assign_from(const py::tuple& state) {
   const py::tuple t = fields(s[15], 2, "AssignResult timing");
   r.search_seconds = t[0].cast<double>();
   r.evaluation_seconds = t[1].cast<double>();
-  if (s.size() == 17) set_telescope_paths(r, s[16]);
+  set_telescope_paths(r, s[16]);
   return r;
 }
 
