@@ -190,10 +190,14 @@ def test_assign_matches_cli(tmp_path):
     assert result.best_worst_error == cli["best"]["worst_error"] <= result.worst_worst_error
     np.testing.assert_array_equal(result.hour_angles_h, cli["hour_angles_h"])
     assert "S1" in result.brief_report()
-    # The best assignment through calibrate gives the search's figures (no new simulation).
-    again = pupilxt.calibrate(result.evaluations[0], "chara", TARGET, telescopes=result.best_telescopes)
-    assert again["worst_error"] == cli["best"]["worst_error"]
-    assert again["snapshots"] == cli["best"]["snapshots"]
+    # CHARA gives light paths: each beam's delta is its telescope's (#22). calibrate() is the
+    # per-position model of the evaluation: through it the best per-position assignment gives the
+    # search's figures (no new simulation).
+    assert mine["telescope_paths"]["model"] == "per_telescope"
+    plain = cli_json(tmp_path, "assign", "--layout", "chara-mirc-x", "--delta-model", "per_position", *OBSERVATION, *TINY)
+    again = pupilxt.calibrate(result.evaluations[0], "chara", TARGET, telescopes=plain["best"]["telescopes"])
+    assert again["worst_error"] == plain["best"]["worst_error"]
+    assert again["snapshots"] == plain["best"]["snapshots"]
 
 
 @needs_binary
