@@ -22,9 +22,10 @@ std::string positions_text(const Layout& l) {
 }
 
 // What the ranking orders by (rank.cpp's `better`): the value (and, ranking by closure phase, the
-// worst delta V^2 next), then the length, then the marks.
+// worst delta V^2 next), then the next-worst baseline's delta V^2, the length, the marks.
 std::pair<double, double> ranking_value(const RankResult& r, const CandidateSummary& c) {
   if (r.options.assignment) return {c.assignment_score, 0.0};
+  if (r.options.rank_by_total_error && !c.noise.empty()) return {c.noise.front().worst_total_error, 0.0};
   switch (r.options.metric) {
     case RankMetric::closure_phase: return {c.worst_closure_phase_bias_deg, c.worst_delta_v2};
     case RankMetric::both: return {c.pareto_layer, c.worst_delta_v2};
@@ -34,6 +35,7 @@ std::pair<double, double> ranking_value(const RankResult& r, const CandidateSumm
 
 const char* value_name_of(const RankResult& r) {
   if (r.options.assignment) return "best_assignment_score";
+  if (r.options.rank_by_total_error) return "worst_total_error";
   switch (r.options.metric) {
     case RankMetric::closure_phase: return "worst_closure_phase_bias_deg";
     case RankMetric::both: return "pareto_layer";
@@ -59,6 +61,7 @@ std::vector<nlohmann::json> rank_ties(const RankResult& r) {
       const CandidateSummary& next = r.all[i + 1];
       decided_by = ranking_value(r, next).first != value.first    ? value_name
                    : ranking_value(r, next).second != value.second ? "worst_delta_v2"
+                   : next.next_worst_delta_v2 != r.all[i].next_worst_delta_v2 ? "next_worst_baseline"
                    : next.layout.length_in_beam_diameters() != r.all[i].layout.length_in_beam_diameters() ? "length"
                                                                                                       : "marks";
     }
