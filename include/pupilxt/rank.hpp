@@ -140,6 +140,7 @@ struct CandidateSummary {
   bool verified = false;
   // With RankOptions::detector: at its magnitude first, then at each of RankOptions::magnitudes.
   std::vector<CandidateNoise> noise;
+  double next_worst_delta_v2 = 0;         // the tie-break: the second-largest baseline delta V^2 (-inf: one baseline)
 };
 
 struct RankResult {

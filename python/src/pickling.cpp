@@ -440,15 +440,52 @@ AssignResult::Tie tie_from(const py::handle& state) {
   return {s[0].cast<long long>(), s[1].cast<std::string>()};
 }
 
+// Per-telescope propagation's part of an AssignResult (#22): its options, the snapshots' delay
+// lines and deltas, the envelope and sampling asked for.
+py::tuple path_snapshot_state(const TelescopePathSnapshot& p) {
+  std::vector<int> within(p.delays.within.begin(), p.delays.within.end());
+  return py::make_tuple(p.hour_angle_h, p.wavelength_um, p.delays.w_m, p.delays.fixed_m, p.delays.throw_m, p.delays.pop,
+                        within, p.delays.in_range, p.delays.slack_m, p.path_m, p.delta);
+}
+TelescopePathSnapshot path_snapshot_from(const py::tuple& state) {
+  const py::tuple s = fields(state, 11, "TelescopePathSnapshot");
+  TelescopePathSnapshot p;
+  p.hour_angle_h = s[0].cast<double>(), p.wavelength_um = s[1].cast<double>();
+  p.delays.w_m = s[2].cast<std::vector<double>>(), p.delays.fixed_m = s[3].cast<std::vector<double>>();
+  p.delays.throw_m = s[4].cast<std::vector<double>>(), p.delays.pop = s[5].cast<std::vector<int>>();
+  for (int w : s[6].cast<std::vector<int>>()) p.delays.within.push_back(w != 0);
+  p.delays.in_range = s[7].cast<bool>(), p.delays.slack_m = s[8].cast<double>();
+  p.path_m = s[9].cast<std::vector<double>>(), p.delta = s[10].cast<std::vector<double>>();
+  return p;
+}
+py::tuple telescope_paths_state(const AssignResult& r) {
+  return py::make_tuple(fields::write(TelescopePathOptions::field_table(), r.options.paths).dump(), r.per_telescope_delta,
+                        list_of(r.telescope_paths, path_snapshot_state), r.delta_engine_runs, r.delta_seconds, r.envelope,
+                        r.calibrator_envelope, r.sampling);
+}
+void set_telescope_paths(AssignResult& r, const py::handle& state) {
+  const py::tuple s = fields(state, 8, "AssignResult telescope paths");
+  const nlohmann::json options = nlohmann::json::parse(s[0].cast<std::string>());
+  for (const Field<TelescopePathOptions>& f : TelescopePathOptions::field_table())
+    if (options.contains(f.key)) fields::read(f, r.options.paths, options.at(f.key), f.key);
+  r.per_telescope_delta = s[1].cast<bool>();
+  r.telescope_paths = vector_of<TelescopePathSnapshot>(s[2], path_snapshot_from);
+  r.delta_engine_runs = s[3].cast<long>();
+  r.delta_seconds = s[4].cast<double>();
+  r.envelope = s[5].cast<std::vector<Condition>>();
+  r.calibrator_envelope = s[6].cast<std::vector<Condition>>();
+  r.sampling = s[7].cast<Sampling>();
+}
+
 py::tuple assign_state(const AssignResult& r) {
   return py::make_tuple(assign_options_state(r.options), r.layout, r.layout_name, r.condition_labels,
                         r.calibrator_conditions_differ, r.hour_angles_h, r.method, r.permutations, r.scored,
                         list_of(r.ranking, assignment_state), detail_state(r.best), detail_state(r.worst),
                         tie_state(r.best_tie), tie_state(r.worst_tie), list_of(r.evaluations, evaluation_state),
-                        py::make_tuple(r.search_seconds, r.evaluation_seconds));
+                        py::make_tuple(r.search_seconds, r.evaluation_seconds), telescope_paths_state(r));
 }
 AssignResult assign_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 16, "AssignResult");
+  const py::tuple s = fields(state, 17, "AssignResult");
   AssignResult r;
   r.options = assign_options_from(s[0]);
   r.layout = s[1].cast<Layout>();
@@ -468,6 +505,7 @@ AssignResult assign_from(const py::tuple& state) {
   const py::tuple t = fields(s[15], 2, "AssignResult timing");
   r.search_seconds = t[0].cast<double>();
   r.evaluation_seconds = t[1].cast<double>();
+  set_telescope_paths(r, s[16]);
   return r;
 }
 
@@ -563,14 +601,17 @@ RankedLayout ranked_from(const py::tuple& state) {
 }
 
 py::tuple summary_state(const CandidateSummary& c) {
-  py::list noise;  // with a detector (states written before it have 7 fields, before the closure metric 8)
+  py::list noise;  // with a detector (states written before it have 7 fields, before the closure metric 8,
+                   // before the next-worst tie-break 11)
   for (const CandidateNoise& n : c.noise)
     noise.append(py::make_tuple(n.magnitude, n.worst_total_error, n.worst_sigma_v2, n.worst_beam_i, n.worst_beam_j));
   return py::make_tuple(c.layout, c.worst_delta_v2, c.assignment_score, c.worst_beam_i, c.worst_beam_j, c.rank, c.verified,
-                        noise, c.worst_closure_phase_bias_deg, c.worst_triangle, c.pareto_layer);
+                        noise, c.worst_closure_phase_bias_deg, c.worst_triangle, c.pareto_layer, c.next_worst_delta_v2);
 }
+// A state written before the next-worst tie-break (7, 8 or 11 fields) reads with next_worst_delta_v2 = 0.
 CandidateSummary summary_from(const py::tuple& state) {
-  const py::tuple s = fields(state, state.size() <= 8 ? state.size() : 11, "CandidateSummary");
+  const std::size_t size = state.size();
+  const py::tuple s = fields(state, size <= 8 || size == 11 ? size : 12, "CandidateSummary");
   if (s.size() < 7) throw py::value_error("pickle: damaged CandidateSummary state (a field count differs)");
   CandidateSummary c;
   c.layout = s[0].cast<Layout>();
@@ -585,11 +626,12 @@ CandidateSummary summary_from(const py::tuple& state) {
       const py::tuple n = fields(item, 5, "CandidateNoise");
       c.noise.push_back({n[0].cast<double>(), n[1].cast<double>(), n[2].cast<double>(), n[3].cast<int>(), n[4].cast<int>()});
     }
-  if (s.size() == 11) {
+  if (s.size() >= 11) {
     c.worst_closure_phase_bias_deg = s[8].cast<double>();
     c.worst_triangle = s[9].cast<std::array<int, 3>>();
     c.pareto_layer = s[10].cast<int>();
   }
+  if (s.size() == 12) c.next_worst_delta_v2 = s[11].cast<double>();
   return c;
 }
 

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <tuple>
@@ -99,13 +101,16 @@ Candidates given_candidates(const RankOptions& o) {
 
 std::int64_t length_px(const Layout& l, int pupil_px) { return positions_in_pixels(l, pupil_px).back(); }
 
-// A candidate's ranking value and what breaks its ties before the length: (score, 0) for delta V^2
-// and assignments; (worst |closure-phase bias|, worst delta V^2); (Pareto layer, worst delta V^2).
+// A candidate's ranking value and what breaks its ties before the next-worst baseline: (score, 0)
+// for delta V^2, the total error and assignments; (worst |closure-phase bias|, worst delta V^2);
+// (Pareto layer, worst delta V^2).
 using RankKey = std::pair<double, double>;
 
-// Best first: the key, then the shorter layout, then the marks.
-bool better(const RankKey& a_worst, const Layout& a, const RankKey& b_worst, const Layout& b) {
+// Best first: the key, then the next-worst baseline's delta V^2, then the shorter layout, then the marks.
+bool better(const RankKey& a_worst, double a_next, const Layout& a, const RankKey& b_worst, double b_next,
+            const Layout& b) {
   if (a_worst != b_worst) return a_worst < b_worst;
+  if (a_next != b_next) return a_next < b_next;
   if (a.length_in_beam_diameters() != b.length_in_beam_diameters())
     return a.length_in_beam_diameters() < b.length_in_beam_diameters();
   return a.positions_in_beam_diameters() < b.positions_in_beam_diameters();
@@ -246,13 +251,24 @@ void open_cache_folder(const std::string& folder, const cluster::Communicator& p
   create_folders(folder, "cache folder");
 }
 
-// Indices of the candidates, best first by `worst` (ties: shorter, then by marks).
-std::vector<int> ranked_order(const std::vector<RankKey>& worst, const std::vector<Layout>& layouts) {
+// Indices of the candidates, best first by `worst` (ties: the next-worst baseline, shorter, then by marks).
+std::vector<int> ranked_order(const std::vector<RankKey>& worst, const std::vector<double>& next,
+                              const std::vector<Layout>& layouts) {
   std::vector<int> order(worst.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return better(worst[a], layouts[a], worst[b], layouts[b]); });
+                   [&](int a, int b) { return better(worst[a], next[a], layouts[a], worst[b], next[b], layouts[b]); });
   return order;
+}
+
+// The second-largest point-source delta V^2 over the baselines (each at its worst condition);
+// -inf with one baseline, so that it never decides.
+double next_worst_delta_v2(const LayoutEvaluation& e) {
+  std::vector<double> v;
+  for (const auto& b : e.baselines) v.push_back(b.delta_v2);
+  if (v.size() < 2) return -std::numeric_limits<double>::infinity();
+  std::partial_sort(v.begin(), v.begin() + 2, v.end(), std::greater<>());
+  return v[1];
 }
 
 // The full evaluation of one candidate with independent realisations (seed + 1) on the same grids;
@@ -273,18 +289,22 @@ LayoutEvaluation verify_candidate(const Layout& layout, const RankOptions& o, co
   return evaluate_layout(layout, o.envelope, options, c);
 }
 
-// The best assignment of a screened or verified evaluation (docs/assign.md).
-AssignResult best_assignment(const LayoutEvaluation& e, const AssignOptions& options, int top) {
-  std::vector<LeakMatrix> leaks;
-  for (const auto& c : e.per_condition) leaks.push_back(LeakMatrix::from(c));
+// The best assignment of a screened or verified evaluation (docs/assign.md); with per-telescope
+// propagation (deltas.enabled) its V^2 scored from the telescopes' curves instead of its leaks.
+AssignResult best_assignment(const LayoutEvaluation& e, const TelescopeDeltas& deltas, const AssignOptions& options,
+                             int top) {
   AssignOptions o = options;
   o.top = top;
+  std::vector<LeakMatrix> leaks;
+  for (const auto& c : e.per_condition) leaks.push_back(LeakMatrix::from(c));
+  if (deltas.enabled) return search_assignments(e.layout, deltas, o, nullptr, leaks);   // its closure phases per position
   return search_assignments(e.layout, leaks, {}, o);
 }
 
 struct Screened {
   LayoutEvaluation::Worst worst;
   double score;   // the ranking value: the best assignment's score, the worst total error or delta V^2
+  double next;    // the tie-break: the next-worst baseline's delta V^2
   double closure = 0;                    // the worst |closure-phase bias|, deg (closure metrics)
   std::array<int, 3> triangle{0, 0, 0};  // its triangle
 };
@@ -309,27 +329,29 @@ std::vector<RankKey> rank_keys(RankMetric metric, const std::vector<double>& sco
 }
 
 // The ranking value of an evaluation (`noise` its rank::candidate_noise).
-double ranking_score(const LayoutEvaluation& e, const std::vector<CandidateNoise>& noise, const RankOptions& o) {
-  if (o.assignment) return best_assignment(e, *o.assignment, 1).best.assignment.score;
+double ranking_score(const LayoutEvaluation& e, const std::vector<CandidateNoise>& noise, const RankOptions& o,
+                     const TelescopeDeltas& deltas) {
+  if (o.assignment) return best_assignment(e, deltas, *o.assignment, 1).best.assignment.score;
   return o.rank_by_total_error ? noise.front().worst_total_error : e.worst.delta_v2;
 }
 
 // The candidate with the smallest worst total error at scored magnitude k (ties as the ranking's).
-int magnitude_winner(const std::vector<std::vector<CandidateNoise>>& noise, std::size_t k, const std::vector<Layout>& layouts) {
+int magnitude_winner(const std::vector<std::vector<CandidateNoise>>& noise, std::size_t k, const std::vector<double>& next,
+                     const std::vector<Layout>& layouts) {
   std::vector<double> total;
   for (const auto& n : noise) total.push_back(n[k].worst_total_error);
-  return ranked_order(rank_keys(RankMetric::delta_v2, total, total, total), layouts).front();
+  return ranked_order(rank_keys(RankMetric::delta_v2, total, total, total), next, layouts).front();
 }
 
 // The candidates whose figures must be verified: the best `count` of `order`, and with a detector
 // the winner at each of its magnitudes (noise[i][k]: candidate i at scored magnitude k).
 std::vector<int> unverified_heads(const std::vector<int>& order, int count,
                                   const std::vector<std::vector<CandidateNoise>>& noise,
-                                  const std::vector<Layout>& layouts,
+                                  const std::vector<double>& next, const std::vector<Layout>& layouts,
                                   const std::vector<std::optional<LayoutEvaluation>>& verified) {
   std::vector<int> heads(order.begin(), order.begin() + count);
   const std::size_t magnitudes = noise.empty() ? 0 : noise[0].size();
-  for (std::size_t k = 1; k < magnitudes; ++k) heads.push_back(magnitude_winner(noise, k, layouts));
+  for (std::size_t k = 1; k < magnitudes; ++k) heads.push_back(magnitude_winner(noise, k, next, layouts));
   std::vector<int> pending;
   for (const int i : heads)
     if (!verified[i] && std::find(pending.begin(), pending.end(), i) == pending.end()) pending.push_back(i);
@@ -383,6 +405,14 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   // With an observation the per-term detail is needed for every candidate (its leaks).
   const bool observed = o.assignment.has_value();
   const bool closure = o.metric != RankMetric::delta_v2;  // the triangles' screening model too
+  // Per-telescope propagation (docs/assign.md): the telescopes' curves per snapshot, once for every
+  // candidate; each candidate's best assignment is scored from them, verified or not.
+  TelescopeDeltas deltas;
+  if (observed) {
+    AssignOptions a = *o.assignment;
+    if (a.telescopes.empty()) a.telescopes = a.array.telescopes({}, "telescopes");
+    deltas = telescope_deltas(a, o.envelope, {}, eval, 2 * longest, eval.image_grid, control);
+  }
   // With a detector, first each candidate's noise at every scored magnitude (its own pass: without
   // one the screening's records stay as small as they were).
   std::vector<std::vector<CandidateNoise>> noise(layouts.size());
@@ -396,12 +426,13 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
       cluster::or_single(control.communicator), layouts.size(), [&](std::size_t i) {
         const LayoutEvaluation e = screen_layout(layouts[i], r.curves, eval, observed, closure);
         const auto [bias, triangle] = worst_closure(e);
-        return Screened{e.worst, ranking_score(e, noise[i], o), bias, triangle};
+        return Screened{e.worst, ranking_score(e, noise[i], o, deltas), next_worst_delta_v2(e), bias, triangle};
       });
-  std::vector<double> worst, v2, closure_bias;
+  std::vector<double> worst, next, v2, closure_bias;
   std::vector<std::array<int, 3>> worst_triangle;
   for (const auto& s : screened) {
     worst.push_back(s.score);
+    next.push_back(s.next);
     v2.push_back(s.worst.delta_v2);
     closure_bias.push_back(s.closure);
     worst_triangle.push_back(s.triangle);
@@ -409,7 +440,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.screening_seconds = seconds_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
-  std::vector<int> order = ranked_order(rank_keys(o.metric, worst, v2, closure_bias), layouts);
+  std::vector<int> order = ranked_order(rank_keys(o.metric, worst, v2, closure_bias), next, layouts);
   std::vector<std::optional<LayoutEvaluation>> verified(layouts.size());
   // The ranking uses each candidate's best available value (verified, else screened). A verified
   // figure can be worse than the screened one (screening misses what the full simulation holds),
@@ -418,17 +449,18 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   // least one more, so it ends).
   const int to_verify = std::min<int>(o.verify, static_cast<int>(order.size()));
   for (int done = 0;;) {
-    const std::vector<int> pending = unverified_heads(order, to_verify, noise, layouts, verified);
+    const std::vector<int> pending = unverified_heads(order, to_verify, noise, next, layouts, verified);
     if (pending.empty()) break;
     for (const int i : pending) {
       verified[i] = verify_candidate(layouts[i], o, eval, control, "verifying " + std::to_string(++done) + "/" +
                                                                        std::to_string(std::max(done, to_verify)));
       noise[i] = rank::candidate_noise(*verified[i], o);
-      worst[i] = ranking_score(*verified[i], noise[i], o);
+      worst[i] = ranking_score(*verified[i], noise[i], o, deltas);
+      next[i] = next_worst_delta_v2(*verified[i]);
       v2[i] = verified[i]->worst.delta_v2;
       std::tie(closure_bias[i], worst_triangle[i]) = worst_closure(*verified[i]);
     }
-    order = ranked_order(rank_keys(o.metric, worst, v2, closure_bias), layouts);
+    order = ranked_order(rank_keys(o.metric, worst, v2, closure_bias), next, layouts);
   }
   const std::vector<int> layer = o.metric == RankMetric::both ? pareto_layers(v2, closure_bias) : std::vector<int>(layouts.size(), 0);
   r.verification_seconds = seconds_since(t1);
@@ -438,13 +470,13 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
     const int rank = static_cast<int>(k) + 1;
     const LayoutEvaluation::Worst& w = verified[i] ? verified[i]->worst : screened[i].worst;
     r.all.push_back({layouts[i], w.delta_v2, observed ? worst[i] : 0.0, closure_bias[i], worst_triangle[i], layer[i],
-                     w.beam_i, w.beam_j, rank, verified[i].has_value(), noise[i]});
+                     w.beam_i, w.beam_j, rank, verified[i].has_value(), noise[i], next[i]});
     if (static_cast<int>(k) >= o.top) continue;
     LayoutEvaluation e = verified[i] ? *verified[i] : screen_layout(layouts[i], r.curves, eval, true, closure);
     if (i < static_cast<int>(o.candidate_names.size())) e.name = o.candidate_names[i];
     RankedLayout ranked{std::move(e), screened[i].worst.delta_v2, screened[i].closure, rank, verified[i].has_value(),
                         std::nullopt, std::nullopt};
-    if (observed) ranked.assignment = best_assignment(ranked.evaluation, *o.assignment, o.assignment->top);
+    if (observed) ranked.assignment = best_assignment(ranked.evaluation, deltas, *o.assignment, o.assignment->top);
     if (o.detector) ranked.error = layout_error(ranked.evaluation, *o.detector);
     r.ranking.push_back(std::move(ranked));
   }
@@ -452,7 +484,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
   r.pareto_noise = rank::pareto_noise_front(r.all);
   std::vector<int> position(order.size());  // candidate -> its place in r.all
   for (std::size_t k = 0; k < order.size(); ++k) position[order[k]] = static_cast<int>(k);
-  for (std::size_t m = 1; m < rank::scored_magnitudes(o).size(); ++m) r.winners.push_back(position[magnitude_winner(noise, m, layouts)]);
+  for (std::size_t m = 1; m < rank::scored_magnitudes(o).size(); ++m) r.winners.push_back(position[magnitude_winner(noise, m, next, layouts)]);
   return r;
 }
 
