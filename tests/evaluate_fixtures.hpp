@@ -3,6 +3,7 @@
 #include <string>
 
 #include "pupilxt/evaluate.hpp"
+#include "pupilxt/rank.hpp"
 
 namespace pupilxt::testing {
 
@@ -23,6 +24,18 @@ inline Condition classical(bool pinhole) {
   c.beta = 2;
   c.pinhole = pinhole;
   return c;
+}
+
+// A small rank of the 4-beam search: 40 realisations of a 16-px pupil, the best `verify` verified,
+// three listed, no cache.
+inline RankOptions small_rank(int verify = 1) {
+  RankOptions o;
+  o.search.beams = 4;
+  o.sampling = small_options(40, 16);
+  o.verify = verify;
+  o.top = 3;
+  o.cache_directory = "";
+  return o;
 }
 
 }  // namespace pupilxt::testing

@@ -334,12 +334,7 @@ bool dominates(const CandidateSummary& a, const CandidateSummary& b) {
 }
 
 RankOptions closure_rank_options(RankMetric metric) {
-  RankOptions o;
-  o.search.beams = 4;
-  o.sampling = small_options(40, 16);
-  o.verify = 2;
-  o.top = 3;
-  o.cache_directory = "";
+  RankOptions o = small_rank(2);
   o.metric = metric;
   return o;
 }

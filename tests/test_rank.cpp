@@ -56,12 +56,7 @@ TEST_CASE("screening agrees with an independent full n-beam simulation within 15
 }
 
 TEST_CASE("rank: candidates from the search, beams never closer than beta, Pareto front shorter-is-worse") {
-  RankOptions o;
-  o.search.beams = 4;
-  o.sampling = small_options(40, 16);
-  o.verify = 1;
-  o.top = 3;
-  o.cache_directory = "";
+  RankOptions o = small_rank();
   const RankResult r = rank_layouts(o);
   REQUIRE(!r.all.empty());
   for (const auto& c : r.all) CHECK(c.layout.min_spacing_in_steps() >= 2);

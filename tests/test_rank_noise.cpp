@@ -17,16 +17,6 @@ using namespace pupilxt::testing;
 
 namespace {
 
-RankOptions small_rank() {
-  RankOptions o;
-  o.search.beams = 4;
-  o.sampling = small_options(40, 16);
-  o.verify = 1;
-  o.top = 3;
-  o.cache_directory = "";
-  return o;
-}
-
 // a no worse than b in length, worst delta V^2 and worst sigma, and better in one.
 bool dominates(const CandidateSummary& a, const CandidateSummary& b) {
   const double la = a.layout.length_in_beam_diameters(), lb = b.layout.length_in_beam_diameters();
