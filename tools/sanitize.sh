@@ -2,7 +2,7 @@
 # The sanitizer tree (issue #13): AddressSanitizer + UndefinedBehaviorSanitizer + LeakSanitizer
 # over the library, the command line and the tests; any report fails the run.
 #
-#   bash tools/sanitize.sh BUILD [--no-soak]
+#   bash tools/sanitize.sh BUILD [--no-soak | --build-only]
 #
 # Configures BUILD with clang, -DPUPILXT_SANITIZE=ON and -DPUPILXT_FUZZ=ON (no Python module, no
 # MPI): one tree serves the sanitizer run and the libFuzzer harnesses (tools/fuzz.sh BUILD S), so CI
@@ -14,18 +14,27 @@
 #   2. soak_evaluate --runs 100 --warmup 10 (LeakSanitizer over 100 evaluations in one process;
 #      the resident-memory limit is not applied here: ASan's quarantine of freed memory grows it
 #      by design, 87 MB -> 337 MB over 100 runs; the Release tree's soak_evaluate checks that).
+# --build-only stops after the build: CI builds this tree in the background at the lowest priority
+# while the Release tree builds and runs its tests, then calls this script again for the runs (its
+# build is then a no-op).
 # Every sanitizer aborts at its first report (abort_on_error, halt_on_error), so a report is a
 # non-zero exit and fails this script (a CLI test sees the child's abort as a wrong exit status).
 # Wall times of the build and each step are printed. On this 2-core machine, shared with other
 # builds (gcc, before the tree was shared with the harnesses): build 1865 s, tests 136 s, soak 5 s.
 set -euo pipefail
 if [[ $# -lt 1 ]]; then
-  echo "usage: tools/sanitize.sh BUILD [--no-soak]" >&2
+  echo "usage: tools/sanitize.sh BUILD [--no-soak | --build-only]" >&2
   exit 2
 fi
 build=$1
 soak=1
-[[ "${2:-}" == "--no-soak" ]] && soak=0
+build_only=0
+case "${2:-}" in
+  "") ;;
+  --no-soak) soak=0 ;;
+  --build-only) build_only=1 ;;
+  *) echo "usage: tools/sanitize.sh BUILD [--no-soak | --build-only]" >&2; exit 2 ;;
+esac
 cd "$(dirname "$0")/.."
 
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detect_stack_use_after_return=1
@@ -41,6 +50,7 @@ targets=(pupilxt pupilxt_tests pupilxt_fuzz)
 cmake --build "$build" -j2 --target "${targets[@]}"
 built=$(date +%s)
 echo "sanitize: build ${targets[*]}: $((built - start)) s"
+[[ $build_only == 1 ]] && exit 0
 
 # Two shards of the test cases side by side (by file order; most cases run one thread, so two
 # cores finish them in about half the time); each shard's output is printed when it ends, and a
