@@ -53,11 +53,11 @@ struct CheckResult {
   nlohmann::json to_json() const;
 };
 
-// Checks `layout` against options.limits (in options.grid_step steps). InputError from the
-// optimal-length search only.
-CheckResult check_layout(const Layout& layout, const CheckOptions& options);
-// The verb's front door: check_layout(options.layout, options). Nothing to steer: the Control is
-// taken for the verbs' one shape.
+// Checks `layout` against options.limits (in options.grid_step steps); the optimal-length search,
+// when there is one, runs under `control` (its Ctrl-C, processes and progress). InputError from that
+// search only.
+CheckResult check_layout(const Layout& layout, const CheckOptions& options, const Control& control = {});
+// The verb's front door: check_layout(options.layout, options, control).
 CheckResult run(const CheckOptions& options, const Control& control = {});
 
 }  // namespace pupilxt

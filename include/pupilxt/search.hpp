@@ -117,7 +117,9 @@ double estimated_search_seconds(int beams, const LayoutLimits& limits_in_steps);
 // The optimal length (grid steps) for options.beams beams under options' constraints; the listing
 // options (max_length, slack, limit) are ignored. Used by `pupilxt check`.
 std::int64_t optimal_length_in_steps(const SearchOptions& options);
-// The same from limits already in grid steps (as `check` holds them); threads 0 = all cores.
-std::int64_t optimal_length_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads = 0);
+// The same from limits already in grid steps (as `check` holds them); threads 0 = all cores; the
+// search runs under `control` (run(SearchOptions, Control): Ctrl-C, processes, progress).
+std::int64_t optimal_length_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads = 0,
+                                     const Control& control = {});
 
 }  // namespace pupilxt

@@ -22,12 +22,12 @@ const char* optimum_name(OptimumSearch optimum) {
   return "auto";
 }
 
-std::optional<std::int64_t> optimum_if_wanted(const CheckOptions& options, int beams) {
+std::optional<std::int64_t> optimum_if_wanted(const CheckOptions& options, int beams, const Control& control) {
   if (options.optimum == OptimumSearch::never) return std::nullopt;
   if (options.optimum == OptimumSearch::automatic &&
       estimated_search_seconds(beams, options.limits) > kAutomaticOptimumSeconds)
     return std::nullopt;
-  return optimal_length_in_steps(beams, options.limits, options.threads);
+  return optimal_length_in_steps(beams, options.limits, options.threads, control);
 }
 
 }  // namespace
@@ -38,9 +38,9 @@ nlohmann::json CheckOptions::to_json() const {
   return query;
 }
 
-CheckResult check_layout(const Layout& layout, const CheckOptions& options) {
+CheckResult check_layout(const Layout& layout, const CheckOptions& options, const Control& control) {
   CheckResult result{options.to_json(), layout, options.grid_step, options.limits,
-                     limit_violations(layout, options.limits), optimum_if_wanted(options, layout.beam_count())};
+                     limit_violations(layout, options.limits), optimum_if_wanted(options, layout.beam_count(), control)};
   result.query["positions"] = layout.positions_in_beam_diameters();
   return result;
 }
@@ -88,6 +88,6 @@ OptimumSearch optimum_search_of(const std::string& text, const std::string& fiel
   throw InputError(field, "'" + text + "' is not a choice", "auto, always, never");
 }
 
-CheckResult run(const CheckOptions& options, const Control&) { return check_layout(options.layout, options); }
+CheckResult run(const CheckOptions& options, const Control& control) { return check_layout(options.layout, options, control); }
 
 }  // namespace pupilxt

@@ -1,11 +1,12 @@
 // `pupilxt check`: is a proposed layout non-redundant, does it respect the spacing, baseline and
 // gap limits, and how far is it from the shortest layout under the same limits? The flags become
 // CheckOptions; the library's report goes to stdout and its JSON document to --json.
-#include <iostream>
 #include <memory>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/progress.hpp"
 #include "pupilxt/catalogue.hpp"
 #include "pupilxt/check.hpp"
 #include "pupilxt/io.hpp"
@@ -29,10 +30,14 @@ int run_check(const CheckArguments& arguments) {
   options.optimum = optimum_search_of(arguments.optimum);
   check_outputs({{"--layout", layout_file(arguments.layout).string()}}, {{"--json", arguments.json_path}});
   options.layout = resolve_layout(arguments.layout, options.grid_step, "--layout");
-  const CheckResult result = run(options);
-  std::cout << result.brief_report();
-  if (!arguments.json_path.empty()) write_json_atomically(arguments.json_path, result.to_json());
-  return result.satisfied() ? 0 : 1;
+  std::optional<CheckResult> result;  // a CheckResult holds its layout: none before the run
+  // The root alone checks (under mpirun the others do nothing), so its search is one process's.
+  const int status = run_verb({cluster::Communicator::single_process(), false, "", "", ""}, [&](const Control& control) { result.emplace(run(options, control)); },
+                              [&](OutputBatch& outputs) {
+                                if (!arguments.json_path.empty()) outputs.stage_json(arguments.json_path, result->to_json());
+                                return result->brief_report();
+                              });
+  return status != 0 ? status : result->satisfied() ? 0 : 1;
 }
 
 }  // namespace

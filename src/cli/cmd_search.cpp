@@ -1,15 +1,11 @@
 // `pupilxt search`: optimal and near-optimal non-redundant beam layouts under spacing, baseline
 // and gap constraints. The flags become SearchOptions; the library's table goes to stdout and its
 // JSON document to --json; progress on stderr only when it is a terminal.
-#include <chrono>
-#include <cstdio>
-#include <iostream>
 #include <memory>
-
-#include <unistd.h>
 
 #include "cli/commands.hpp"
 #include "cli/options.hpp"
+#include "cli/progress.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/search.hpp"
 
@@ -41,41 +37,18 @@ SearchOptions search_options(const SearchArguments& arguments) {
   return options;
 }
 
-// The search's progress line, rewritten in place on a terminal: the stage, nodes, nodes/s, time.
-Control search_control(const SearchArguments& arguments, const CommandContext& context) {
-  Control control;
-  control.communicator = &context.processes;
-  if (context.is_root() && !arguments.quiet && ::isatty(STDERR_FILENO)) {
-    const auto start = std::chrono::steady_clock::now();
-    control.progress = [start](const std::string& stage, long nodes, long) {
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::fprintf(stderr, "\r%s: %.3g nodes, %.3g nodes/s, %.0f s   ", stage.c_str(), static_cast<double>(nodes),
-                   seconds > 0 ? static_cast<double>(nodes) / seconds : 0.0, seconds);
-      std::fflush(stderr);
-    };
-  }
-  return control;
-}
-
-void run_search(const SearchArguments& arguments, const CommandContext& context) {
+int run_search(const SearchArguments& arguments, const CommandContext& context) {
   const SearchOptions options = search_options(arguments);
-  const Control control = search_control(arguments, context);
-  // The progress line is rewritten in place; wipe it before the table or an error message.
-  auto clear_progress = [&] {
-    if (control.progress) std::fprintf(stderr, "\r%78s\r", "");
-  };
   check_outputs({}, {{"--json", arguments.json_file}});
   SearchResult result;
-  try {
-    result = run(options, control);
-  } catch (...) {
-    clear_progress();
-    throw;
-  }
-  clear_progress();
-  if (!context.is_root()) return;  // the root alone writes
-  std::cout << result.brief_report();
-  if (!arguments.json_file.empty()) write_json_atomically(arguments.json_file, result.to_json());
+  VerbTail tail{context.processes, arguments.quiet, "", "", ""};
+  tail.progress_unit = "nodes";
+  tail.report_when_quiet = true;  // the listing is the result
+  return run_verb(tail, [&](const Control& control) { result = run(options, control); },
+                  [&](OutputBatch& outputs) {
+                    if (!arguments.json_file.empty()) outputs.stage_json(arguments.json_file, result.to_json());
+                    return result.brief_report();
+                  });
 }
 
 }  // namespace
@@ -100,8 +73,7 @@ void add_search_command(CLI::App& app, CommandContext& context) {
   command->add_flag("--quiet", arguments->quiet, "No progress on stderr");
   command->callback([arguments, &context, limit] {
     arguments->limit_given = limit->count() > 0;
-    run_search(*arguments, context);
-    context.exit_status = 0;
+    context.exit_status = run_search(*arguments, context);
   });
 }
 

@@ -29,7 +29,7 @@ void Progress::update(const std::string& stage, long done, long total, const cha
     stage_ = stage;
     start_ = now;
     first_done_ = -1;
-  } else if (done < total && now - last_ < std::chrono::milliseconds(200)) {
+  } else if ((total <= 0 || done < total) && now - last_ < std::chrono::milliseconds(200)) {
     return;
   }
   last_ = now;
@@ -42,7 +42,11 @@ void Progress::update(const std::string& stage, long done, long total, const cha
   bar.resize(width, ' ');
   const std::string label = stage.empty() ? "" : stage + " ";
   char line[256];
-  if (rate > 0 && done < total)
+  if (total <= 0)
+    std::snprintf(line, sizeof line, "\r%s%s%.3g %s, %.3g %s/s, %.0f s   ", stage.c_str(), stage.empty() ? "" : ": ",
+                  static_cast<double>(done), unit,
+                  rate, unit, elapsed);
+  else if (rate > 0 && done < total)
     std::snprintf(line, sizeof line, "\r[%s] %s%ld/%ld %s  %.0f/s  %.0f s left ", bar.c_str(), label.c_str(), done,
                   total, unit, rate, (total - done) / rate);
   else
@@ -98,7 +102,9 @@ int run_verb(const VerbTail& tail, const std::function<void(const Control& contr
   Progress progress(root && !tail.quiet && isatty(STDERR_FILENO));
   const auto run = [&](const std::atomic<bool>* cancel) {
     Control control;
-    control.progress = [&progress](const std::string& stage, long done, long total) { progress.update(stage, done, total); };
+    control.progress = [&progress, &tail](const std::string& stage, long done, long total) {
+      progress.update(stage, done, total, tail.progress_unit);
+    };
     control.cancel = cancel;
     control.communicator = &tail.processes;
     control.checkpoint_path = tail.checkpoint_path;
@@ -113,7 +119,7 @@ int run_verb(const VerbTail& tail, const std::function<void(const Control& contr
   OutputBatch outputs;   // all or none
   const std::string report = finish(outputs);
   outputs.commit();
-  if (!tail.quiet) std::cout << report;
+  if (!tail.quiet || tail.report_when_quiet) std::cout << report;
   return 0;
 }
 

@@ -14,7 +14,8 @@ namespace pupilxt::cli {
 class Progress {
  public:
   explicit Progress(bool enabled);
-  // One line redrawn in place: "[====   ] stage done/total unit rate time-left".
+  // One line redrawn in place: "[====   ] stage done/total unit rate time-left", or without a
+  // known total (total <= 0: the search's nodes) "stage: done unit, rate unit/s, time".
   void update(const std::string& stage, long done, long total, const char* unit = "realisations");
   void finish();
 
@@ -42,12 +43,13 @@ class InterruptGuard {
   void (*previous_term_)(int);
 };
 
-// The tail of every long verb (simulate, evaluate, rank, assign), said once: progress on stderr
-// (a terminal, the root, no --quiet), `work` run with the verb's Control (that progress, Ctrl-C /
-// SIGTERM as its cancel flag, the processes and the checkpoint), then on the root alone `finish`
-// stages every output into one batch, committed all or none, and returns the brief report,
-// printed unless quiet. The exit status: 0, or kInterrupted (after "pupilxt: interrupted;
-// <what_survives>" on the root) when the run was stopped.
+// The tail of every verb that computes (search, check, simulate, evaluate, rank, assign), said
+// once: progress on stderr (a terminal, the root, no --quiet), `work` run with the verb's Control
+// (that progress, Ctrl-C / SIGTERM as its cancel flag, the processes and the checkpoint), then on
+// the root alone `finish` stages every output into one batch, committed all or none, and returns
+// the brief report, printed unless quiet (or always, report_when_quiet: search's table). The exit
+// status: 0, or kInterrupted (after "pupilxt: interrupted; <what_survives>" on the root) when the
+// run was stopped.
 struct VerbTail {
   const cluster::Communicator& processes;
   bool quiet = false;
@@ -55,6 +57,8 @@ struct VerbTail {
   std::string checkpoint_files;  // what the path is followed by in the files it names (".c*": one per condition)
   // "" = said from the checkpoint: "nothing written", or "finished bins are in <path><files>".
   std::string what_survives;
+  const char* progress_unit = "realisations";
+  bool report_when_quiet = false;   // --quiet silences the progress only
 };
 int run_verb(const VerbTail& tail, const std::function<void(const Control& control)>& work,
              const std::function<std::string(OutputBatch& outputs)>& finish);

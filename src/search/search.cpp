@@ -433,8 +433,8 @@ double estimated_search_seconds(int beams, const LayoutLimits& limits_in_steps) 
   return estimated_search_seconds(options_in_steps(beams, limits_in_steps, 0));
 }
 
-std::int64_t optimal_length_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads) {
-  return optimal_length_in_steps(options_in_steps(beams, limits_in_steps, threads));
+std::int64_t optimal_length_in_steps(int beams, const LayoutLimits& limits_in_steps, int threads, const Control& control) {
+  return run(options_in_steps(beams, limits_in_steps, threads), control).optimal_length_in_steps;
 }
 
 SearchResult run(const SearchOptions& options, const Control& control) {
