@@ -3,6 +3,7 @@
 // beams and no atmosphere keep it fast.
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -240,6 +241,74 @@ TEST_CASE("image snapshot: PSF peak, Parseval over one period, symmetry, coarse 
   CHECK(coarse.at(400, 400) == doctest::Approx(peak).epsilon(1e-4));
   CHECK(coarse.at(401, 400) == doctest::Approx(psf.at(67, 64)).epsilon(1e-4));
   fs::remove_all(dir);
+}
+
+// |sum_b A_b(u, v)|^2 by the plain double DFT of the engine's fields, for the picture test below.
+double direct_psf(const engine::Engine& engine, const engine::Engine::Workspace& work, long u, long v) {
+  constexpr double kPi = 3.141592653589793;
+  const engine::EngineConfig& c = engine.config();
+  const int h = engine.field_half(), n = 2 * h + 1;
+  const double big_n = c.image_grid;
+  std::complex<double> total(0, 0);
+  for (std::size_t b = 0; b < c.beams.size(); ++b) {
+    const fft::cfloat* f = engine.field(work, static_cast<int>(b));
+    std::complex<double> a(0, 0);
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        a += std::complex<double>(f[static_cast<std::size_t>(y) * n + x]) *
+             std::polar(1.0, -2 * kPi * static_cast<double>(u * (x - h) + v * (y - h)) / big_n);
+    const double lz = c.stop ? 0.0 : c.beams[b].lambda_z;
+    const double phase = -2 * kPi * static_cast<double>(u * c.beams[b].position_px) / big_n -
+                         kPi * lz * (static_cast<double>(u * u + v * v) / (big_n * big_n));
+    total += a * std::polar(1.0, phase);
+  }
+  return std::norm(total);
+}
+
+TEST_CASE("image snapshot: the PSF is the combiner's own image, the one its pinhole integrates") {
+  // A propagated pair without a stop (the image-plane propagation phases apply) and a pinhole.
+  Condition condition;
+  condition.mode = BeamModel::classical;
+  condition.beta = kInfinity;
+  condition.delta = 0.5;
+  condition.pinhole = true;
+  condition.pinhole_radius = 10.5 * 24 / 129.0;
+  Sampling sampling;
+  sampling.pupil_px = 24;
+  sampling.propagation_grid = 256;
+  sampling.image_grid = 129;
+  const engine::EngineConfig c = engine::engine_config({0, 48}, condition, sampling, {64, {}});
+  const engine::Engine engine(c);
+  auto work = engine.make_workspace();
+  std::vector<double> mtf2(c.frequencies);
+  const double flux = engine.realise(1, 0, *work, mtf2.data());   // F = the flux inside the pinhole
+  std::vector<const fft::cfloat*> fields;
+  for (int j = 0; j < 2; ++j) fields.push_back(engine.field(*work, j));
+  const combination::Combiner& combiner = engine.combiner();
+  // On the pinhole's own square the picture summed over the disc is the estimator's F.
+  const int half = combiner.pinhole_half();
+  const std::vector<float> square = combiner.picture(fields, half, 1);
+  double inside = 0;
+  for (int v = -half; v <= half; ++v)
+    for (int u = -half; u <= half; ++u)
+      if (combination::inside_pinhole(u, v, c.pinhole_radius_px))
+        inside += square[static_cast<std::size_t>(v + half) * (2 * half + 1) + u + half];
+  CHECK(inside == doctest::Approx(flux).epsilon(1e-6));
+  // Any step: every sampled pixel is the plain double DFT's, to single-precision rounding.
+  for (int step : {1, 2, 5}) {
+    CAPTURE(step);
+    const int h = 30, side = 2 * h + 1;
+    const std::vector<float> p = combiner.picture(fields, h, step);
+    double peak = 0, worst = 0;
+    for (int j = 0; j < side; j += 3)
+      for (int i = 0; i < side; i += 3) {
+        const double direct = direct_psf(engine, *work, static_cast<long>(step) * (i - h), static_cast<long>(step) * (j - h));
+        peak = std::max(peak, direct);
+        worst = std::max(worst, std::abs(direct - p[static_cast<std::size_t>(j) * side + i]));
+      }
+    CHECK(peak > 0);
+    CHECK(worst < 2e-6 * peak);
+  }
 }
 
 TEST_CASE("fits: MTF curve as a 1-D image") {

@@ -20,7 +20,8 @@ TEST_CASE("screening equals the full evaluation exactly where both are determini
   const Layout layout = layout_of("0,3,9,11,16");
   const Sampling o = small_options();
   const auto full = evaluate_layout(layout, {classical(true)}, o);
-  const ScreeningCurves curves = screening_curves(classical(true), o, {5, full.per_condition[0].image_grid, 2 * 16 * 24, ""});
+  const ScreeningCurves curves = screening_curves(classical(true), o, {5, 2 * 16 * 24, ""});
+  CHECK(curves.image_grid == full.per_condition[0].image_grid);  // the lowering's 5000 + L d, one rule
   const auto screened = screen_layout(layout, {curves}, o);
   REQUIRE(screened.baselines.size() == full.baselines.size());
   for (std::size_t b = 0; b < full.baselines.size(); ++b) {
@@ -38,7 +39,7 @@ TEST_CASE("screening agrees with an independent full n-beam simulation within 15
     c.pinhole = pinhole;
     Sampling o = small_options(400, 24);
     o.image_grid = 1536;  // lambda/d = 64 image px: a small pinhole grid, no aliasing below 32 d
-    const ScreeningCurves curves = screening_curves(c, o, {5, o.image_grid, 2 * 16 * 24, ""});
+    const ScreeningCurves curves = screening_curves(c, o, {5, 2 * 16 * 24, ""});
     const auto screened = screen_layout(layout, {curves}, o);
     o.seed = 99;  // independent realisations
     const auto full = evaluate_layout(layout, {c}, o);
@@ -84,7 +85,7 @@ TEST_CASE("screening curves are cached and read back identically") {
   const auto dir = std::filesystem::temp_directory_path() / "pupilxt-test-cache";
   std::filesystem::remove_all(dir);
   const Sampling o = small_options(40, 16);
-  const ScreeningRequest request{3, 5200, 200, dir.string()};
+  const ScreeningRequest request{3, 200, dir.string()};
   const auto first = screening_curves(Condition::mroi_worst_case(), o, request);
   const auto second = screening_curves(Condition::mroi_worst_case(), o, request);
   CHECK(!first.from_cache);

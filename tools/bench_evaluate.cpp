@@ -178,7 +178,7 @@ void screening_cost(const Sampling& o, std::size_t candidates, long curve_realis
     c.image_grid = static_cast<int>(5000 + longest * o.pupil_px);
     ScreeningCurves curves;
     const double curve_s = seconds_of([&] {
-      curves = screening_curves(mroi(pinhole), c, {6, c.image_grid, 2 * longest * o.pupil_px, ""});
+      curves = screening_curves(mroi(pinhole), c, {6, 2 * longest * o.pupil_px, ""});
     });
     double worst = 0;
     const double screen_s = seconds_of([&] {

@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
       Sampling screen_options = o;
       screen_options.image_grid = full.per_condition[0].image_grid;
       const ScreeningCurves curves = screening_curves(
-          condition, screen_options, {layout.beam_count(), screen_options.image_grid, 2L * full.positions_px.back(), ""});
+          condition, screen_options, {layout.beam_count(), 2L * full.positions_px.back(), ""});
       const LayoutEvaluation screened = screen_layout(layout, {curves}, screen_options);
       std::printf("\n%s: %ld realisations, pupil %d px, image grid %d px (full %.0f s, curves %.0f s)\n", c.name.c_str(),
                   full.per_condition[0].realisations, o.pupil_px, full.per_condition[0].image_grid, full.seconds,

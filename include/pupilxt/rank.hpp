@@ -44,13 +44,14 @@ struct ScreeningCurves {
 
 struct ScreeningRequest {
   int beams = 5;
-  int image_grid = 5000;       // N px, as the verification will use
   long max_offset_px = 0;      // the largest lag any candidate needs (twice its length)
   std::string cache_directory; // "" = no cache
 };
 
 // The curves for one condition: read from the cache when an entry with the same key (condition,
-// beams, size, seed, grids, program version) exists, else simulated and stored.
+// beams, size, seed, grids, program version) exists, else simulated and stored. Their image grid
+// is the one the verification uses: the sampling's, or the lowering's 5000 + L d for the longest
+// candidate (L d = max_offset_px / 2).
 ScreeningCurves screening_curves(const Condition& condition, const Sampling& sampling,
                                  const ScreeningRequest& request, const EvaluateControl& control = {});
 

@@ -35,7 +35,10 @@ struct SimulationResult {
   Condition condition;
   Sampling sampling;
   double separation = 0;          // beam diameters, the one used (beam 1 at 0, beam 2 here)
-  // The engine configuration simulated, for the image writers.
+  double separation_given = 0;    // beam diameters, as asked (0: the paper's default)
+  double separation_min = 0, separation_max = 0;  // the separations accepted for this condition, d
+  // The engine configuration simulated (the lowered plan: every grid given and used), for the
+  // writers: the JSON's given values and the image writers read it.
   std::shared_ptr<const engine::EngineConfig> engine;
   // Grids actually used.
   long propagation_grid = 0;      // G, px

@@ -208,10 +208,10 @@ py::tuple simulation_state(const SimulationResult& r) {
       py::make_tuple(r.propagation_grid, r.propagation_grid_forced, r.propagation_grid_minimum, r.screen_px,
                      r.image_grid, r.separation_px, r.stop_px, r.pinhole_px, r.pinhole_radius_px),
       py::make_tuple(r.realisations, r.bins, r.bins_resumed), r.spatial_frequency, r.v2, r.v2_stderr, r.v2_bins,
-      reals_of(r.timing, kTimingReals));
+      reals_of(r.timing, kTimingReals), py::make_tuple(r.separation_given, r.separation_min, r.separation_max));
 }
 SimulationResult simulation_from(const py::tuple& s) {
-  if (s.size() != 10) throw py::value_error("pickle: damaged SimulationResult state");
+  if (s.size() != 10 && s.size() != 11) throw py::value_error("pickle: damaged SimulationResult state");
   SimulationResult r;
   r.condition = s[0].cast<Condition>();
   r.sampling = s[1].cast<Sampling>();
@@ -235,6 +235,12 @@ SimulationResult simulation_from(const py::tuple& s) {
   r.v2_stderr = s[7].cast<std::vector<double>>();
   r.v2_bins = s[8].cast<std::vector<std::vector<double>>>();
   set_reals(r.timing, kTimingReals, s[9]);
+  if (s.size() == 11) {  // #19: the separation given and its accepted range
+    const auto separation = s[10].cast<py::tuple>();
+    r.separation_given = separation[0].cast<double>();
+    r.separation_min = separation[1].cast<double>();
+    r.separation_max = separation[2].cast<double>();
+  }
   return r;
 }
 

@@ -13,13 +13,34 @@ using fft::cfloat;
 namespace {
 constexpr double kPi = std::numbers::pi;
 
-// exp(i pi m^2 / N) with m^2 reduced modulo 2N first, so the phase is exact for any m.
-cdouble chirp(long m, long n, double sign) {
-  const long long r = (static_cast<long long>(m) * m) % (2LL * n);
+// exp(i pi step m^2 / N) with step m^2 reduced modulo 2N first, so the phase is exact for any m.
+cdouble chirp(long m, long n, double sign, int step = 1) {
+  const long long r = (static_cast<long long>(step) * m * m) % (2LL * n);
   const double phase = sign * kPi * static_cast<double>(r) / static_cast<double>(n);
   return {std::cos(phase), std::sin(phase)};
 }
 }  // namespace
+
+struct ImagePlane {
+  int half = 0, side = 0;                              // pixels i = 0 .. side - 1, u = step (i - half)
+  std::unique_ptr<propagation::ToeplitzBatch> x, y;    // the chirp-z passes along x, then y
+  std::vector<std::vector<cfloat>> phase;              // [beam][i: position and propagation along x, side + i: along y]
+
+  // Beam b's value at pixel (i, v) of its transformed field e ([i][v]), its phases applied.
+  cfloat value(const cfloat* e, int b, int i, int v) const {
+    const cfloat* f = phase[b].data();
+    return fft::cmul(fft::cmul(e[static_cast<std::size_t>(i) * side + v], f[i]), f[side + v]);
+  }
+  // Every beam's field onto the square: e[b] ([i][v]); t, wx, wy: the passes' zeroed scratch.
+  void transform(const std::vector<const cfloat*>& fields, int n, cfloat* t, cfloat* wx, cfloat* wy,
+                 std::vector<fft::aligned_vector<cfloat>>& e) const {
+    for (std::size_t b = 0; b < fields.size(); ++b) {
+      // Along x for every row y (written [u][y]), then along y for every u.
+      x->apply(fields[b], n, 1, t, 1, n, wx);
+      y->apply(t, n, 1, e[b].data(), side, 1, wy);
+    }
+  }
+};
 
 // Beam i's pupil correlated with beam j's pupil propagated by lambda_z_j - lambda_z_i (no stop):
 // C_ij(t) = sum_{x,y} p_i(x + t, y) conj(B(x, y)) for t in [t_lo, t_hi].
@@ -99,37 +120,13 @@ void Combiner::setup_pinhole() {
   const double r = config_.pinhole_radius_px;
   if (!(r > 0)) throw std::invalid_argument("pinhole radius must be positive");
   pin_half_ = pinhole_half_of(r);
-  const int nu = 2 * pin_half_ + 1;
   for (int u = -pin_half_; u <= pin_half_; ++u) {
     int v = pin_half_;
     while (v > 0 && !inside_pinhole(u, v, r)) --v;
     pin_rows_.push_back(v);
   }
+  pin_plane_ = image_plane(pin_half_, 1);
   const long big_n = config_.image_grid;
-  const int h = config_.half;
-  std::vector<cdouble> kernel(static_cast<std::size_t>(n_ + nu - 1));
-  for (int m = 0; m < n_ + nu - 1; ++m) kernel[m] = chirp(-pin_half_ - h + m, big_n, +1);
-  std::vector<cdouble> pre(n_), post(nu);
-  for (int j = 0; j < n_; ++j) pre[j] = chirp(j - h, big_n, -1);
-  for (int i = 0; i < nu; ++i) post[i] = chirp(i - pin_half_, big_n, -1);
-  czt_x_ = std::make_unique<propagation::ToeplitzBatch>(n_, nu, n_, kernel, pre, post);
-  czt_y_ = std::make_unique<propagation::ToeplitzBatch>(n_, nu, nu, kernel, pre, post);
-  for (int b = 0; b < beams_; ++b) {
-    std::vector<cfloat> factors(2 * static_cast<std::size_t>(nu));
-    for (int i = 0; i < nu; ++i) {
-      const long u = i - pin_half_;
-      const long long xu = ((static_cast<long long>(u) * config_.positions_px[b]) % big_n + big_n) % big_n;
-      const double ramp_phase = -2 * kPi * static_cast<double>(xu) / static_cast<double>(big_n);
-      double h_phase = 0;
-      if (config_.no_stop) {
-        const double f = static_cast<double>(u) / static_cast<double>(big_n);
-        h_phase = -kPi * config_.lambda_z[b] * f * f;
-      }
-      factors[i] = cfloat(std::polar(1.0, ramp_phase + h_phase));
-      factors[nu + i] = cfloat(std::polar(1.0, h_phase));
-    }
-    beam_phase_.push_back(factors);
-  }
   cos_table_.resize(static_cast<std::size_t>(pin_half_) * k_count);
   sin_table_.resize(cos_table_.size());
   for (int u = 1; u <= pin_half_; ++u)
@@ -142,6 +139,59 @@ void Combiner::setup_pinhole() {
 }
 
 Combiner::~Combiner() = default;
+
+std::unique_ptr<ImagePlane> Combiner::image_plane(int half, int step) const {
+  // exp(-2 pi i u x / N), u = step i', as chirps: exp(-i pi step (i'^2 + x^2 - (i' - x)^2) / N).
+  auto p = std::make_unique<ImagePlane>();
+  p->half = half;
+  p->side = 2 * half + 1;
+  const int nu = p->side, h = config_.half;
+  const long big_n = config_.image_grid;
+  std::vector<cdouble> kernel(static_cast<std::size_t>(n_ + nu - 1));
+  for (int m = 0; m < n_ + nu - 1; ++m) kernel[m] = chirp(-half - h + m, big_n, +1, step);
+  std::vector<cdouble> pre(n_), post(nu);
+  for (int j = 0; j < n_; ++j) pre[j] = chirp(j - h, big_n, -1, step);
+  for (int i = 0; i < nu; ++i) post[i] = chirp(i - half, big_n, -1, step);
+  p->x = std::make_unique<propagation::ToeplitzBatch>(n_, nu, n_, kernel, pre, post);
+  p->y = std::make_unique<propagation::ToeplitzBatch>(n_, nu, nu, kernel, pre, post);
+  for (int b = 0; b < beams_; ++b) {
+    std::vector<cfloat> factors(2 * static_cast<std::size_t>(nu));
+    for (int i = 0; i < nu; ++i) {
+      const long u = static_cast<long>(step) * (i - half);
+      const long long xu = ((static_cast<long long>(u) * config_.positions_px[b]) % big_n + big_n) % big_n;
+      const double ramp_phase = -2 * kPi * static_cast<double>(xu) / static_cast<double>(big_n);
+      double h_phase = 0;
+      if (config_.no_stop) {
+        const double f = static_cast<double>(u) / static_cast<double>(big_n);
+        h_phase = -kPi * config_.lambda_z[b] * f * f;
+      }
+      factors[i] = cfloat(std::polar(1.0, ramp_phase + h_phase));
+      factors[nu + i] = cfloat(std::polar(1.0, h_phase));
+    }
+    p->phase.push_back(std::move(factors));
+  }
+  return p;
+}
+
+std::vector<float> Combiner::picture(const std::vector<const cfloat*>& fields, int half, int step) const {
+  const std::unique_ptr<ImagePlane> p = image_plane(half, step);
+  const int side = p->side;
+  fft::aligned_vector<cfloat> wx(p->x->workspace_size(), cfloat(0, 0)), wy(p->y->workspace_size(), cfloat(0, 0));
+  fft::aligned_vector<cfloat> t(static_cast<std::size_t>(side) * n_, cfloat(0, 0));
+  std::vector<fft::aligned_vector<cfloat>> e(beams_);
+  for (auto& image : e) image.assign(static_cast<std::size_t>(side) * side, cfloat(0, 0));
+  p->transform(fields, n_, t.data(), wx.data(), wy.data(), e);
+  std::vector<float> out(static_cast<std::size_t>(side) * side);
+  for (int u = 0; u < side; ++u)
+    for (int v = 0; v < side; ++v) {
+      cfloat total(0, 0);  // as the pinhole's image sums its beams (image())
+      for (int b = 0; b < beams_; ++b) total += p->value(e[b].data(), b, u, v);
+      out[static_cast<std::size_t>(v) * side + u] =
+          static_cast<float>(static_cast<double>(total.real()) * total.real() + static_cast<double>(total.imag()) * total.imag());
+    }
+  return out;
+}
+
 
 std::size_t Combiner::workspace_bytes(const CombinerConfig& c) {
   const std::size_t n = 2 * static_cast<std::size_t>(c.half) + 1;
@@ -198,8 +248,8 @@ Combiner::WorkspacePtr Combiner::make_workspace() const {
     w->corr.assign(corr, cdouble(0, 0));
   } else {
     const int nu = 2 * pin_half_ + 1;
-    w->czt_work_x.assign(czt_x_->workspace_size(), cfloat(0, 0));
-    w->czt_work_y.assign(czt_y_->workspace_size(), cfloat(0, 0));
+    w->czt_work_x.assign(pin_plane_->x->workspace_size(), cfloat(0, 0));
+    w->czt_work_y.assign(pin_plane_->y->workspace_size(), cfloat(0, 0));
     w->czt_t.assign(static_cast<std::size_t>(nu) * n_, cfloat(0, 0));
     // One beam at a time: assign(beams, prototype) would hold a zeroed prototype of nu^2 besides
     // them (1.25 GB at pupil 8, pinhole 10: the peak the memory estimate missed, issue #21).
@@ -369,12 +419,7 @@ void Combiner::relative_pair(std::size_t pi, const std::vector<const cfloat*>& f
 }
 
 void Combiner::beam_images(const std::vector<const cfloat*>& fields, Workspace& work) const {
-  const int nu = 2 * pin_half_ + 1;
-  for (int b = 0; b < beams_; ++b) {
-    // Along x for every row y (written [u][y]), then along y for every u.
-    czt_x_->apply(fields[b], n_, 1, work.czt_t.data(), 1, n_, work.czt_work_x.data());
-    czt_y_->apply(work.czt_t.data(), n_, 1, work.e[b].data(), nu, 1, work.czt_work_y.data());
-  }
+  pin_plane_->transform(fields, n_, work.czt_t.data(), work.czt_work_x.data(), work.czt_work_y.data(), work.e);
 }
 
 void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double* out, cdouble* slice) const {
@@ -389,10 +434,7 @@ void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double*
       for (int vv = -vmax; vv <= vmax; ++vv) {
         const int v = vv + pin_half_;
         cfloat total(0, 0);
-        for (int b = 0; b < beams_; ++b) {
-          const cfloat* f = beam_phase_[b].data();
-          total += fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]);
-        }
+        for (int b = 0; b < beams_; ++b) total += pin_plane_->value(work.e[b].data(), b, i, v);
         sum += static_cast<double>(total.real()) * total.real() + static_cast<double>(total.imag()) * total.imag();
       }
       work.lsf[i] = sum;
@@ -421,9 +463,7 @@ void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double*
 }
 
 cdouble Combiner::beam_value(const Workspace& work, int b, int i, int v) const {
-  const int nu = 2 * pin_half_ + 1;
-  const cfloat* f = beam_phase_[b].data();
-  return cdouble(fft::cmul(fft::cmul(work.e[b][static_cast<std::size_t>(i) * nu + v], f[i]), f[nu + v]));
+  return cdouble(pin_plane_->value(work.e[b].data(), b, i, v));
 }
 
 void Combiner::weighted_lsf(Workspace& work) const {

@@ -25,6 +25,12 @@ namespace pupilxt::combination {
 // in image px. The one rule, for the combiner and for the pictures of the image plane.
 inline bool inside_pinhole(double u, double v, double radius_px) { return u * u + v * v < radius_px * radius_px; }
 
+// The image plane on a square of image pixels u, v = step (i - half), i = 0 .. 2 half: each beam's
+// field carried there by two chirp-z passes (along x, then y) and its position and propagation
+// phases. The combiner's one image-forming transform: the pinhole's image (step 1, the disc's
+// square) and the pictures of the image plane (Combiner::picture) are both made by it.
+struct ImagePlane;
+
 struct CombinerConfig {
   int half{};                        // fields are (2 half + 1)^2, [y][x], centred on their beam, px
   std::vector<int> positions_px;     // beam offsets along the baseline axis, px
@@ -83,6 +89,11 @@ class Combiner {
   int term_count() const { return beams_ * beams_; }
   static int pair_index(int i, int j, int beams) { return i * (2 * beams - i - 1) / 2 + (j - i - 1); }
 
+  // The picture of the image plane (images/snapshot.hpp): |sum_b A_b(u, v)|^2 at the image pixels
+  // u, v = step (i - half), i = 0 .. 2 half, [v][u], unnormalised: the beams' fields carried onto
+  // those pixels by the transform the pinhole's image uses (ImagePlane), with or without a pinhole.
+  std::vector<float> picture(const std::vector<const fft::cfloat*>& fields, int half, int step) const;
+
   int pinhole_half() const { return pin_half_; }
   // The pinhole's half width in image pixels: the disc u^2 + v^2 < r^2 lies within |u|, |v| <= it.
   static int pinhole_half_of(double radius_px) { return std::max(0, static_cast<int>(std::ceil(radius_px)) - 1); }
@@ -111,6 +122,8 @@ class Combiner {
   void weighted_lsf(Workspace& work) const;
   // Beam b's image value at pinhole pixel (i, v), its position and propagation phases applied.
   fft::cdouble beam_value(const Workspace& work, int b, int i, int v) const;
+  // The transform onto the image pixels u, v = step (i - half), and every beam carried by it.
+  std::unique_ptr<ImagePlane> image_plane(int half, int step) const;
   void beam_images(const std::vector<const fft::cfloat*>& fields, Workspace& work) const;
   // X(lag) = sum_u lsf(u) exp(-2 pi i u lag / N) at every term lag, for lsf and its conjugate.
   void lsf_transform(const fft::cdouble* lsf, fft::cdouble* plus, fft::cdouble* minus) const;
@@ -127,8 +140,7 @@ class Combiner {
   // Pinhole.
   int pin_half_ = 0;
   std::vector<int> pin_rows_;        // per u: largest |v| inside the disc
-  std::unique_ptr<propagation::ToeplitzBatch> czt_x_, czt_y_;
-  std::vector<std::vector<fft::cfloat>> beam_phase_;   // [beam][u (+ v for no_stop)] factors
+  std::unique_ptr<ImagePlane> pin_plane_;             // the pinhole's square of image pixels
   std::vector<double> cos_table_, sin_table_;          // [u = 1..half][k]
 };
 

@@ -36,9 +36,9 @@ struct Engine::Workspace {
 };
 
 namespace {
-combination::CombinerConfig combiner_config(const EngineConfig& c, int field_half) {
+combination::CombinerConfig combiner_config(const EngineConfig& c) {
   combination::CombinerConfig cc;
-  cc.half = field_half;
+  cc.half = c.field_half;
   for (const auto& b : c.beams) {
     cc.positions_px.push_back(b.position_px);
     cc.lambda_z.push_back(b.lambda_z);
@@ -53,16 +53,13 @@ combination::CombinerConfig combiner_config(const EngineConfig& c, int field_hal
   cc.pair_weights = c.pair_weights;
   return cc;
 }
-int field_half_of(const EngineConfig& c) {
-  return c.stop ? disc_half(c.beta * c.pupil_px / 2.0) : disc_half(c.pupil_px / 2.0);
-}
 }  // namespace
 
 Engine::Engine(const EngineConfig& config) : config_(config) {
   const int d = config_.pupil_px;
   pupil_half_ = disc_half(d / 2.0);
   pupil_side_ = 2 * pupil_half_ + 1;
-  field_half_ = field_half_of(config_);
+  field_half_ = config_.field_half;
   field_side_ = 2 * field_half_ + 1;
   // Pupil: pixels with r < d/2 about pixel (d/2, d/2) (integer division), i.e. symmetric offsets.
   for (int x = -pupil_half_; x <= pupil_half_; ++x)
@@ -99,7 +96,7 @@ Engine::Engine(const EngineConfig& config) : config_(config) {
       beam_propagator_.push_back(found);
     }
   }
-  combiner_ = std::make_unique<combination::Combiner>(combiner_config(config_, field_half_));
+  combiner_ = std::make_unique<combination::Combiner>(combiner_config(config_));
 }
 
 Engine::~Engine() = default;
@@ -108,19 +105,19 @@ std::size_t Engine::shared_bytes(const EngineConfig& c) {
   // Kernel construction holds a G-point double transform; the combiner its tables; the process
   // itself (program, libraries, FFTW, OpenMP) 18 MB, measured: tools/bench_memory.py.
   return 32 * static_cast<std::size_t>(c.grid) + (20u << 20) +
-         combination::Combiner::shared_bytes(combiner_config(c, field_half_of(c)));
+         combination::Combiner::shared_bytes(combiner_config(c));
 }
 
 std::size_t Engine::workspace_bytes(const EngineConfig& c) {
   const std::size_t side = 2 * static_cast<std::size_t>(disc_half(c.pupil_px / 2.0)) + 1;
-  const std::size_t fside = 2 * static_cast<std::size_t>(field_half_of(c)) + 1;
+  const std::size_t fside = 2 * static_cast<std::size_t>(c.field_half) + 1;
   const std::size_t beams = c.beams.size();
   const std::size_t screen = static_cast<std::size_t>(fft::fast_square_side(2L * static_cast<long>(side)));
   std::size_t bytes = 8 * screen * screen + 16 * side * side + beams * (8 * side * side + 8 * side * side);
   bytes += beams * 8 * fside * fside;
   const std::size_t l = fft::fast_length(static_cast<long>(side + fside));
   bytes += 8 * (std::max(side, fside) * l + fside * side + 64);
-  return bytes + combination::Combiner::workspace_bytes(combiner_config(c, field_half_of(c)));
+  return bytes + combination::Combiner::workspace_bytes(combiner_config(c));
 }
 
 void Engine::WorkspaceDeleter::operator()(Workspace* w) const { delete w; }

@@ -42,6 +42,20 @@ struct EngineConfig {
   // Fibre-fed beams: 1/e^2 intensity diameter of a Gaussian amplitude across the pupil disc, px
   // (0 = uniform top-hat beams).
   double gaussian_diameter_px{};
+
+  // What was given beside what is used (Ceres' num_threads_given / num_threads_used): each value as
+  // the Sampling, the Condition or the caller's request stated it (0 = automatic), next to the one
+  // the lowering derived above. The writers (JSON, FITS cards, reports) read both from here.
+  int image_grid_given{};           // Sampling::image_grid (0 = 5000 + L d); used: image_grid
+  long grid_given{};                // Sampling::propagation_grid (0 = automatic); used: grid
+  long grid_bound{};                // the no-wrap bound of the propagation grid, px (propagation_grid_bound)
+  int frequencies_given{};          // LoweringRequest::frequencies (0 = N/2 or the reach); used: frequencies
+  double pinhole_radius_given{};    // lambda/d (Condition::pinhole_radius; 0 without a pinhole); used: pinhole_radius_px
+  int pinhole_half_px{};            // the pinhole disc's half width, image px (0 without a pinhole)
+  int field_half{};                 // each beam's field is (2 field_half + 1)^2 px: the stop's disc, else the pupil's
+  int stop_support_lags{};          // lags inside the stop's autocorrelation support (0 without a stop)
+  int threads_given{};              // Sampling::threads (0 = all cores)
+  int threads_used{};               // threads_used(threads_given): the OpenMP threads of each process
 };
 
 struct StageTimes {

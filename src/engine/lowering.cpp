@@ -111,7 +111,27 @@ EngineConfig engine_config(const std::vector<int>& positions_px, const Condition
   if (s.propagation_grid > 0 && e.stop && s.propagation_grid < c.beta * d)
     throw InputError("propagation_grid", "smaller than the stop", ">= beta * pupil_px");
   e.grid = s.propagation_grid > 0 ? s.propagation_grid : automatic_propagation_grid(e);
+  e.image_grid_given = s.image_grid;
+  e.grid_given = s.propagation_grid;
+  e.grid_bound = propagation_grid_bound(e);
+  e.frequencies_given = r.frequencies;
+  e.pinhole_radius_given = c.pinhole ? c.pinhole_radius : 0;
+  e.pinhole_half_px = c.pinhole ? combination::Combiner::pinhole_half_of(e.pinhole_radius_px) : 0;
+  e.field_half = e.stop ? disc_half(c.beta * d / 2.0) : disc_half(d / 2.0);
+  e.stop_support_lags = e.stop ? stop_support_lags(c, d) : 0;
+  e.threads_given = s.threads;
+  e.threads_used = s.thread_count();
   return e;
+}
+
+TwoBeamSeparation two_beam_separation(const Condition& c, const Sampling& s, double requested) {
+  TwoBeamSeparation t;
+  t.given = requested;
+  t.accepted = two_beam_separation_range(c);
+  if (!t.accepted.holds(requested)) throw InputError("separation", "out of range (beams may not overlap)", t.accepted.text());
+  t.used = two_beam_separation(c, requested);
+  t.px = static_cast<int>(std::lround(t.used * s.pupil_px));
+  return t;
 }
 
 }  // namespace pupilxt::engine

@@ -29,6 +29,16 @@ double two_beam_separation(const Condition& condition, double requested);
 // with a stop, the stops) do not overlap, at most 50; 0 = two_beam_separation's default.
 Range two_beam_separation_range(const Condition& condition);
 
+// simulate's two beams: the separation given (0 = the default), the one used (beam diameters),
+// beam 2's offset in pupil px, and the range accepted. InputError where the beams would overlap
+// (or beyond 50 d).
+struct TwoBeamSeparation {
+  double given = 0, used = 0;   // beam diameters
+  int px = 0;                   // round(used * pupil_px)
+  Range accepted;
+};
+TwoBeamSeparation two_beam_separation(const Condition& condition, const Sampling& sampling, double requested);
+
 // Lags (px, from 0) within the stop's autocorrelation support: with a stop, every MTF term lies
 // inside it.
 int stop_support_lags(const Condition& condition, int pupil_px);
@@ -46,7 +56,8 @@ struct LoweringRequest {
 };
 
 // InputError where the sampling cannot hold this condition (a forced propagation grid smaller than
-// the stop). positions_px: beam offsets along the baseline axis, ascending, px.
+// the stop). positions_px: beam offsets along the baseline axis, ascending, px. The result holds
+// every derived quantity of the run with the given value beside the used one (EngineConfig).
 EngineConfig engine_config(const std::vector<int>& positions_px, const Condition& condition, const Sampling& sampling,
                            const LoweringRequest& request = {});
 

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "engine/engine.hpp"
 #include "layout/heading.hpp"
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
@@ -167,6 +168,15 @@ nlohmann::json baselines_json(const LayoutEvaluation& e) {
   });
 }
 
+// Beside each used value the given one (0 = automatic): the lowered plan's where the conditions
+// were simulated, else (screened) the sampling's.
+void given_values(const LayoutEvaluation& e, nlohmann::json& sim) {
+  const engine::EngineConfig* plan = e.per_condition.empty() ? nullptr : e.per_condition[0].engine.get();
+  sim["image_grid_given"] = plan ? plan->image_grid_given : e.sampling.image_grid;
+  sim["propagation_grid_given"] = plan ? plan->grid_given : e.sampling.propagation_grid;
+  sim["threads_given"] = plan ? plan->threads_given : e.sampling.threads;
+}
+
 }  // namespace
 
 nlohmann::json LayoutEvaluation::to_json() const {
@@ -201,6 +211,7 @@ nlohmann::json LayoutEvaluation::to_json() const {
   sim["propagation_grid"] = grids;
   sim["seconds"] = e.seconds;
   sim["threads"] = e.sampling.thread_count();  // per process: the sampling's, "0 = all cores" resolved
+  given_values(e, sim);
   j["simulation"] = sim;
   j["baselines"] = baselines_json(e);
   const auto& w = e.worst;

@@ -6,11 +6,8 @@
 #include <complex>
 #include <filesystem>
 #include <limits>
-#include <numbers>
 #include <stdexcept>
 #include <system_error>
-
-#include <Eigen/Core>
 
 #include "pupilxt/io.hpp"
 #include "pupilxt/version.hpp"
@@ -18,13 +15,11 @@
 namespace pupilxt::images {
 
 namespace fs = std::filesystem;
-using cdouble = std::complex<double>;
 using engine::Engine;
 using engine::EngineConfig;
 
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr int kMaxPsfHalf = 511;   // PSF side <= 1023 pixels
 
 // ---- Pupil plane ----------------------------------------------------------------------------
@@ -76,51 +71,12 @@ PsfGrid psf_grid(const EngineConfig& c, int requested_half) {
   return g;
 }
 
-// exp(-2 pi i m / N) with m reduced modulo N first, so the phase is exact for any integer m.
-cdouble unit_root(long long m, long big_n) {
-  const long long r = ((m % big_n) + big_n) % big_n;
-  return std::polar(1.0, -2 * kPi * static_cast<double>(r) / static_cast<double>(big_n));
-}
-
-// Matrix Fourier transform rows: W(k, i) = exp(-2 pi i u_k x_i / N), x_i = i - h (Soummer et al. 2007).
-Eigen::MatrixXcd mft_matrix(const PsfGrid& g, int h, long big_n) {
-  Eigen::MatrixXcd w(g.side(), 2 * h + 1);
-  for (int k = 0; k < g.side(); ++k)
-    for (int i = 0; i <= 2 * h; ++i) w(k, i) = unit_root(static_cast<long long>(g.offset(k)) * (i - h), big_n);
-  return w;
-}
-
-// Without a stop the fields are the unpropagated pupils and the combiner applies beam j's
-// propagation in the image plane: exp(-i pi lambda_z (u / N)^2) per axis. With a stop: 1.
-Eigen::VectorXcd image_propagation(const EngineConfig& c, const PsfGrid& g, int beam) {
-  Eigen::VectorXcd h = Eigen::VectorXcd::Ones(g.side());
-  if (c.stop) return h;
-  for (int k = 0; k < g.side(); ++k) {
-    const double f = static_cast<double>(g.offset(k)) / static_cast<double>(c.image_grid);
-    h[k] = std::polar(1.0, -kPi * c.beams[beam].lambda_z * f * f);
-  }
-  return h;
-}
-
-// |sum_j A_j(u, v)|^2, [v][u]: A_j = diag(h_j) W F_j W^T diag(ramp_j h_j), ramp_j = exp(-2 pi i u x_j / N).
+// |sum_j A_j(u, v)|^2, [v][u]: the engine's own combiner forms the image (Combiner::picture: the
+// chirp-z transform and the beam phases its pinhole image uses), on the PSF's grid.
 std::vector<float> psf_image(const Engine& engine, const Engine::Workspace& work, const PsfGrid& g) {
-  const EngineConfig& c = engine.config();
-  const int h = engine.field_half(), n = 2 * h + 1, side = g.side();
-  const Eigen::MatrixXcd w = mft_matrix(g, h, c.image_grid);
-  Eigen::MatrixXcd total = Eigen::MatrixXcd::Zero(side, side);
-  using FieldMap = Eigen::Map<const Eigen::Matrix<std::complex<float>, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
-  for (int j = 0; j < static_cast<int>(c.beams.size()); ++j) {
-    const Eigen::MatrixXcd field = FieldMap(engine.field(work, j), n, n).cast<cdouble>();   // rows y, columns x
-    const Eigen::VectorXcd hv = image_propagation(c, g, j);
-    Eigen::VectorXcd column_factor(side);
-    for (int k = 0; k < side; ++k)
-      column_factor[k] = hv[k] * unit_root(static_cast<long long>(g.offset(k)) * c.beams[j].position_px, c.image_grid);
-    total += hv.asDiagonal() * (w * field * w.transpose()) * column_factor.asDiagonal();
-  }
-  std::vector<float> psf(static_cast<std::size_t>(side) * side);
-  for (int v = 0; v < side; ++v)
-    for (int u = 0; u < side; ++u) psf[static_cast<std::size_t>(v) * side + u] = static_cast<float>(std::norm(total(v, u)));
-  return psf;
+  std::vector<const fft::cfloat*> fields;
+  for (int j = 0; j < static_cast<int>(engine.config().beams.size()); ++j) fields.push_back(engine.field(work, j));
+  return engine.combiner().picture(fields, g.half, g.step);
 }
 
 // The combiner's pixelated pinhole u^2 + v^2 < r^2 (engine image pixels) on the PSF grid: 1 / 0.
@@ -166,10 +122,12 @@ std::vector<FitsCard> geometry_cards(const EngineConfig& c, int field_half, std:
   cards.push_back({"STOP", c.stop, "field stop at the combiner"});
   cards.push_back({"FIELDPX", static_cast<long long>(2 * field_half + 1), "side of each beam's field, pupil px"});
   cards.push_back({"IMGGRID", static_cast<long long>(c.image_grid), "N: image pixel = lambda / (N pupil px)"});
+  cards.push_back({"IMGGIVEN", static_cast<long long>(c.image_grid_given), "N as given (0: 5000 + L d)"});
   cards.push_back({"PINHOLE", c.pinhole, "pinhole in the image plane"});
   if (c.pinhole) {
     cards.push_back({"PINRAD", c.pinhole_radius_px, "pinhole radius, image px (disc u^2+v^2 < r^2)"});
     cards.push_back({"PINRADLD", c.pinhole_radius_px * c.pupil_px / c.image_grid, "pinhole radius, lambda/d"});
+    cards.push_back({"PINGIVEN", c.pinhole_radius_given, "pinhole radius as given, lambda/d"});
   }
   cards.push_back(seed_card(seed));
   cards.push_back({"REALISN", static_cast<long long>(realisation), "realisation index in the stream"});

@@ -556,7 +556,7 @@ RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
 
   const auto t0 = std::chrono::steady_clock::now();
   for (const auto& condition : o.envelope)
-    r.curves.push_back(screening_curves(condition, run.eval, {beams, run.eval.image_grid, 2 * longest, o.cache_directory}, control));
+    r.curves.push_back(screening_curves(condition, run.eval, {beams, 2 * longest, o.cache_directory}, control));
   // Per-telescope propagation (docs/assign.md): the telescopes' curves per snapshot, once for every
   // candidate; each candidate's best assignment is scored from them, verified or not.
   if (run.observed) {

@@ -94,8 +94,13 @@ double at(const std::vector<double>& curve, const ScreeningCurves& c, long offse
   return engine::curve_at(curve, offset, c.periodic, c.image_grid);
 }
 
+// The image grid of the longest candidate (its length is half the largest offset), by the lowering's rule.
+int image_grid_of(const Sampling& o, const ScreeningRequest& r) {
+  return engine::image_grid(o, static_cast<int>(r.max_offset_px / 2));
+}
+
 int curve_lags(const Condition& condition, const Sampling& o, const ScreeningRequest& r) {
-  return engine::stacked_lags(condition, o, r.max_offset_px, r.image_grid);
+  return engine::stacked_lags(condition, o, r.max_offset_px, image_grid_of(o, r));
 }
 
 nlohmann::json cache_key(const Condition& condition, const Sampling& o, const ScreeningRequest& r, int lags) {
@@ -107,7 +112,7 @@ nlohmann::json cache_key(const Condition& condition, const Sampling& o, const Sc
           {"seed", o.seed},
           {"propagation_grid", o.propagation_grid},
           // Without a pinhole the terms do not depend on the image grid: one entry serves any length range.
-          {"image_grid", condition.pinhole ? r.image_grid : 0},
+          {"image_grid", condition.pinhole ? image_grid_of(o, r) : 0},
           {"lags", lags},
           {"version", kVersion}};
 }
@@ -142,7 +147,7 @@ void simulate_curves(ScreeningCurves& c, const Sampling& o, const ScreeningReque
   if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
   rc.cancel = control.cancel;
   rc.communicator = control.communicator;
-  engine::StackedCurves s = engine::stacked_term_curves(c.condition, o, r.beams, r.image_grid, lags, rc);
+  engine::StackedCurves s = engine::stacked_term_curves(c.condition, o, r.beams, c.image_grid, lags, rc);
   c.dc_v2 = std::move(s.dc_v2);
   c.dc_v2_stderr = std::move(s.dc_v2_stderr);
   c.pair_v2 = std::move(s.pair_v2);
@@ -243,7 +248,7 @@ ScreeningCurves screening_curves(const Condition& condition, const Sampling& o, 
   c.condition = condition;
   c.beams = r.beams;
   c.pupil_px = o.pupil_px;
-  c.image_grid = r.image_grid;
+  c.image_grid = image_grid_of(o, r);
   c.periodic = condition.pinhole;
   const int lags = curve_lags(condition, o, r);
   const nlohmann::json key = cache_key(condition, o, r, lags);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "engine/engine.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/simulate.hpp"
 
@@ -14,6 +15,21 @@ namespace {
 nlohmann::json finite_or_null(double v) {
   if (std::isfinite(v)) return v;
   return nullptr;
+}
+
+// Beside each used value, the given one (0 = automatic): the lowered plan's, or for a result
+// without one (unpickled) the sampling's and the condition's, which the plan copied.
+void given_and_used(const SimulationResult& r, nlohmann::json& j) {
+  const engine::EngineConfig* e = r.engine.get();
+  nlohmann::json& grid = j["grid"];
+  grid["image_grid_given"] = e ? e->image_grid_given : r.sampling.image_grid;
+  grid["propagation_grid_given"] = e ? e->grid_given : r.sampling.propagation_grid;
+  grid["pinhole_radius_given"] = e ? e->pinhole_radius_given : (r.condition.pinhole ? r.condition.pinhole_radius : 0.0);
+  grid["separation_given"] = r.separation_given;
+  grid["separation_used"] = r.separation;
+  grid["separation_min"] = r.separation_min;
+  grid["separation_max"] = r.separation_max;
+  j["threads_given"] = e ? e->threads_given : r.sampling.threads;
 }
 }  // namespace
 
@@ -29,6 +45,7 @@ nlohmann::json SimulationResult::to_json() const {
                {"separation_px", r.separation_px},
                {"stop_px", r.stop_px},
                {"pinhole_radius_px", r.pinhole_radius_px}};
+  given_and_used(r, j);
   j["seed"] = r.sampling.seed;
   j["realisations"] = r.realisations;
   j["bins"] = r.bins;
@@ -59,7 +76,7 @@ nlohmann::json SimulationResult::to_json() const {
     delta.push_back(entry);
   }
   j["delta_v2"] = delta;
-  j["threads"] = r.sampling.thread_count();  // per process: the sampling's, "0 = all cores" resolved
+  j["threads"] = r.engine ? r.engine->threads_used : r.sampling.thread_count();  // per process: "0 = all cores" resolved
   j["timing_s"] = {{"screens", r.timing.screens},
                    {"propagation", r.timing.propagation},
                    {"combination", r.timing.combination},

@@ -19,13 +19,6 @@ namespace pupilxt {
 
 namespace {
 
-// Beam 2's offset, px; InputError where the beams would overlap (or beyond 50 d).
-int separation_px(const Condition& c, const Sampling& s, double separation) {
-  const Range accepted = engine::two_beam_separation_range(c);
-  if (!accepted.holds(separation)) throw InputError("separation", "out of range (beams may not overlap)", accepted.text());
-  return static_cast<int>(std::lround(engine::two_beam_separation(c, separation) * s.pupil_px));
-}
-
 nlohmann::json fingerprint(const Condition& c, const Sampling& s, double separation) {
   return {{"condition", c.to_json(2)}, {"sampling", s.numbers_key()}, {"separation", separation}};
 }
@@ -61,7 +54,8 @@ SimulationResult simulate(const Condition& condition, const Sampling& sampling, 
   condition.validate(2, "");
   sampling.validate();
   const auto wall0 = std::chrono::steady_clock::now();
-  const int sep_px = separation_px(condition, sampling, separation);
+  const engine::TwoBeamSeparation two_beams = engine::two_beam_separation(condition, sampling, separation);
+  const int sep_px = two_beams.px;
   const auto config = std::make_shared<const engine::EngineConfig>(engine::engine_config({0, sep_px}, condition, sampling));
   const int k_count = config->frequencies;
   // Sums per realisation: |MTF(k)|^2 for every lag, then F.
@@ -91,17 +85,20 @@ SimulationResult simulate(const Condition& condition, const Sampling& sampling, 
   SimulationResult result;
   result.condition = condition;
   result.sampling = sampling;
-  result.separation = engine::two_beam_separation(condition, separation);
+  result.separation = two_beams.used;
+  result.separation_given = two_beams.given;
+  result.separation_min = two_beams.accepted.lo;
+  result.separation_max = two_beams.accepted.hi;
   result.engine = config;
   result.propagation_grid = config->grid;
-  result.propagation_grid_forced = sampling.propagation_grid > 0;
-  result.propagation_grid_minimum = engine::propagation_grid_bound(*config);
+  result.propagation_grid_forced = config->grid_given > 0;
+  result.propagation_grid_minimum = config->grid_bound;
   result.screen_px = engine->screen_px();
   result.image_grid = config->image_grid;
   result.separation_px = sep_px;
-  result.stop_px = config->stop ? 2 * engine->field_half() + 1 : 0;
+  result.stop_px = config->stop ? 2 * config->field_half + 1 : 0;
   result.pinhole_radius_px = config->pinhole ? config->pinhole_radius_px : 0;
-  result.pinhole_px = config->pinhole ? engine->combiner().pinhole_half() : 0;
+  result.pinhole_px = config->pinhole_half_px;
   result.realisations = plan.realisations;
   result.bins = plan.bins;
   result.spatial_frequency.resize(k_count);

@@ -52,7 +52,15 @@ ADDED_KEYS = {"remove_modes": "evaluate and rank conditions gained simulate's mo
               "triangle_beams": "the same", "triangle_condition": "the same",
               "metric": "rank's query: what the candidates are ranked by (#23 item 4)",
               "time_limit_hours": "the sampling's time limit (#21: a run's cost estimated before it starts)",
-              "force": "the sampling's override of the memory and time limits (#21)"}
+              "force": "the sampling's override of the memory and time limits (#21)",
+              # #19: the given value beside the used one (0 = automatic), from the lowered plan.
+              "image_grid_given": "simulate's grid and evaluate's simulation: the image grid as given (#19)",
+              "propagation_grid_given": "the propagation grid as given (#19)",
+              "pinhole_radius_given": "simulate's grid: the pinhole radius as given, lambda/d (#19)",
+              "separation_given": "simulate's grid: the separation as given (#19)",
+              "separation_used": "simulate's grid: the separation used (#19)",
+              "separation_min": "simulate's grid: the separations accepted (#19)", "separation_max": "the same",
+              "threads_given": "the threads as given, 0 = all cores (#19)"}
 
 
 def added(key):
