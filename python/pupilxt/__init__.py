@@ -1538,7 +1538,7 @@ LayoutEvaluation.write_oifits = _evaluation_write_oifits
 # wall times, thread and process counts, cache bookkeeping). Results are not hashable (__hash__ is
 # None), as numpy arrays: == compares whole documents, which a hash would have to read in full.
 _RUN_KEYS = frozenset({"seconds", "serial_seconds", "timing", "timing_s", "total_wall", "search_seconds",
-                       "screening_seconds", "verification_seconds", "evaluation_seconds", "threads", "processes",
+                       "screening_seconds", "verification_seconds", "evaluation_seconds", "threads", "threads_given", "processes",
                        "cache", "cached", "cache_file", "from_cache"})
 
 

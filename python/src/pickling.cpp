@@ -206,12 +206,13 @@ py::tuple simulation_state(const SimulationResult& r) {
   return py::make_tuple(
       r.condition, r.sampling, r.separation,
       py::make_tuple(r.propagation_grid, r.propagation_grid_forced, r.propagation_grid_minimum, r.screen_px,
-                     r.image_grid, r.separation_px, r.stop_px, r.pinhole_px, r.pinhole_radius_px),
+                     r.image_grid, r.separation_px, r.stop_px, r.pinhole_px, r.pinhole_radius_px, r.separation_given,
+                     r.separation_min, r.separation_max),
       py::make_tuple(r.realisations, r.bins, r.bins_resumed), r.spatial_frequency, r.v2, r.v2_stderr, r.v2_bins,
-      reals_of(r.timing, kTimingReals), py::make_tuple(r.separation_given, r.separation_min, r.separation_max));
+      reals_of(r.timing, kTimingReals));
 }
 SimulationResult simulation_from(const py::tuple& s) {
-  if (s.size() != 10 && s.size() != 11) throw py::value_error("pickle: damaged SimulationResult state");
+  if (s.size() != 10) throw py::value_error("pickle: damaged SimulationResult state");
   SimulationResult r;
   r.condition = s[0].cast<Condition>();
   r.sampling = s[1].cast<Sampling>();
@@ -226,6 +227,11 @@ SimulationResult simulation_from(const py::tuple& s) {
   r.stop_px = g[6].cast<int>();
   r.pinhole_px = g[7].cast<int>();
   r.pinhole_radius_px = g[8].cast<double>();
+  if (g.size() >= 12) {  // #19: the separation given and the range accepted
+    r.separation_given = g[9].cast<double>();
+    r.separation_min = g[10].cast<double>();
+    r.separation_max = g[11].cast<double>();
+  }
   const auto n = s[4].cast<py::tuple>();
   r.realisations = n[0].cast<long>();
   r.bins = n[1].cast<int>();
@@ -235,12 +241,6 @@ SimulationResult simulation_from(const py::tuple& s) {
   r.v2_stderr = s[7].cast<std::vector<double>>();
   r.v2_bins = s[8].cast<std::vector<std::vector<double>>>();
   set_reals(r.timing, kTimingReals, s[9]);
-  if (s.size() == 11) {  // #19: the separation given and its accepted range
-    const auto separation = s[10].cast<py::tuple>();
-    r.separation_given = separation[0].cast<double>();
-    r.separation_min = separation[1].cast<double>();
-    r.separation_max = separation[2].cast<double>();
-  }
   return r;
 }
 

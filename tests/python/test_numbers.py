@@ -40,7 +40,7 @@ COMMANDS = {
 # Keys that describe the run, not its results (at any depth). "parameters" is simulate's echo of its
 # options before the one envelope moved it into "query".
 IGNORED_KEYS = {"schema_version", "program", "pupilxt_version", "query", "options", "parameters", "seconds", "serial_seconds", "timing",
-                "threads", "processes", "cache_file", "from_cache", "search_seconds", "screening_seconds",
+                "threads", "threads_given", "processes", "cache_file", "from_cache", "search_seconds", "screening_seconds",
                 "verification_seconds", "total_wall", "timing_s", "version", "command"}
 
 # Result keys added since the recording, with why; any other new key fails.
@@ -59,8 +59,7 @@ ADDED_KEYS = {"remove_modes": "evaluate and rank conditions gained simulate's mo
               "pinhole_radius_given": "simulate's grid: the pinhole radius as given, lambda/d (#19)",
               "separation_given": "simulate's grid: the separation as given (#19)",
               "separation_used": "simulate's grid: the separation used (#19)",
-              "separation_min": "simulate's grid: the separations accepted (#19)", "separation_max": "the same",
-              "threads_given": "the threads as given, 0 = all cores (#19)"}
+              "separation_min": "simulate's grid: the separations accepted (#19)", "separation_max": "the same"}
 
 
 def added(key):
