@@ -19,7 +19,11 @@ TEST_CASE("band_error: every channel's own pinhole, the same MTF peaks and pixel
   d.read_noise_e = 1;
   const Condition reference = classical(true);
   const PhysicalConditions physical = PhysicalConditions::mroi_worst_case();
-  const BandError band = band_error(layout, {reference}, physical, d, small_options(8, 16));
+  EvaluateOptions options;
+  options.layout = layout;
+  options.envelope = {reference};
+  options.sampling = small_options(8, 16);
+  const BandError band = band_error(options, physical, d);
   const auto wavelengths = d.channel_wavelengths_um();
   REQUIRE(band.channels.size() == 8);  // H at R = 50
   const auto& first = band.channels.front();

@@ -9,6 +9,7 @@
 
 #include <doctest/doctest.h>
 
+#include "evaluate/control.hpp"
 #include "engine/lowering.hpp"
 #include "evaluate_fixtures.hpp"
 #include "pupilxt/assign.hpp"

@@ -11,6 +11,7 @@
 
 #include <doctest/doctest.h>
 
+#include "evaluate/control.hpp"
 #include "evaluate_fixtures.hpp"
 #include "pupilxt/detector.hpp"
 #include "pupilxt/evaluate.hpp"

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 
+#include "evaluate/control.hpp"
 #include "pupilxt/assign.hpp"
 #include "pupilxt/conditions.hpp"
 #include "pupilxt/evaluate.hpp"

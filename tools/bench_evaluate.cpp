@@ -17,6 +17,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evaluate/control.hpp"
 #include "evaluate/bispectrum.hpp"
 
 #include "pupilxt/evaluate.hpp"

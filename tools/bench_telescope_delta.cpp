@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "evaluate/control.hpp"
 #include "engine/lowering.hpp"
 #include "pupilxt/assign.hpp"
 #include "pupilxt/catalogue.hpp"

@@ -15,6 +15,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evaluate/control.hpp"
 #include "pupilxt/evaluate.hpp"
 
 using namespace pupilxt;

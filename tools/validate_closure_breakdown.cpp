@@ -16,6 +16,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evaluate/control.hpp"
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/sampling.hpp"

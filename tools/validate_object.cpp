@@ -18,6 +18,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evaluate/control.hpp"
 #include "pupilxt/assign.hpp"
 #include "pupilxt/evaluate.hpp"
 #include "pupilxt/io.hpp"

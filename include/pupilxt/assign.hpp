@@ -36,7 +36,7 @@ struct LeakMatrix {
   std::vector<std::vector<double>> baseline_term, mirrored_term, term_variance_baseline, term_variance_mirrored;
 
   // Per triangle of positions i < j < k (ConditionEvaluation::triangles' order; empty when the
-  // evaluation had no EvaluateControl::object_terms): the measured triple product's coefficients of
+  // evaluation had no EvaluateOptions::object_terms): the measured triple product's coefficients of
   // triple_product_weights' groups, so that T3 measured = sum_g terms[g] * weights[g].
   struct TriangleTerms {
     int position_i = 0, position_j = 0, position_k = 0;
@@ -323,7 +323,7 @@ AssignResult search_assignments(const Layout& layout, const std::vector<LeakMatr
 // runs nothing.
 TelescopeDeltas telescope_deltas(const AssignOptions& options, const std::vector<Condition>& envelope,
                                  const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
-                                 long max_offset_px, int image_grid, const EvaluateControl& control = {});
+                                 long max_offset_px, int image_grid, const Control& control = {});
 
 // search_assignments with per-telescope deltas: each assignment's V^2 breakdown at each snapshot
 // read off `deltas`' curves (pupil px of deltas.pupil_px). The stacked curves carry no triangle
@@ -340,7 +340,7 @@ AssignResult search_assignments(const Layout& layout, const TelescopeDeltas& del
 // with per-telescope propagation (options.paths) telescope_deltas instead of the evaluation.
 AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition>& envelope,
                                const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
-                               const AssignOptions& options, const EvaluateControl& control = {},
+                               const AssignOptions& options, const Control& control = {},
                                const std::string& layout_name = "");
 
 // `evaluate --array/--target`'s calibrated section (docs/assign.md, docs/evaluate.md): the
@@ -363,7 +363,7 @@ struct EvaluationCalibration {
   std::string brief_report() const;       // the delay-line table (per telescope) and the worst snapshot's baselines
 };
 EvaluationCalibration calibrate_evaluation(const LayoutEvaluation& evaluation, const AssignOptions& options,
-                                           const EvaluateControl& control = {});
+                                           const Control& control = {});
 
 // The verb's front door: assign_telescopes of the options under the run's Control (checkpoint per
 // condition path + ".c<i>", the calibrator's path + ".calibrator.c<i>").

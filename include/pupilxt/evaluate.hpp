@@ -93,7 +93,7 @@ struct TriangleClosure {
   double closure_phase_direct_deg = 0, closure_phase_direct_stderr_deg = 0;
   double t3_amplitude_direct = 0, t3_amplitude_direct_stderr = 0;
   // The measured (piston-averaged) triple product as a function of a resolved object, from a
-  // point-source run (EvaluateControl::object_terms; empty otherwise): its coefficient of each of
+  // point-source run (EvaluateOptions::object_terms; empty otherwise): its coefficient of each of
   // triple_product_weights' groups, normalised and averaged over the bins like the figures above.
   // Measured T3 of an object = sum_g object_terms[g] * triple_product_weights(...)[g].
   std::vector<std::complex<double>> object_terms;
@@ -122,7 +122,7 @@ struct Curve {
   std::vector<double> v2, v2_stderr;
 };
 
-// The pixel detector's Monte-Carlo figures of one baseline (EvaluateControl::pixel_detector;
+// The pixel detector's Monte-Carlo figures of one baseline (EvaluateOptions::pixel_detector;
 // docs/detector.md, "The pixel detector"): each realisation's image binned onto the read window's
 // pixels is one frame, its photon (times the excess noise) and read noise drawn per pixel; the
 // power spectrum at the baseline's fringe frequency has Gordon & Buscher 2012's Poisson + Gaussian
@@ -166,7 +166,7 @@ struct ConditionEvaluation {
   std::vector<BaselineCrosstalk> baselines;  // sorted by spatial frequency
   Curve curve;                               // empty unless curves were asked for
   std::vector<TriangleClosure> triangles;    // every i < j < k, lexicographic; empty when screened
-  std::vector<PixelNoise> pixel_noise;       // per baseline with EvaluateControl::pixel_detector, else empty
+  std::vector<PixelNoise> pixel_noise;       // per baseline with EvaluateOptions::pixel_detector, else empty
   std::vector<PixelTriangle> pixel_triangles;  // per triangle (as `triangles`), likewise
   long realisations = 0;                     // 1 for deterministic models
   int bins = 0;
@@ -183,7 +183,7 @@ struct LayoutEvaluation {
   std::vector<int> positions_px;
   Sampling sampling;
   bool curves = true;
-  std::vector<std::complex<double>> object_visibility;  // as EvaluateControl's; empty = a point source
+  std::vector<std::complex<double>> object_visibility;  // the object's visibility per pair; empty = a point source
   std::vector<ConditionEvaluation> per_condition;
   // Per baseline, the condition with the largest delta_v2 and its figures.
   std::vector<BaselineCrosstalk> baselines;
@@ -207,28 +207,12 @@ struct LayoutEvaluation {
   nlohmann::json to_json() const;
 };
 
-// The engine-level call's control (rank, assign and the band build on evaluate_layout): the run's
-// Control and the evaluation's own switches. Front ends use run(EvaluateOptions, Control).
-struct EvaluateControl : Control {
-  EvaluateControl() = default;
-  explicit EvaluateControl(const Control& control) : Control(control) {}
-  bool curves = true;                        // also the measured V^2 over all spatial frequencies
-  bool object_terms = false;                 // also TriangleClosure::object_terms (a point source only)
-  // Per pair of pupil positions (Combiner::pair_index order: (0,1), (0,2), ..., (n-2,n-1)): the
-  // object's complex visibility on the sky baseline feeding it; empty = a point source.
-  std::vector<std::complex<double>> object_visibility;
-  // The pixel detector (docs/detector.md): each random condition's realisations imaged onto this
-  // detector's pixels with their noise (PixelNoise); none: the sums and every figure as without it.
-  // The noise is drawn from streams of the realisation's seed apart from the atmosphere's, channel
-  // `pixel_channel`'s own (a band's channels see independent noise).
-  std::optional<Detector> pixel_detector;
-  int pixel_channel = 0;
-};
-
 // Throws InputError for a layout the beams cannot take (spacing below a stop, redundant), deltas
 // whose count does not match, or a sampling out of range.
+// The engine-level call (rank, assign and the band build on it): the measured curves on, a point
+// source, no pixel detector; the run steered by `control`. The verb's door is run(EvaluateOptions).
 LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope,
-                                 const Sampling& sampling, const EvaluateControl& control = {},
+                                 const Sampling& sampling, const Control& control = {},
                                  const std::string& name = "");
 
 // What `pupilxt evaluate` and pupilxt.evaluate() ask for (the observation's calibrated section and
@@ -240,7 +224,7 @@ struct EvaluateOptions {
   Sampling sampling;
   bool curves = true;                        // also the measured V^2 over all spatial frequencies
   bool object_terms = false;                 // also TriangleClosure::object_terms (calibrated closure phases)
-  std::optional<Detector> pixel_detector;    // the pixel detector (EvaluateControl::pixel_detector); none: off
+  std::optional<Detector> pixel_detector;    // the pixel detector (docs/detector.md); none: off
 };
 
 // The verb's front door: evaluate_layout of the options under the run's Control (progress stage
@@ -314,7 +298,8 @@ struct BandError {
 // the same pixels (window and pitch fixed on the detector), pixels_per_fringe * lambda / shortest,
 // window * shortest / lambda (in that channel's lambda/d).
 Detector channel_detector(const Detector& detector, double wavelength_um, double shortest_um);
-BandError band_error(const Layout& layout, const std::vector<Condition>& envelope, const PhysicalConditions& physical,
-                     const Detector& detector, const Sampling& sampling, const EvaluateControl& control = {});
+// The band of `options` (its layout, envelope, sampling, object_terms and pixel_detector; no curves).
+BandError band_error(const EvaluateOptions& options, const PhysicalConditions& physical, const Detector& detector,
+                     const Control& control = {});
 
 }  // namespace pupilxt

@@ -53,7 +53,7 @@ struct ScreeningRequest {
 // is the one the verification uses: the sampling's, or the lowering's 5000 + L d for the longest
 // candidate (L d = max_offset_px / 2).
 ScreeningCurves screening_curves(const Condition& condition, const Sampling& sampling,
-                                 const ScreeningRequest& request, const EvaluateControl& control = {});
+                                 const ScreeningRequest& request, const Control& control = {});
 
 // The screened evaluation of one layout (method "screened"); `detail` false skips the per-term
 // lists (the worst and the per-baseline totals are still filled). `closure`: the triangles too, by
@@ -175,7 +175,7 @@ struct RankResult {
   nlohmann::json to_json() const;
 };
 
-RankResult rank_layouts(const RankOptions& options, const EvaluateControl& control = {});
+RankResult rank_layouts(const RankOptions& options, const Control& control = {});
 // The verb's front door: rank_layouts with the search's threads and the assignment's seed and
 // threads those of the sampling (results do not depend on the threads).
 RankResult run(const RankOptions& options, const Control& control = {});

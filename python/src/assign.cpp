@@ -42,7 +42,7 @@ Target target_of(const nlohmann::json& value, const std::string& field) {
 EvaluationCalibration calibrated_of(const LayoutEvaluation& evaluation, const AssignOptions& o, const py::object& progress) {
   EvaluationCalibration result;
   run_interruptible([&](const std::atomic<bool>* cancel, ProgressState& state) {
-    result = calibrate_evaluation(evaluation, o, EvaluateControl{control_of(cancel, state)});
+    result = calibrate_evaluation(evaluation, o, control_of(cancel, state));
   }, progress);
   return result;
 }

@@ -6,6 +6,7 @@
 
 #include "assign/internal.hpp"
 #include "engine/lowering.hpp"
+#include "evaluate/control.hpp"
 #include "pupilxt/assign.hpp"
 #include "pupilxt/fields.hpp"
 #include "pupilxt/io.hpp"
@@ -37,7 +38,7 @@ constexpr Range kCalibratorAlphaFactor{.lo = 0.1, .hi = 10};
 // The telescopes' curves for `layout` (offsets up to twice its length, its evaluation's image grid).
 TelescopeDeltas layout_deltas(const Layout& layout, const AssignOptions& o, const std::vector<Condition>& envelope,
                               const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
-                              const EvaluateControl& control) {
+                              const Control& control) {
   const long longest_px = positions_in_pixels(layout, sampling.pupil_px).back();
   const int grid = engine::image_grid(sampling, static_cast<int>(longest_px));
   return telescope_deltas(o, envelope, calibrator_envelope, sampling, 2 * longest_px, grid, control);
@@ -116,7 +117,7 @@ void AssignOptions::validate(int beams) const {
 
 AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition>& envelope,
                                const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
-                               const AssignOptions& options, const EvaluateControl& control,
+                               const AssignOptions& options, const Control& control,
                                const std::string& layout_name) {
   const auto t0 = std::chrono::steady_clock::now();
   AssignOptions o = options;
@@ -125,7 +126,7 @@ AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition
   (void)observable_hour_angles(o.array, o.target);  // before minutes of simulation
   const bool per_telescope = o.paths.per_telescope(o.array, o.telescopes);
   std::vector<LayoutEvaluation> evaluations;
-  EvaluateControl target_control = control;
+  EvaluateControl target_control{control};
   target_control.curves = false;
   target_control.object_terms = true;   // the closure phases on the target (LeakMatrix::triangles)
   evaluations.push_back(evaluate_layout(layout, envelope, sampling, target_control, layout_name));
@@ -156,7 +157,7 @@ AssignResult assign_telescopes(const Layout& layout, const std::vector<Condition
 }
 
 EvaluationCalibration calibrate_evaluation(const LayoutEvaluation& evaluation, const AssignOptions& options,
-                                           const EvaluateControl& control) {
+                                           const Control& control) {
   EvaluationCalibration r;
   r.options = options;
   AssignOptions& o = r.options;

@@ -26,7 +26,7 @@ AssignOptions AssignTelescopesOptions::observation() const {
 
 AssignResult run(const AssignTelescopesOptions& options, const Control& control) {
   return assign_telescopes(options.layout, options.envelope, options.calibrator(), options.sampling, options.observation(),
-                           EvaluateControl{control}, options.name);
+                           control, options.name);
 }
 
 }  // namespace pupilxt

@@ -165,7 +165,7 @@ int TelescopeDeltas::out_of_range() const {
 
 TelescopeDeltas telescope_deltas(const AssignOptions& options, const std::vector<Condition>& envelope,
                                  const std::vector<Condition>& calibrator_envelope, const Sampling& sampling,
-                                 long max_offset_px, int image_grid, const EvaluateControl& control) {
+                                 long max_offset_px, int image_grid, const Control& control) {
   const auto t0 = std::chrono::steady_clock::now();
   TelescopeDeltas d;
   d.options = options.paths;

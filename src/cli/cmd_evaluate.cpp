@@ -82,9 +82,6 @@ EvaluateInputs evaluate_inputs(EvaluateCommand& a) {
 
 int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   const EvaluateInputs in = evaluate_inputs(a);
-  const Layout& layout = in.options.layout;
-  const std::vector<Condition>& envelope = in.options.envelope;
-  const Sampling& sampling = in.options.sampling;
   const AssignOptions& observation = in.observation;
   const Detector& detector = in.detector;
   const PhysicalConditions& physical = in.physical;
@@ -93,14 +90,8 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   BandError band;
   return run_verb({context.processes, a.quiet, a.checkpoint_path, ".c*", ""}, [&](const Control& control) {
     result = run(in.options, control);
-    if (a.sky.given()) calibrated = calibrate_evaluation(result, observation, EvaluateControl{control});  // per telescope: simulations
-    if (a.channels) {
-      EvaluateControl band_control{control};
-      band_control.curves = in.options.curves;
-      band_control.object_terms = in.options.object_terms;
-      band_control.pixel_detector = in.options.pixel_detector;
-      band = band_error(layout, envelope, physical, detector, sampling, band_control);
-    }
+    if (a.sky.given()) calibrated = calibrate_evaluation(result, observation, control);  // per telescope: simulations
+    if (a.channels) band = band_error(in.options, physical, detector, control);
   }, [&](OutputBatch& outputs) {
     nlohmann::json document = result.to_json();
     if (a.sky.given()) document["calibrated"] = calibrated.to_json();   // docs/assign.md

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "evaluate/control.hpp"
 #include "pupilxt/evaluate.hpp"
 
 namespace pupilxt {
@@ -14,29 +15,30 @@ Detector channel_detector(const Detector& detector, double wavelength_um, double
   return d;
 }
 
-BandError band_error(const Layout& layout, const std::vector<Condition>& envelope, const PhysicalConditions& physical,
-                     const Detector& detector, const Sampling& sampling, const EvaluateControl& control) {
+BandError band_error(const EvaluateOptions& options, const PhysicalConditions& physical, const Detector& detector,
+                     const Control& control) {
   detector.validate();
   const std::vector<double> wavelengths = detector.channel_wavelengths_um();
   BandError band;
   for (std::size_t k = 0; k < wavelengths.size(); ++k) {
     ChannelError channel;
     channel.wavelength_um = wavelengths[k];
-    for (const Condition& reference : envelope)
+    for (const Condition& reference : options.envelope)
       channel.conditions.push_back(channel_conditions(physical, reference, {wavelengths[k]}).front());
-    EvaluateControl c = control;
+    EvaluateControl c{control};
     c.curves = false;
+    c.object_terms = options.object_terms;
     c.checkpoint_path.clear();
     if (control.progress) {
       const std::string stage = "channel " + std::to_string(k + 1) + "/" + std::to_string(wavelengths.size());
       c.progress = [&control, stage](const std::string& what, long done, long total) { control.progress(stage + " " + what, done, total); };
     }
     const Detector seen = channel_detector(detector, wavelengths[k], wavelengths.front());
-    if (control.pixel_detector) {  // each channel its own pixels' geometry and its own noise draws
-      c.pixel_detector = channel_detector(*control.pixel_detector, wavelengths[k], wavelengths.front());
+    if (options.pixel_detector) {  // each channel its own pixels' geometry and its own noise draws
+      c.pixel_detector = channel_detector(*options.pixel_detector, wavelengths[k], wavelengths.front());
       c.pixel_channel = static_cast<int>(k);
     }
-    channel.evaluation = evaluate_layout(layout, channel.conditions, sampling, c);
+    channel.evaluation = evaluate_layout(options.layout, channel.conditions, options.sampling, c);
     channel.error = layout_error(channel.evaluation, seen);
     band.channels.push_back(std::move(channel));
   }

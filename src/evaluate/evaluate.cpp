@@ -11,6 +11,7 @@
 #include "engine/lowering.hpp"
 #include "engine/runner.hpp"
 #include "evaluate/bispectrum.hpp"
+#include "evaluate/control.hpp"
 #include "evaluate/pixels.hpp"
 #include "images/curves.hpp"
 #include "images/snapshot.hpp"
@@ -435,6 +436,11 @@ LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Conditi
   summarise_worst(e);
   e.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return e;
+}
+
+LayoutEvaluation evaluate_layout(const Layout& layout, const std::vector<Condition>& envelope, const Sampling& s,
+                                 const Control& control, const std::string& name) {
+  return evaluate_layout(layout, envelope, s, EvaluateControl{control}, name);
 }
 
 LayoutEvaluation run(const EvaluateOptions& options, const Control& control) {

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "engine/lowering.hpp"
+#include "evaluate/control.hpp"
 #include "pupilxt/catalogue.hpp"
 #include "pupilxt/fields.hpp"
 #include "pupilxt/io.hpp"
@@ -530,7 +531,8 @@ void rank_entries(const RankRun& run, const Standing& st, const std::vector<int>
 
 }  // namespace
 
-RankResult rank_layouts(const RankOptions& o, const EvaluateControl& control) {
+RankResult rank_layouts(const RankOptions& o, const Control& run_control) {
+  const EvaluateControl control{run_control};
   o.validate();
   open_cache_directory(o.cache_directory, cluster::or_single(control.communicator));
   RankResult r;
@@ -581,7 +583,7 @@ RankResult run(const RankOptions& options, const Control& control) {
     o.assignment->seed = o.sampling.seed;   // the local search's starts
     o.assignment->threads = o.sampling.threads;
   }
-  return rank_layouts(o, EvaluateControl{control});
+  return rank_layouts(o, control);
 }
 
 }  // namespace pupilxt

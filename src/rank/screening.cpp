@@ -141,7 +141,7 @@ void write_cache(const std::string& path, const nlohmann::json& key, const Scree
 }
 
 void simulate_curves(ScreeningCurves& c, const Sampling& o, const ScreeningRequest& r, int lags,
-                     const EvaluateControl& control) {
+                     const Control& control) {
   const auto t0 = std::chrono::steady_clock::now();
   engine::RunControl rc;
   if (control.progress) rc.progress = [&](long done, long total) { control.progress("screening curves", done, total); };
@@ -241,7 +241,7 @@ std::string cache_directory_of(bool use, const std::string& folder) {
 }
 
 ScreeningCurves screening_curves(const Condition& condition, const Sampling& o, const ScreeningRequest& r,
-                                 const EvaluateControl& control) {
+                                 const Control& control) {
   o.validate();
   condition.validate(r.beams);
   ScreeningCurves c;
