@@ -206,7 +206,8 @@ py::tuple simulation_state(const SimulationResult& r) {
   return py::make_tuple(
       r.condition, r.sampling, r.separation,
       py::make_tuple(r.propagation_grid, r.propagation_grid_forced, r.propagation_grid_minimum, r.screen_px,
-                     r.image_grid, r.separation_px, r.stop_px, r.pinhole_px, r.pinhole_radius_px),
+                     r.image_grid, r.separation_px, r.stop_px, r.pinhole_px, r.pinhole_radius_px, r.separation_given,
+                     r.separation_min, r.separation_max),
       py::make_tuple(r.realisations, r.bins, r.bins_resumed), r.spatial_frequency, r.v2, r.v2_stderr, r.v2_bins,
       reals_of(r.timing, kTimingReals));
 }
@@ -226,6 +227,11 @@ SimulationResult simulation_from(const py::tuple& s) {
   r.stop_px = g[6].cast<int>();
   r.pinhole_px = g[7].cast<int>();
   r.pinhole_radius_px = g[8].cast<double>();
+  if (g.size() >= 12) {  // #19: the separation given and the range accepted
+    r.separation_given = g[9].cast<double>();
+    r.separation_min = g[10].cast<double>();
+    r.separation_max = g[11].cast<double>();
+  }
   const auto n = s[4].cast<py::tuple>();
   r.realisations = n[0].cast<long>();
   r.bins = n[1].cast<int>();
