@@ -1150,42 +1150,52 @@ def _calibration_frame(document):
     return frame
 
 
-def _to_pandas(self):
-    """The per-baseline figures as a pandas DataFrame.
+# The per-baseline figures an evaluation exports as a table (V^2, dimensionless), keyed by the
+# beam pair and the spatial frequency (beam diameters): one list for pandas and xarray, and one
+# docstring for both.
+_EVALUATION_COLUMNS = ("v2_own", "v2_measured", "delta_v2", "delta_v2_stderr", "dc")
+_EXPORT_DOC = """The per-baseline figures as {a_kind}.
 
-    One row per baseline: ``beam_i``, ``beam_j``, ``spatial_frequency`` (beam diameters),
-    ``v2_own``, ``v2_measured``, ``delta_v2``, ``delta_v2_stderr``, ``dc`` (V^2, dimensionless).
-    Needs pandas (not a dependency of pupilxt).
+    {layout} Needs {module} (not a dependency of pupilxt).
 
     Returns
     -------
-    pandas.DataFrame
-        One row per baseline, in the order of ``beam_pairs``.
+    {kind}
+        {rows}
 
     Raises
     ------
     ImportError
-        pandas is not installed (``apt-get install python3-pandas``).
+        {module} is not installed (``apt-get install python3-{module}``).
 
     See Also
     --------
-    LayoutEvaluation.to_xarray : The same as an xarray Dataset.
+    LayoutEvaluation.to_{other} : The same as {other_kind}.
 
     Examples
     --------
-    >>> frame = evaluation.to_pandas()  # doctest: +SKIP
-    >>> frame["delta_v2"].max()  # doctest: +SKIP
+    >>> {name} = evaluation.to_{module}()  # doctest: +SKIP
+    >>> {name}["delta_v2"].max()  # doctest: +SKIP
     """
+
+
+def _columns_text():
+    return ", ".join(f"``{c}``" for c in _EVALUATION_COLUMNS) + " (V^2, dimensionless)"
+
+
+def _to_pandas(self):
     pandas = _optional_module("pandas", "LayoutEvaluation.to_pandas")
     pairs = self.beam_pairs
-    return pandas.DataFrame({
-        "beam_i": [p[0] for p in pairs], "beam_j": [p[1] for p in pairs],
-        "spatial_frequency": self.spatial_frequency, "v2_own": self.v2_own,
-        "v2_measured": self.v2_measured, "delta_v2": self.delta_v2,
-        "delta_v2_stderr": self.delta_v2_stderr, "dc": self.dc,
-    })
+    frame = {"beam_i": [p[0] for p in pairs], "beam_j": [p[1] for p in pairs], "spatial_frequency": self.spatial_frequency}
+    frame.update({name: getattr(self, name) for name in _EVALUATION_COLUMNS})
+    return pandas.DataFrame(frame)
 
 
+_to_pandas.__doc__ = _EXPORT_DOC.format(
+    a_kind="a pandas DataFrame", kind="pandas.DataFrame", module="pandas", name="frame",
+    layout="One row per baseline: ``beam_i``, ``beam_j``, ``spatial_frequency`` (beam diameters), "
+           + _columns_text() + ".",
+    rows="One row per baseline, in the order of ``beam_pairs``.", other="xarray", other_kind="an xarray Dataset")
 LayoutEvaluation.to_pandas = _to_pandas
 
 
@@ -1310,42 +1320,21 @@ Layout.from_json = staticmethod(_layout_from_json)
 
 
 def _to_xarray(self):
-    """The per-baseline figures as an xarray Dataset over the dimension ``baseline``.
-
-    Variables ``v2_own``, ``v2_measured``, ``delta_v2``, ``delta_v2_stderr``, ``dc`` (V^2,
-    dimensionless); coordinates ``beam_i``, ``beam_j``, ``spatial_frequency`` in beam diameters;
-    attributes ``layout``, ``method`` and ``units``. Needs xarray (not a dependency of pupilxt).
-
-    Returns
-    -------
-    xarray.Dataset
-        One entry per baseline along ``baseline``.
-
-    Raises
-    ------
-    ImportError
-        xarray is not installed (``apt-get install python3-xarray``).
-
-    See Also
-    --------
-    LayoutEvaluation.to_pandas : The same as a pandas DataFrame.
-
-    Examples
-    --------
-    >>> dataset = evaluation.to_xarray()  # doctest: +SKIP
-    >>> dataset["delta_v2"].max()  # doctest: +SKIP
-    """
     xarray = _optional_module("xarray", "LayoutEvaluation.to_xarray")
     pairs = self.beam_pairs
-    columns = ("v2_own", "v2_measured", "delta_v2", "delta_v2_stderr", "dc")
     return xarray.Dataset(
-        {name: ("baseline", getattr(self, name)) for name in columns},
+        {name: ("baseline", getattr(self, name)) for name in _EVALUATION_COLUMNS},
         coords={"beam_i": ("baseline", [p[0] for p in pairs]), "beam_j": ("baseline", [p[1] for p in pairs]),
                 "spatial_frequency": ("baseline", self.spatial_frequency)},
         attrs={"layout": ",".join(f"{x:g}" for x in self.layout.positions), "method": self.method,
                "units": "spatial_frequency in beam diameters; V^2 dimensionless"})
 
 
+_to_xarray.__doc__ = _EXPORT_DOC.format(
+    a_kind="an xarray Dataset over the dimension ``baseline``", kind="xarray.Dataset", module="xarray", name="dataset",
+    layout="Variables " + _columns_text() + "; coordinates ``beam_i``, ``beam_j``, ``spatial_frequency`` in beam "
+           "diameters; attributes ``layout``, ``method`` and ``units``.",
+    rows="One entry per baseline along ``baseline``.", other="pandas", other_kind="a pandas DataFrame")
 LayoutEvaluation.to_xarray = _to_xarray
 
 

@@ -78,7 +78,7 @@ int run_assign(AssignCommand& a, const CommandContext& context) {
 void add_assign_command(CLI::App& app, CommandContext& context) {
   auto a = std::make_shared<AssignCommand>();
   CLI::App* cmd = app.add_subcommand("assign", "Rank the telescope-to-position assignments of a layout by calibrated error");
-  cmd->add_option("--layout", a->layout, "positions (0,2,9,14,20,24), a JSON file, or a catalogue name")->required();
+  add_layout_flag(*cmd, a->layout, "0,2,9,14,20,24");
   a->sky.add_to(*cmd, true);
   auto* factor = cmd->add_option("--calibrator-alpha-factor", a->calibrator_alpha_factor,
                                  "the calibrator seen with alpha x F (seeing changed between target and calibrator)");
@@ -90,14 +90,11 @@ void add_assign_command(CLI::App& app, CommandContext& context) {
   cmd->add_option("--exhaustive-beams", a->exhaustive_beams, "every permutation up to this many beams, else local search")
       ->capture_default_str();
   cmd->add_option("--restarts", a->restarts, "local search: random starts")->capture_default_str();
-  a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
-  a->sampling.add_to(*cmd);
-  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys; flags override it");
-  cmd->add_option("--json", a->json_path, "write the result as JSON (docs/assign.md)");
-  cmd->add_option("--oifits", a->oifits_path, "write the best assignment's calibrated V^2 as OIFITS 2");
-  cmd->add_option("--date", a->date, "observing date of the OIFITS times, YYYY-MM-DD")->capture_default_str();
+  add_envelope_flags(*cmd, a->conditions, a->sampling, a->config_path, "");
+  add_json_flag(*cmd, a->json_path, "result", "assign");
+  add_oifits_flags(*cmd, a->oifits_path, a->date, "write the best assignment's calibrated V^2", "");
   cmd->add_option("--checkpoint", a->checkpoint_path, "save the simulation's finished bins to FILE.c<condition>; rerun to resume");
-  cmd->add_flag("--quiet", a->quiet, "no progress or report");
+  add_quiet_flag(*cmd, a->quiet);
   cmd->callback([a, &context] { context.exit_status = run_assign(*a, context); });
 }
 

@@ -130,21 +130,18 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
 void add_evaluate_command(CLI::App& app, CommandContext& context) {
   auto a = std::make_shared<EvaluateCommand>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Full n-beam crosstalk simulation of one layout, per baseline");
-  cmd->add_option("--layout", a->layout, "positions (0,3,9,11,16), a JSON file, or a catalogue name")->required();
-  a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
-  a->sampling.add_to(*cmd);
-  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys (and a \"detector\" object); flags override it");
-  cmd->add_option("--json", a->json_path, "write the result as JSON (docs/evaluate.md)");
+  add_layout_flag(*cmd, a->layout, "0,3,9,11,16");
+  add_envelope_flags(*cmd, a->conditions, a->sampling, a->config_path, kDetectorConfigKeys);
+  add_json_flag(*cmd, a->json_path, "result", "evaluate");
   cmd->add_option("--checkpoint", a->checkpoint_path, "save finished bins to FILE.c<condition>; rerun to resume");
   cmd->add_option("--save-images", a->images_path, "write FITS pictures of the first realisation and the curves here");
   a->sky.add_to(*cmd, false);
   a->detector.add_to(*cmd);
   cmd->add_flag("--channels", a->channels, "with --magnitude: every channel of the band simulated with its own physics (docs/detector.md)");
   cmd->add_option("--physical", a->physical_path, "with --channels: the physical conditions (a `conditions --config` file; default the MROI worst case's)");
-  cmd->add_option("--oifits", a->oifits_path, "with --array and --target: the calibrated V^2 as OIFITS 2 (docs/assign.md)");
-  cmd->add_option("--date", a->date, "observing date of the OIFITS times, YYYY-MM-DD")->capture_default_str();
+  add_oifits_flags(*cmd, a->oifits_path, a->date, "with --array and --target: the calibrated V^2", "assign");
   cmd->add_flag("--no-curves", a->no_curves, "skip the V^2 curve over all spatial frequencies");
-  cmd->add_flag("--quiet", a->quiet, "no progress or report");
+  add_quiet_flag(*cmd, a->quiet);
   cmd->callback([a, &context] { context.exit_status = run_evaluate(*a, context); });
 }
 

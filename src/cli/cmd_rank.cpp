@@ -97,15 +97,13 @@ void add_rank_command(CLI::App& app, CommandContext& context) {
   max_length->excludes(slack);
   auto* candidates = cmd->add_option("--candidates", a->candidates_path, "JSON list of layouts instead of a search");
   candidates->excludes(max_length)->excludes(slack);
-  a->conditions.add_to(*cmd, Condition::mroi_worst_case(), true);
-  a->sampling.add_to(*cmd);
-  cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys (and a \"detector\" object); flags override it");
+  add_envelope_flags(*cmd, a->conditions, a->sampling, a->config_path, kDetectorConfigKeys);
   cmd->add_option("--top", a->top, "layouts listed in full")->capture_default_str();
   cmd->add_option("--verify", a->verify, "the ranking's best this many verified by the full simulation (more when verified ones fall)")->capture_default_str();
   cmd->add_option("--cache", a->cache, "screening-curve cache folder (default: ~/.cache/pupilxt or $PUPILXT_CACHE)");
   auto* cache = cmd->get_option("--cache");
   cmd->add_flag("--no-cache", a->no_cache, "neither read nor write cached screening curves")->excludes(cache);
-  cmd->add_option("--json", a->json_path, "write the ranking as JSON (docs/evaluate.md)");
+  add_json_flag(*cmd, a->json_path, "ranking", "evaluate");
   a->sky.add_to(*cmd, false);
   cmd->add_option("--metric", a->metric,
                   "rank by: delta-v2 (default), closure-phase (worst |closure-phase bias|) or both (Pareto layers of the "
@@ -113,7 +111,7 @@ void add_rank_command(CLI::App& app, CommandContext& context) {
   a->detector.add_to(*cmd);
   cmd->add_option("--magnitudes", a->magnitudes,
                   "FROM:TO:COUNT (or a list): the layout with the smallest worst total error at each magnitude (docs/detector.md)");
-  cmd->add_flag("--quiet", a->quiet, "no progress or report");
+  add_quiet_flag(*cmd, a->quiet);
   cmd->callback([a, &context] { context.exit_status = run_rank(*a, context); });
 }
 

@@ -60,7 +60,7 @@ void add_simulate_command(CLI::App& app, CommandContext& context) {
   a->condition.add_to(*cmd, Condition::paper_two_beam(), false);
   cmd->add_option("--separation", a->separation, "beam separation, beam diameters (default 4, or beta if beta > 4)");
   a->sampling.add_to(*cmd);
-  cmd->add_option("--json", a->json_path, "write the result as JSON (docs/simulate.md)");
+  add_json_flag(*cmd, a->json_path, "result", "simulate");
   cmd->add_option("--csv", a->csv_path, "write spatial_frequency,v2,v2_stderr");
   cmd->add_option("--paper-csv", a->paper_csv_path, "write V per bin in the layout of the paper's curves");
   cmd->add_option("--config", a->config_path, "JSON object with condition and sampling keys (and separation); flags override it");

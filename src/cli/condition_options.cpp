@@ -138,6 +138,29 @@ std::vector<Condition> configured_envelope(const ConditionArguments& conditions,
   return conditions.envelope(base);
 }
 
+void add_envelope_flags(CLI::App& command, ConditionArguments& conditions, SamplingArguments& sampling,
+                        std::string& config_path, const std::string& config_keys) {
+  conditions.add_to(command, Condition::mroi_worst_case(), true);
+  sampling.add_to(command);
+  command.add_option("--config", config_path, "JSON object with condition and sampling keys" + config_keys + "; flags override it");
+}
+
+void add_layout_flag(CLI::App& command, std::string& layout, const std::string& example) {
+  command.add_option("--layout", layout, "positions (" + example + "), a JSON file, or a catalogue name")->required();
+}
+
+void add_json_flag(CLI::App& command, std::string& path, const std::string& what, const std::string& doc) {
+  command.add_option("--json", path, "write the " + what + " as JSON (docs/" + doc + ".md)");
+}
+
+void add_oifits_flags(CLI::App& command, std::string& path, std::string& date, const std::string& what,
+                      const std::string& doc) {
+  command.add_option("--oifits", path, what + " as OIFITS 2" + (doc.empty() ? "" : " (docs/" + doc + ".md)"));
+  command.add_option("--date", date, "observing date of the OIFITS times, YYYY-MM-DD")->capture_default_str();
+}
+
+void add_quiet_flag(CLI::App& command, bool& quiet) { command.add_flag("--quiet", quiet, "no progress or report"); }
+
 std::vector<OutputPath> checkpoint_outputs(const std::string& path, std::size_t conditions) {
   std::vector<OutputPath> outputs;
   if (path.empty()) return outputs;

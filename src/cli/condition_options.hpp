@@ -44,6 +44,20 @@ struct SamplingArguments {
   void apply_to(Sampling& sampling) const;  // the flags the user gave
 };
 
+// The flags every run over an envelope (evaluate, rank, assign) registers in this order, each
+// spelled once: the condition flags on the MROI preset with --conditions FILE, the sampling flags,
+// then --config FILE ("JSON object with condition and sampling keys" + `config_keys`).
+void add_envelope_flags(CLI::App& command, ConditionArguments& conditions, SamplingArguments& sampling,
+                        std::string& config_path, const std::string& config_keys);
+// The run's own outputs and switches, the same words on every verb: --layout (required; `example`
+// shows positions), --json (`what` as JSON, documented in docs/`doc`.md), --oifits (`what`: which
+// V^2 it holds; `doc`: "" or the page that says more) with --date (the night of its times), --quiet.
+void add_layout_flag(CLI::App& command, std::string& layout, const std::string& example);
+void add_json_flag(CLI::App& command, std::string& path, const std::string& what, const std::string& doc);
+void add_oifits_flags(CLI::App& command, std::string& path, std::string& date, const std::string& what,
+                      const std::string& doc);
+void add_quiet_flag(CLI::App& command, bool& quiet);
+
 // --config FILE: one JSON object with condition keys, sampling keys and the command's own keys
 // `extra_keys` (e.g. simulate's "separation"), which `extra` reads. Unknown keys are an InputError.
 

@@ -13,6 +13,9 @@
 
 namespace pupilxt::cli {
 
+// What --config's help adds on the verbs that read a "detector" object from it (evaluate, rank).
+inline constexpr const char* kDetectorConfigKeys = " (and a \"detector\" object)";
+
 struct DetectorArguments {
   FieldFlags<Detector> plain;  // one flag per field of the table (--magnitude, --read-noise, ...)
   std::string band;

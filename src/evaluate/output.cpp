@@ -12,11 +12,36 @@ namespace pupilxt {
 
 namespace {
 
+// An estimate and its standard error, their keys spelled once: key + unit and key + "_stderr" +
+// unit ("delta_v2", "delta_v2_stderr"; "closure_phase_deg", "closure_phase_stderr_deg").
+void put_estimate(nlohmann::json& j, const std::string& key, double value, double error, const std::string& unit = "") {
+  j[key + unit] = finite(value);
+  j[key + "_stderr" + unit] = finite(error);
+}
+
+// Two estimates of one variant (`suffix`: "", "_bias", "_direct", ...) of an item `Owner`, the first
+// written with the unit `first_unit`: closure_phase_bias_deg with t3_amplitude_bias.
+template <class Owner>
+struct EstimatePair {
+  const char* suffix;
+  double Owner::*first;
+  double Owner::*first_error;
+  double Owner::*second;
+  double Owner::*second_error;
+  void put(nlohmann::json& j, const Owner& x, const std::string& first_key, const std::string& second_key,
+           const std::string& first_unit) const {
+    put_estimate(j, first_key + suffix, x.*first, x.*first_error, first_unit);
+    put_estimate(j, second_key + suffix, x.*second, x.*second_error);
+  }
+};
+
 nlohmann::json leaks_json(const std::vector<TermLeak>& leaks) {
   nlohmann::json list = nlohmann::json::array();
-  for (const auto& t : leaks)
-    list.push_back({{"beams", {t.beam_i, t.beam_j}}, {"spatial_frequency", t.centre}, {"offset", t.offset},
-                    {"delta_v2", finite(t.delta_v2)}, {"delta_v2_stderr", finite(t.delta_v2_stderr)}});
+  for (const auto& t : leaks) {
+    nlohmann::json leak = {{"beams", {t.beam_i, t.beam_j}}, {"spatial_frequency", t.centre}, {"offset", t.offset}};
+    put_estimate(leak, "delta_v2", t.delta_v2, t.delta_v2_stderr);
+    list.push_back(leak);
+  }
   return list;
 }
 
@@ -34,26 +59,19 @@ nlohmann::json object_visibility_json(const std::vector<std::complex<double>>& v
 
 nlohmann::json BaselineCrosstalk::to_json() const {
   const BaselineCrosstalk& x = *this;
-  return {{"beams", {x.beam_i, x.beam_j}},
-          {"spatial_frequency", x.spatial_frequency},
-          {"v2_own", finite(x.v2_own)},
-          {"v2_own_stderr", finite(x.v2_own_stderr)},
-          {"v2_measured", finite(x.v2_measured)},
-          {"v2_measured_stderr", finite(x.v2_measured_stderr)},
-          {"delta_v2", finite(x.delta_v2)},
-          {"delta_v2_stderr", finite(x.delta_v2_stderr)},
-          {"relative_delta_v2", finite(x.relative_delta_v2)},
-          {"leak",
-           {{"dc", finite(x.dc)},
-            {"dc_stderr", finite(x.dc_stderr)},
-            {"baselines", leaks_json(x.baselines)},
-            {"mirrored", leaks_json(x.mirrored)},
-            {"interference", finite(x.interference)},
-            {"interference_stderr", finite(x.interference_stderr)}}},
-          {"v2_measured_direct", finite(x.v2_measured_direct)},
-          {"v2_measured_direct_stderr", finite(x.v2_measured_direct_stderr)},
-          {"delta_v2_direct", finite(x.delta_v2_direct)},
-          {"delta_v2_direct_stderr", finite(x.delta_v2_direct_stderr)}};
+  nlohmann::json leak = {{"baselines", leaks_json(x.baselines)}, {"mirrored", leaks_json(x.mirrored)}};
+  put_estimate(leak, "dc", x.dc, x.dc_stderr);
+  put_estimate(leak, "interference", x.interference, x.interference_stderr);
+  nlohmann::json j = {{"beams", {x.beam_i, x.beam_j}}, {"spatial_frequency", x.spatial_frequency},
+                      {"relative_delta_v2", finite(x.relative_delta_v2)}, {"leak", leak}};
+  put_estimate(j, "v2_own", x.v2_own, x.v2_own_stderr);
+  // The measured V^2 and its crosstalk, by the power spectrum ("") and by the direct estimator.
+  using B = BaselineCrosstalk;
+  static constexpr EstimatePair<B> kMeasured[] = {
+      {"", &B::v2_measured, &B::v2_measured_stderr, &B::delta_v2, &B::delta_v2_stderr},
+      {"_direct", &B::v2_measured_direct, &B::v2_measured_direct_stderr, &B::delta_v2_direct, &B::delta_v2_direct_stderr}};
+  for (const EstimatePair<B>& e : kMeasured) e.put(j, x, "v2_measured", "delta_v2", "");
+  return j;
 }
 
 namespace {
@@ -82,45 +100,36 @@ nlohmann::json leak_json(const TriangleClosure& x) {
       t["peak"] = {peak[p][0], peak[p][1]};
       terms.push_back(t);
     }
-    pairs.push_back({{"own", {peak[l->own][0], peak[l->own][1]}}, {"terms", terms},
-                     {"closure_phase_deg", finite(l->closure_phase_deg)},
-                     {"closure_phase_stderr_deg", finite(l->closure_phase_stderr_deg)},
-                     {"t3_amplitude", finite(l->t3_amplitude)}, {"t3_amplitude_stderr", finite(l->t3_amplitude_stderr)},
-                     {"t3", {finite(l->t3_real), finite(l->t3_imag)}}});
+    nlohmann::json pair = {{"own", {peak[l->own][0], peak[l->own][1]}}, {"terms", terms},
+                           {"t3", {finite(l->t3_real), finite(l->t3_imag)}}};
+    put_estimate(pair, "closure_phase", l->closure_phase_deg, l->closure_phase_stderr_deg, "_deg");
+    put_estimate(pair, "t3_amplitude", l->t3_amplitude, l->t3_amplitude_stderr);
+    pairs.push_back(pair);
   }
-  return {{"pairs", pairs},
-          {"closure_phase_bias_pairs_deg", finite(x.closure_phase_bias_pairs_deg)},
-          {"closure_phase_bias_pairs_stderr_deg", finite(x.closure_phase_bias_pairs_stderr_deg)},
-          {"closure_phase_bias_three_leaks_deg", finite(x.closure_phase_bias_deg - x.closure_phase_bias_pairs_deg)},
-          {"t3_amplitude_bias_pairs", finite(x.t3_amplitude_bias_pairs)},
-          {"t3_amplitude_bias_pairs_stderr", finite(x.t3_amplitude_bias_pairs_stderr)},
-          {"closure_phase_bias_direct_deg", finite(x.closure_phase_bias_direct_deg)},
-          {"closure_phase_bias_direct_stderr_deg", finite(x.closure_phase_bias_direct_stderr_deg)}};
+  nlohmann::json j = {{"pairs", pairs},
+                      {"closure_phase_bias_three_leaks_deg", finite(x.closure_phase_bias_deg - x.closure_phase_bias_pairs_deg)}};
+  put_estimate(j, "closure_phase_bias_pairs", x.closure_phase_bias_pairs_deg, x.closure_phase_bias_pairs_stderr_deg, "_deg");
+  put_estimate(j, "t3_amplitude_bias_pairs", x.t3_amplitude_bias_pairs, x.t3_amplitude_bias_pairs_stderr);
+  put_estimate(j, "closure_phase_bias_direct", x.closure_phase_bias_direct_deg, x.closure_phase_bias_direct_stderr_deg, "_deg");
+  return j;
 }
 
 }  // namespace
 
 nlohmann::json TriangleClosure::to_json() const {
   const TriangleClosure& x = *this;
-  return {{"beams", {x.beam_i, x.beam_j, x.beam_k}},
-          {"independent", x.independent},
-          {"closure_phase_deg", finite(x.closure_phase_deg)},
-          {"closure_phase_stderr_deg", finite(x.closure_phase_stderr_deg)},
-          {"closure_phase_bias_deg", finite(x.closure_phase_bias_deg)},
-          {"closure_phase_bias_stderr_deg", finite(x.closure_phase_bias_stderr_deg)},
-          {"closure_phase_own_deg", finite(x.closure_phase_own_deg)},
-          {"closure_phase_own_stderr_deg", finite(x.closure_phase_own_stderr_deg)},
-          {"t3_amplitude", finite(x.t3_amplitude)},
-          {"t3_amplitude_stderr", finite(x.t3_amplitude_stderr)},
-          {"t3_amplitude_own", finite(x.t3_amplitude_own)},
-          {"t3_amplitude_own_stderr", finite(x.t3_amplitude_own_stderr)},
-          {"t3_amplitude_bias", finite(x.t3_amplitude_bias)},
-          {"t3_amplitude_bias_stderr", finite(x.t3_amplitude_bias_stderr)},
-          {"closure_phase_direct_deg", finite(x.closure_phase_direct_deg)},
-          {"closure_phase_direct_stderr_deg", finite(x.closure_phase_direct_stderr_deg)},
-          {"t3_amplitude_direct", finite(x.t3_amplitude_direct)},
-          {"t3_amplitude_direct_stderr", finite(x.t3_amplitude_direct_stderr)},
-          {"leak", leak_json(x)}};
+  nlohmann::json j = {{"beams", {x.beam_i, x.beam_j, x.beam_k}}, {"independent", x.independent}, {"leak", leak_json(x)}};
+  // The closure phase (degrees) and the T3 amplitude, as measured (""), their bias, the crosstalk-free
+  // value at the own peak, and by the direct estimator.
+  using T = TriangleClosure;
+  static constexpr EstimatePair<T> kVariants[] = {
+      {"", &T::closure_phase_deg, &T::closure_phase_stderr_deg, &T::t3_amplitude, &T::t3_amplitude_stderr},
+      {"_bias", &T::closure_phase_bias_deg, &T::closure_phase_bias_stderr_deg, &T::t3_amplitude_bias, &T::t3_amplitude_bias_stderr},
+      {"_own", &T::closure_phase_own_deg, &T::closure_phase_own_stderr_deg, &T::t3_amplitude_own, &T::t3_amplitude_own_stderr},
+      {"_direct", &T::closure_phase_direct_deg, &T::closure_phase_direct_stderr_deg, &T::t3_amplitude_direct,
+       &T::t3_amplitude_direct_stderr}};
+  for (const EstimatePair<T>& e : kVariants) e.put(j, x, "closure_phase", "t3_amplitude", "_deg");
+  return j;
 }
 
 namespace {

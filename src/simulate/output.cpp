@@ -10,13 +10,6 @@
 
 namespace pupilxt {
 
-namespace {
-nlohmann::json finite_or_null(double v) {
-  if (std::isfinite(v)) return v;
-  return nullptr;
-}
-}  // namespace
-
 nlohmann::json SimulationResult::to_json() const {
   const SimulationResult& r = *this;
   nlohmann::json j = document_head(
@@ -63,7 +56,7 @@ nlohmann::json SimulationResult::to_json() const {
   j["timing_s"] = {{"screens", r.timing.screens},
                    {"propagation", r.timing.propagation},
                    {"combination", r.timing.combination},
-                   {"wall", finite_or_null(r.timing.total_wall)}};
+                   {"wall", finite(r.timing.total_wall)}};
   return j;
 }
 
