@@ -15,6 +15,7 @@
 #include "pupilxt/cluster.hpp"
 #include "pupilxt/check.hpp"
 #include "pupilxt/evaluate.hpp"
+#include "pupilxt/fields.hpp"
 #include "pupilxt/layout.hpp"
 #include "pupilxt/rank.hpp"
 #include "pupilxt/search.hpp"
@@ -27,6 +28,37 @@ namespace py = pybind11;
 // Through the json module: shortest round-trip doubles, so the numbers are exactly the library's.
 py::object to_python(const nlohmann::json& document);
 nlohmann::json from_python(const py::handle& object, const std::string& field);
+
+// The one reader of a table-driven keyword (Condition, Sampling, Detector): the value as
+// from_python reads it (Python and numpy scalars, 0-d arrays, astropy Quantities converted from the
+// key's unit), refused with a TypeError naming the keyword when the field's kind says otherwise: a
+// real (a number, or the text "inf" the library reads), an integer (a number), a flag (true or
+// false); `any` leaves the check to the owner's reader (names, lists, objects). None passes where
+// the field keeps its value on a null (`none_keeps`).
+enum class KeywordKind { any, real, integer, flag };
+nlohmann::json keyword_from_python(const py::handle& value, const std::string& key, KeywordKind kind, bool none_keeps);
+
+// The kind of a table's field: its member's type, or a member-less field's schema type.
+template <class Owner>
+KeywordKind keyword_kind(const Field<Owner>* f) {
+  if (!f) return KeywordKind::any;
+  static constexpr KeywordKind kKinds[] = {KeywordKind::any,  KeywordKind::real, KeywordKind::integer,
+                                           KeywordKind::integer, KeywordKind::flag, KeywordKind::any, KeywordKind::any};
+  if (f->member.index() != 0 || !*f->schema) return kKinds[f->member.index()];
+  const nlohmann::json type = nlohmann::json::parse(f->schema).value("type", nlohmann::json());
+  return type == "integer" ? KeywordKind::integer : type == "number" ? KeywordKind::real : KeywordKind::any;
+}
+
+// Keyword arguments onto a parameter set through that one reader: `read(key, value)` takes each
+// (the owner's JSON reader: ranges, member-less fields, "unknown key").
+template <class Owner, class Read>
+void read_keywords(const py::dict& kwargs, Table<Owner> table, Read read) {
+  for (const auto& [key_handle, value] : kwargs) {
+    const std::string key = py::cast<std::string>(key_handle);
+    const Field<Owner>* f = fields::find(table, key);
+    read(key, keyword_from_python(value, key, keyword_kind(f), f && f->null_keeps));
+  }
+}
 
 // A Python number (int, float, numpy scalar, dimensionless Quantity) or decimal string as the
 // decimal text Rational::parse reads; a real within 1e-9 of a multiple of `grid` (decimal text,

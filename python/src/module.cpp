@@ -33,7 +33,7 @@ std::string unit_of_field(const std::string& field) {
   static const std::pair<const char*, const char*> kSuffixes[] = {
       {"_um", "um"},   {"_nm", "nm"},         {"_mm", "mm"}, {"_m", "m"},     {"_mas", "mas"},
       {"_arcsec", "arcsec"}, {"_deg", "deg"}, {"_h", "hourangle"},  {"_ms", "ms"},  {"_s", "s"},
-      {"_gib", "GiB"}};
+      {"_gib", "GiB"}, {"_hours", "hour"}};
   const std::string key = leaf_key(field);
   if (key == "hour_angles") return "hourangle";
   for (const auto& [suffix, unit] : kSuffixes) {
@@ -154,6 +154,19 @@ nlohmann::json from_python(const py::handle& given, const std::string& field) {
     return out;
   }
   return from_python(number_of(object, field), field);
+}
+
+nlohmann::json keyword_from_python(const py::handle& given, const std::string& key, KeywordKind kind, bool none_keeps) {
+  const py::object value = plain(given, key);  // numpy scalars, 0-d arrays, Quantities in the key's unit
+  if (none_keeps && value.is_none()) return nullptr;
+  const PyObject* v = value.ptr();
+  const bool flag = PyBool_Check(v);
+  if (kind == KeywordKind::flag && !flag) throw py::type_error(key + ": expected true or false, got " + type_name(given));
+  const bool not_a_number = flag || value.is_none() || PyList_Check(v) || PyTuple_Check(v) || PyDict_Check(v) ||
+                            PyBytes_Check(v) || (PyUnicode_Check(v) && kind != KeywordKind::real);
+  if ((kind == KeywordKind::real || kind == KeywordKind::integer) && not_a_number)
+    throw py::type_error(key + ": expected a number, got " + type_name(given));
+  return from_python(value, key);
 }
 
 std::string decimal_text(const py::handle& given, const std::string& field, const std::string& grid) {

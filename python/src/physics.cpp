@@ -152,34 +152,24 @@ py::dict triangles_of(const LayoutEvaluation& e) {
 // Condition keyword arguments: the JSON keys (Condition::json_keys), plus remove_modes_first/last.
 Condition condition_from_kwargs(const py::dict& kwargs) {
   Condition c;
-  for (const auto& [key_handle, value] : kwargs) {
-    const std::string key = key_handle.cast<std::string>();
+  read_keywords(kwargs, Condition::field_table(), [&](const std::string& key, const nlohmann::json& value) {
     if (key == "remove_modes_first" || key == "remove_modes_last") {
-      const nlohmann::json index = from_python(value, key);
-      if (!index.is_number_integer()) throw py::type_error(key + ": must be an int");
+      if (!value.is_number_integer()) throw py::type_error(key + ": must be an int");
       (key == "remove_modes_first" ? c.remove_modes_first : c.remove_modes_last) =
-          static_cast<int>(integer_from_json(index, key, 0, 66));
-      continue;
+          static_cast<int>(integer_from_json(value, key, 0, 66));
+    } else if (!c.set_from_json(key, value, key)) {
+      throw InputError(key, "unknown condition key", std::string(Condition::json_keys()) + ", remove_modes_first, remove_modes_last");
     }
-    if (!c.set_from_json(key, from_python(value, key), key))
-      throw InputError(key, "unknown condition key",
-                       std::string(Condition::json_keys()) + ", remove_modes_first, remove_modes_last");
-  }
+  });
   c.validate(std::max<int>(2, static_cast<int>(c.deltas.size())), "");
   return c;
 }
 
 Sampling sampling_from_kwargs(const py::dict& kwargs) {
   Sampling s;
-  for (const auto& [key_handle, value] : kwargs) {
-    const std::string key = key_handle.cast<std::string>();
-    if (py::isinstance<py::str>(value) || py::isinstance<py::sequence>(value) || py::isinstance<py::dict>(value) ||
-        value.is_none())
-      throw py::type_error(key + ": expected a number, got " +
-                           std::string(py::str(py::type::of(value).attr("__name__"))));
-    if (!s.set_from_json(key, from_python(value, key), key))
-      throw InputError(key, "unknown sampling key", Sampling::json_keys());
-  }
+  read_keywords(kwargs, Sampling::field_table(), [&](const std::string& key, const nlohmann::json& value) {
+    if (!s.set_from_json(key, value, key)) throw InputError(key, "unknown sampling key", Sampling::json_keys());
+  });
   s.validate("");
   return s;
 }
@@ -255,10 +245,8 @@ auto candidates_at(std::vector<int> RankResult::*indices) {
 
 Detector detector_from_kwargs(const py::dict& kwargs) {
   nlohmann::json document = nlohmann::json::object();
-  for (const auto& [key_handle, value] : kwargs) {
-    const std::string key = key_handle.cast<std::string>();
-    document[key] = from_python(value, key);
-  }
+  read_keywords(kwargs, Detector::field_table(),
+                [&](const std::string& key, const nlohmann::json& value) { document[key] = value; });
   return Detector::from_json(document, "");
 }
 
@@ -304,29 +292,29 @@ void bind_detector(py::module_& m) {
              for (const auto& b : e.baselines) out.append(py::make_tuple(b.beam_i, b.beam_j));
              return out;
            }, "(beam_i, beam_j) per baseline")
-      .def_property_readonly("spatial_frequency", error_column([](const BaselineError& b) { return b.noise.spatial_frequency; }),
-                             "per baseline: beam diameters")
-      .def_property_readonly("v2", error_column([](const BaselineError& b) { return b.noise.v2; }),
-                             "per baseline: the V^2 the noise is computed for (the measured one)")
-      .def_property_readonly("bias", error_column([](const BaselineError& b) { return b.bias; }),
-                             "per baseline: the crosstalk bias (worst condition's delta V^2)")
-      .def_property_readonly("sigma_v2", error_column([](const BaselineError& b) { return b.noise.sigma_v2; }),
-                             "per baseline: the observation's sigma(V^2)")
-      .def_property_readonly("sigma_v2_frame", error_column([](const BaselineError& b) { return b.noise.sigma_v2_frame; }),
-                             "per baseline: one frame's sigma(V^2)")
-      .def_property_readonly("total_error", error_column([](const BaselineError& b) { return b.total; }),
-                             "per baseline: sqrt(bias^2 + sigma^2)")
-      .def_property_readonly("crossover_magnitude", error_column([](const BaselineError& b) { return b.crossover_magnitude; }),
-                             "per baseline: the magnitude where sigma = |bias| (NaN: none in [-5, 25])")
-      .def_property_readonly("photon_bias_removed", error_column([](const BaselineError& b) { return b.noise.photon_bias; }),
-                             "per baseline: the photon bias removed, V^2 units")
-      .def_property_readonly("read_bias_removed", error_column([](const BaselineError& b) { return b.noise.read_bias; }),
-                             "per baseline: the read-noise bias removed, V^2 units")
       .def_property_readonly("pixels", [](const LayoutError& e) { return e.baselines.empty() ? 0 : e.baselines[0].noise.pixels; },
                              "pixels read along the fringes")
       .def_property_readonly("worst_total_error", &LayoutError::worst_total, "the largest total error")
       .def("brief_report", &LayoutError::brief_report, "What `pupilxt evaluate --magnitude` prints after the baselines.")
       .def("to_json", [](const LayoutError& e) { return to_python(e.to_json()); }, "evaluate's \"detector\" section.");
+  // The per-baseline columns (numpy arrays in evaluation order): name, one baseline's figure, what it is.
+  struct Column {
+    const char* name;
+    double (*figure)(const BaselineError&);
+    const char* doc;
+  };
+  static constexpr Column kColumns[] = {
+      {"spatial_frequency", [](const BaselineError& b) { return b.noise.spatial_frequency; }, "beam diameters"},
+      {"v2", [](const BaselineError& b) { return b.noise.v2; }, "the V^2 the noise is computed for (the measured one)"},
+      {"bias", [](const BaselineError& b) { return b.bias; }, "the crosstalk bias (worst condition's delta V^2)"},
+      {"sigma_v2", [](const BaselineError& b) { return b.noise.sigma_v2; }, "the observation's sigma(V^2)"},
+      {"sigma_v2_frame", [](const BaselineError& b) { return b.noise.sigma_v2_frame; }, "one frame's sigma(V^2)"},
+      {"total_error", [](const BaselineError& b) { return b.total; }, "sqrt(bias^2 + sigma^2)"},
+      {"crossover_magnitude", [](const BaselineError& b) { return b.crossover_magnitude; },
+       "the magnitude where sigma = |bias| (NaN: none in [-5, 25])"},
+      {"photon_bias_removed", [](const BaselineError& b) { return b.noise.photon_bias; }, "the photon bias removed, V^2 units"},
+      {"read_bias_removed", [](const BaselineError& b) { return b.noise.read_bias; }, "the read-noise bias removed, V^2 units"}};
+  for (const Column& c : kColumns) total.def_property_readonly(c.name, error_column(c.figure), kept(std::string("per baseline: ") + c.doc));
   m.def("_total_error", [](const LayoutEvaluation& e, const Detector& d) { return layout_error(e, d); });
 }
 

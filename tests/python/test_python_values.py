@@ -5,6 +5,7 @@ unit, computed reals within 1e-9 of a grid multiple), keyword-only arguments, pi
 subprocess, so a segfault fails its test instead of the whole run."""
 import copy
 import json
+import math
 import os
 import pickle
 import subprocess
@@ -547,3 +548,51 @@ def test_rank_by_closure_phase_from_python():
     assert both.all[0].pareto_layer == 1
     with pytest.raises(ValueError, match="metric"):
         pupilxt.rank(candidates=["0,2,6", "0,3,7"], sampling=TINY, cache=False, metric="sideways")
+
+
+# One keyword reader for every table-driven parameter set (#19): per table a real field and a flag.
+KEYWORD_TABLES = [
+    (pupilxt.Condition, "beta", 1 if u is None else u.one, "pinhole"),
+    (pupilxt.Sampling, "time_limit_hours", 1 if u is None else u.hour, "force"),
+    (pupilxt.Detector, "frame_time_ms", 1 if u is None else u.ms, "simulate_pixels"),
+]
+
+
+@pytest.mark.parametrize("make, real, unit, flag", KEYWORD_TABLES)
+def test_keyword_numbers_one_reader(make, real, unit, flag):
+    assert getattr(make(**{real: 2.5}), real) == 2.5
+    assert getattr(make(**{real: np.array(2.5)}), real) == 2.5       # a 0-d array
+    assert getattr(make(**{real: np.float32(2.5)}), real) == 2.5     # a numpy scalar
+    assert getattr(make(**{real: np.int16(3)}), real) == 3.0
+    for bad, word in [(np.array([2.5, 3.0]), "ndarray"), (None, "NoneType"), (True, "bool"), ([2.5], "list")]:
+        with pytest.raises(TypeError, match=f"^{real}: expected a number, got {word}$"):
+            make(**{real: bad})
+
+
+@needs_astropy
+@pytest.mark.parametrize("make, real, unit, flag", KEYWORD_TABLES)
+def test_keyword_quantities_in_the_fields_unit(make, real, unit, flag):
+    assert getattr(make(**{real: 2.5 * unit}), real) == pytest.approx(2.5, rel=1e-15)
+    other = {"beta": 2.5 * u.one, "time_limit_hours": 150 * u.min, "frame_time_ms": 0.0025 * u.s}[real]
+    assert getattr(make(**{real: other}), real) == pytest.approx(2.5, rel=1e-12)
+    with pytest.raises(u.UnitConversionError, match=real):
+        make(**{real: 2.5 * u.kg})
+
+
+@pytest.mark.parametrize("make, real, unit, flag", KEYWORD_TABLES)
+def test_keyword_flags_one_reader(make, real, unit, flag):
+    assert getattr(make(**{flag: True}), flag) is True
+    assert getattr(make(**{flag: np.bool_(True)}), flag) is True
+    assert getattr(make(**{flag: np.array(False)}), flag) is False
+    for bad, word in [(np.array([True]), "ndarray"), (1, "int"), ("yes", "str"), (None, "NoneType")]:
+        with pytest.raises(TypeError, match=f"^{flag}: expected true or false, got {word}$"):
+            make(**{flag: bad})
+
+
+def test_keyword_integers_refuse_text_and_reals_read_inf():
+    assert pupilxt.Sampling(pupil_px=np.array(16)).pupil_px == 16
+    with pytest.raises(TypeError, match="^pupil_px: expected a number, got str$"):
+        pupilxt.Sampling(pupil_px="16")
+    assert math.isinf(pupilxt.Condition(beta="inf").beta)  # a real's text: the library reads it
+    with pytest.raises(ValueError, match="beta"):
+        pupilxt.Condition(beta="many")
