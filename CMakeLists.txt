@@ -194,10 +194,19 @@ if(PUPILXT_PYTHON_BUILT)
     else()
       set(python_target ${PUPILXT_PYTHON_DIR}/${python_name})
     endif()
-    add_custom_command(OUTPUT ${python_target}
-      COMMAND ${CMAKE_COMMAND} -E copy ${python_source} ${python_target}
-      DEPENDS ${python_source}
-      COMMENT "Staging ${python_name} in python/pupilxt")
+    if(python_name STREQUAL "__init__.pyi")
+      # The stub with the parameter tables' attributes written in (cmake/stub.cmake).
+      add_custom_command(OUTPUT ${python_target}
+        COMMAND ${CMAKE_COMMAND} -DPUPILXT=$<TARGET_FILE:pupilxt> -DSTUB_IN=${python_source} -DSTUB_OUT=${python_target}
+          -P ${CMAKE_SOURCE_DIR}/cmake/stub.cmake
+        DEPENDS ${python_source} pupilxt ${CMAKE_SOURCE_DIR}/cmake/stub.cmake
+        COMMENT "Writing the stub ${python_name} in python/pupilxt from the parameter tables")
+    else()
+      add_custom_command(OUTPUT ${python_target}
+        COMMAND ${CMAKE_COMMAND} -E copy ${python_source} ${python_target}
+        DEPENDS ${python_source}
+        COMMENT "Staging ${python_name} in python/pupilxt")
+    endif()
     list(APPEND PUPILXT_PYTHON_STAGED ${python_target})
   endforeach()
   add_custom_target(pupilxt_python ALL DEPENDS ${PUPILXT_PYTHON_STAGED})
@@ -210,7 +219,9 @@ if(PUPILXT_PYTHON_BUILT)
     "Where cmake --install puts the Python package, relative to the prefix")
   set(PUPILXT_PYTHON_INSTALL_DIR ${PUPILXT_PYTHON_SITE}/pupilxt)
   install(TARGETS _pupilxt LIBRARY DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR})
-  install(FILES ${PUPILXT_PYTHON_FILES} DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR})
+  set(PUPILXT_PYTHON_INSTALLED ${PUPILXT_PYTHON_FILES})
+  list(FILTER PUPILXT_PYTHON_INSTALLED EXCLUDE REGEX "\\.pyi$")
+  install(FILES ${PUPILXT_PYTHON_INSTALLED} ${PUPILXT_PYTHON_DIR}/__init__.pyi DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR})
   install(FILES ${PUPILXT_LAYOUT_FILES} DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR}/layouts)
   install(FILES ${PUPILXT_ARRAY_FILES} DESTINATION ${PUPILXT_PYTHON_INSTALL_DIR}/arrays)
 endif()

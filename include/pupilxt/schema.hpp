@@ -19,5 +19,8 @@ nlohmann::json input_schema(const std::string& name);
 std::vector<std::string> table_names();
 // The Markdown table of one parameter set (| key | meaning, accepted range (default) |).
 std::string options_table(const std::string& name);
+// The Python stub lines of one parameter set's plain fields ("    alpha: float"), which the build
+// writes into the package's __init__.pyi; InputError naming "stub" for an unknown name.
+std::string stub_fields(const std::string& name);
 
 }  // namespace pupilxt

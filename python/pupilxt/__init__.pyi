@@ -3,6 +3,9 @@
 # radius in lambda/d, V^2 dimensionless, on the sky mas, metres, hours, degrees and micrometres.
 # With comm= (mpi4py) the verbs return None on every rank but the root; the return types below are
 # the root's (and those of every call without comm).
+# A line "    # fields: NAME" stands for the attributes the binding makes from that parameter table:
+# the build writes them in (cmake/stub.cmake, `pupilxt schema --stub NAME`), so the staged and
+# installed stub declares each table field without a line of its own here.
 import os
 from typing import Any, Callable, ClassVar, Dict, Iterable, List, Literal, Mapping, Optional, Sequence, Tuple, Union, overload
 
@@ -58,20 +61,10 @@ class BeamModel:
 
 
 class Condition:
-    name: str
+    # fields: condition
     mode: str
-    alpha: float
-    beta: float
-    delta: float
-    gamma: float
-    deltas: List[float]
-    tiptilt: float
     remove_modes_first: int
     remove_modes_last: int
-    pinhole: bool
-    pinhole_radius: float
-    gaussian_diameter: float
-    outer_scale: float
     def __init__(self, **fields: Any) -> None: ...
     @staticmethod
     def mroi_worst_case() -> "Condition": ...
@@ -87,16 +80,8 @@ class Condition:
 
 
 class Sampling:
-    pupil_px: int
-    propagation_grid: int
-    image_grid: int
-    realisations: int
-    bins: int
+    # fields: sampling
     seed: int
-    threads: int
-    memory_limit_gib: float
-    time_limit_hours: float
-    force: bool
     def __init__(self, **fields: Any) -> None: ...
     def validate(self, prefix: str = ...) -> None: ...
     def to_json(self) -> Dict[str, Any]: ...
@@ -107,18 +92,8 @@ class Sampling:
 
 
 class Detector:
-    magnitude: float
+    # fields: detector
     band: str
-    resolution: float
-    throughput: float
-    read_noise_e: float
-    frame_time_ms: float
-    observation_time_s: float
-    telescope_diameter_m: float
-    pixels_per_fringe: float
-    window_lambda_over_d: float
-    excess_noise: float
-    simulate_pixels: bool
     def __init__(self, **fields: Any) -> None: ...
     def photons_per_frame_per_telescope(self) -> float: ...
     def frames_per_observation(self) -> int: ...

@@ -14,7 +14,7 @@ namespace pupilxt::cli {
 namespace {
 
 struct SchemaArguments {
-  std::string name, table, output_path, all_folder;
+  std::string name, table, stub, output_path, all_folder;
 };
 
 // Every schema as FOLDER/NAME.schema.json, all or none.
@@ -44,6 +44,10 @@ void add_schema_command(CLI::App& app, CommandContext& context) {
                                                "layout or candidates (none: list them)");
   auto* table = command->add_option("--table", arguments->table, "print this parameter set's options table instead");
   table->excludes(command->get_option("name"));
+  command->add_option("--stub", arguments->stub,
+                      "print the Python stub lines of this parameter set's fields instead (the build writes them into "
+                      "the package's __init__.pyi)")
+      ->excludes(table)->excludes(command->get_option("name"));
   command->add_option("-o,--output", arguments->output_path, "write it to this file (atomically) instead of stdout");
   command->add_option("--write-all", arguments->all_folder, "write every schema into this folder as NAME.schema.json")
       ->excludes(table)->excludes(command->get_option("name"));
@@ -51,7 +55,8 @@ void add_schema_command(CLI::App& app, CommandContext& context) {
     if (!context.is_root()) return;
     check_outputs({}, {{"--output", arguments->output_path}});
     if (!arguments->all_folder.empty()) return write_all(arguments->all_folder);
-    const std::string text = !arguments->table.empty() ? options_table(arguments->table)
+    const std::string text = !arguments->stub.empty()  ? stub_fields(arguments->stub)
+                             : !arguments->table.empty() ? options_table(arguments->table)
                              : !arguments->name.empty() ? json_text(input_schema(arguments->name), 2) + "\n"
                                                         : listing();
     if (arguments->output_path.empty()) std::cout << text;

@@ -110,20 +110,41 @@ const std::map<std::string, std::function<json()>>& schemas() {
   return kSchemas;
 }
 
-const std::map<std::string, std::function<std::string()>>& tables() {
-  static const std::map<std::string, std::function<std::string()>> kTables = {
-      {"condition", [] { return fields::markdown(Condition::field_table(), Condition{}); }},
-      {"sampling", [] { return fields::markdown(Sampling::field_table(), Sampling{}); }},
-      {"physical", [] { return fields::markdown(PhysicalConditions::field_table(), PhysicalConditions{}); }},
-      {"path-leg", [] { return fields::markdown(PathLeg::field_table(), PathLeg{}); }},
-      {"array", [] { return fields::markdown(Array::field_table(), Array{}); }},
-      {"station", [] { return fields::markdown(Station::field_table(), Station{}); }},
-      {"target", [] { return fields::markdown(Target::field_table(), Target{}); }},
-      {"assign", [] { return fields::markdown(AssignOptions::field_table(), AssignOptions{}); }},
-      {"telescope-paths", [] { return fields::markdown(TelescopePathOptions::field_table(), TelescopePathOptions{}); }},
-      {"detector", [] { return fields::markdown(Detector::field_table(), Detector{}); }},
-      {"rank", [] { static const RankOptions kDefaults; return fields::markdown(RankOptions::field_table(), kDefaults); }},
-      {"search", [] { static const SearchOptions kDefaults; return fields::markdown(SearchOptions::field_table(), kDefaults); }},
+// The Python stub's lines of a table's plain fields, the attributes the binding makes from it
+// (python/src/physics.cpp bind_fields): "    key: float" per field, in table order; the build writes
+// them into the package's __init__.pyi (cmake/stub.cmake), so a new field needs no stub line.
+template <class Owner>
+std::string stub_lines(Table<Owner> table) {
+  static constexpr const char* kTypes[] = {"", "float", "int", "int", "bool", "str", "List[float]"};
+  std::string out;
+  for (const Field<Owner>& f : table)
+    if (f.member.index() != 0) out += "    " + std::string(f.key) + ": " + kTypes[f.member.index()] + "\n";
+  return out;
+}
+
+// A parameter set's docs table, or (`stub`) its Python stub lines.
+template <class Owner>
+std::string table_text(bool stub, Table<Owner> table, const Owner& defaults) {
+  return stub ? stub_lines(table) : fields::markdown(table, defaults);
+}
+
+const std::map<std::string, std::function<std::string(bool)>>& tables() {
+  static const RankOptions kRank;
+  static const SearchOptions kSearch;
+  static const std::map<std::string, std::function<std::string(bool)>> kTables = {
+      {"condition", [](bool stub) { return table_text(stub, Condition::field_table(), Condition{}); }},
+      {"sampling", [](bool stub) { return table_text(stub, Sampling::field_table(), Sampling{}); }},
+      {"physical", [](bool stub) { return table_text(stub, PhysicalConditions::field_table(), PhysicalConditions{}); }},
+      {"path-leg", [](bool stub) { return table_text(stub, PathLeg::field_table(), PathLeg{}); }},
+      {"array", [](bool stub) { return table_text(stub, Array::field_table(), Array{}); }},
+      {"station", [](bool stub) { return table_text(stub, Station::field_table(), Station{}); }},
+      {"target", [](bool stub) { return table_text(stub, Target::field_table(), Target{}); }},
+      {"assign", [](bool stub) { return table_text(stub, AssignOptions::field_table(), AssignOptions{}); }},
+      {"telescope-paths",
+       [](bool stub) { return table_text(stub, TelescopePathOptions::field_table(), TelescopePathOptions{}); }},
+      {"detector", [](bool stub) { return table_text(stub, Detector::field_table(), Detector{}); }},
+      {"rank", [](bool stub) { return table_text(stub, RankOptions::field_table(), kRank); }},
+      {"search", [](bool stub) { return table_text(stub, SearchOptions::field_table(), kSearch); }},
   };
   return kTables;
 }
@@ -153,10 +174,16 @@ json input_schema(const std::string& name) {
   return found->second();
 }
 
-std::string options_table(const std::string& name) {
+namespace {
+std::string table_of(const std::string& name, const std::string& field, bool stub) {
   const auto found = tables().find(name);
-  if (found == tables().end()) throw InputError("table", "'" + name + "' is not a parameter set", joined_names(tables()));
-  return found->second();
+  if (found == tables().end()) throw InputError(field, "'" + name + "' is not a parameter set", joined_names(tables()));
+  return found->second(stub);
 }
+}  // namespace
+
+std::string options_table(const std::string& name) { return table_of(name, "table", false); }
+
+std::string stub_fields(const std::string& name) { return table_of(name, "stub", true); }
 
 }  // namespace pupilxt

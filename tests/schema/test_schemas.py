@@ -14,8 +14,10 @@ Checks (each failure is listed, exit 1 if any):
     by the program's reader (the Python module's Condition/Sampling, `pupilxt conditions
     --config`), and an unknown key is refused by both;
  4. every `<!-- table:NAME -->` block in docs/*.md and README.md equals `pupilxt schema --table NAME`;
- 5. the stubs (python/pupilxt/__init__.pyi) declare every attribute the module binds on Condition and
-    Sampling (the table's plain fields), with the type the schema gives it;
+ 5. the staged stubs (<PYTHONPATH>/pupilxt/__init__.pyi, written by the build from
+    python/pupilxt/__init__.pyi and the tables) declare every attribute the module binds on
+    Condition, Sampling and Detector, with the type the schema gives it, and the source stub
+    states none of the tables' plain fields itself (its "# fields: NAME" lines stand for them);
  6. the Python functions' keyword defaults against the tables';
  7. the telescope-path table's keys in the Python functions' `paths` and the CLI's flags.
 """
@@ -190,12 +192,23 @@ print(f"4. {blocks} docs tables compared")
 
 # 5. The stubs against the bound attributes and the schema's types.
 PY_TYPE = {"number": "float", "integer": "int", "boolean": "bool", "string": "str", "array": "List[float]"}
-stub = ast.parse(open(os.path.join(SOURCE, "python", "pupilxt", "__init__.pyi")).read())
-declared = {c.name: {a.target.id: ast.unparse(a.annotation) for a in c.body if isinstance(a, ast.AnnAssign)}
+def declared_attributes(path):
+    stub = ast.parse(open(path).read())
+    return {c.name: {a.target.id: ast.unparse(a.annotation) for a in c.body if isinstance(a, ast.AnnAssign)}
             for c in stub.body if isinstance(c, ast.ClassDef)}
-config_properties = schema("config")["properties"]
+
+
+declared = declared_attributes(os.path.join(os.path.dirname(pupilxt.__file__), "__init__.pyi"))
+source_declared = declared_attributes(os.path.join(SOURCE, "python", "pupilxt", "__init__.pyi"))
+config_properties = dict(schema("config")["properties"])
+config_properties.update(schema("config")["properties"]["detector"].get("properties", {}))
 attributes = 0
-for cls in (pupilxt.Condition, pupilxt.Sampling):
+for cls, table in ((pupilxt.Condition, "condition"), (pupilxt.Sampling, "sampling"), (pupilxt.Detector, "detector")):
+    for line in run("schema", "--stub", table).stdout.splitlines():
+        key = line.strip().split(":")[0]
+        if key in source_declared.get(cls.__name__, {}):
+            failures.append(f"python/pupilxt/__init__.pyi: {cls.__name__}.{key} is stated by hand; its '# fields: "
+                            f"{table}' line writes it")
     bound = {k for k, v in vars(cls).items() if isinstance(v, property)}
     for key in sorted(bound):
         attributes += 1
