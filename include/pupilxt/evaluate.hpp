@@ -317,4 +317,17 @@ Detector channel_detector(const Detector& detector, double wavelength_um, double
 BandError band_error(const Layout& layout, const std::vector<Condition>& envelope, const PhysicalConditions& physical,
                      const Detector& detector, const Sampling& sampling, const EvaluateControl& control = {});
 
+// What `pupilxt evaluate --magnitude M --channels [--physical FILE] [--pixel-detector]` and
+// pupilxt.band_error() ask for: band_error of the options under the run's Control; pixel_detector
+// (none: off) is the pixel detector each channel sees through channel_detector.
+struct BandOptions {
+  Layout layout{{0, 1}, Rational{1, 1}};
+  std::vector<Condition> envelope{Condition::mroi_worst_case()};
+  PhysicalConditions physical = PhysicalConditions::mroi_worst_case();
+  Detector detector;
+  Sampling sampling;
+  std::optional<Detector> pixel_detector;
+};
+BandError run(const BandOptions& options, const Control& control = {});
+
 }  // namespace pupilxt

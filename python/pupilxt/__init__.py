@@ -72,8 +72,10 @@ for _arrays in (_os.path.join(_HERE, "arrays"), _os.path.join(_HERE, "..", "..",
 from . import _pupilxt  # noqa: E402
 from ._pupilxt import (  # noqa: E402,F401
     AssignResult,
+    BandError,
     BaselineCrosstalk,
     CandidateSummary,
+    ChannelError,
     CheckResult,
     Condition,
     Detector,
@@ -93,6 +95,7 @@ __version__ = _pupilxt.__version__
 __all__ = [
     "search", "check", "layout", "catalogue", "simulate", "evaluate", "rank", "assign", "calibrate",
     "conditions_from_physical", "physical_to_dimensionless", "total_error",
+    "band_error",
     "Layout", "Condition", "Sampling", "Detector",
 ]
 
@@ -565,7 +568,7 @@ def simulate(condition=None, sampling=None, *, separation=0.0, progress=False, c
 
 
 def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=False, checkpoint=None, comm=None,
-             closure_terms=False):
+             closure_terms=False, pixel_detector=None):
     """Crosstalk of a whole layout: the full n-beam simulation, as ``pupilxt evaluate``.
 
     Every baseline's V^2 with all beams present against its own term alone, worst case over the
@@ -595,6 +598,13 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
         Also split each triangle's triple product by the object's factors, so that
         :func:`calibrate` gives the calibrated closure phases on a resolved target (as
         ``pupilxt evaluate --array --target``); a point source only.
+    pixel_detector : Detector or dict, optional
+        The pixel detector (``pupilxt evaluate --magnitude M --pixel-detector``, docs/detector.md):
+        each realisation's image binned onto this detector's pixels as one frame, its photon and
+        read noise drawn per pixel from the realisation's seeded stream; the Monte-Carlo figures
+        reach :func:`total_error` of the result (``.to_json()["baselines"][b]["monte_carlo"]``,
+        ``"monte_carlo_triangles"``). A dict is ``Detector(**pixel_detector)``. Default None: off
+        (every figure as without it).
 
     Returns
     -------
@@ -641,7 +651,8 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._evaluate(
         layout_value, conditions, sampling, bool(curves), name,
-        "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle, bool(closure_terms))), comm)
+        "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle, bool(closure_terms),
+        _detector(pixel_detector, "pixel_detector"))), comm)
 
 
 # The telescope-path options' keyword, one text for assign, calibrate, rank and write_oifits.
@@ -780,12 +791,13 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
 rank.__doc__ = rank.__doc__.replace("{paths}", _PATHS_DOC)
 
 
-def _detector(value):
+def _detector(value, field="detector"):
+    # A dict's bad key or value is named field.key (the library's reader, Detector::from_json).
     if value is None or isinstance(value, Detector):
         return value
     if isinstance(value, dict):
-        return Detector(**value)
-    raise TypeError("detector: expected a Detector or a dict, got " + type(value).__name__)
+        return _pupilxt._detector_from_dict(value, field)
+    raise TypeError(field + ": expected a Detector or a dict, got " + type(value).__name__)
 
 
 def _sequence(value, field):
@@ -838,6 +850,78 @@ def total_error(evaluation, detector=None, **fields):
         raise TypeError("detector: given with detector fields; give one of them")
     value = _detector(detector) if detector is not None else Detector(**fields)
     return _pupilxt._total_error(evaluation, value)
+
+
+def band_error(layout, conditions=None, sampling=None, *, detector=None, physical=None, pixel_detector=None,
+               progress=False, comm=None):
+    """Every channel of the detector's band with its own physics, as ``pupilxt evaluate --magnitude M --channels``.
+
+    Each spectral channel of `detector`'s band is simulated in full with the physics of `physical`
+    at its wavelength (each condition of the envelope the reference: alpha from r0 ∝ lambda^(6/5),
+    every delta ∝ lambda, the pinhole's fixed size), and scored with the detector as that channel
+    sees it (the same pixels; docs/detector.md, "The band").
+
+    Parameters
+    ----------
+    layout : Layout, str, path-like or sequence of float
+        As in :func:`evaluate` (positions in beam diameters ``d``).
+    conditions : Condition or list of Condition, optional
+        The reference envelope. Default ``[Condition.mroi_worst_case()]``.
+    sampling : Sampling, optional
+        Default ``Sampling()``.
+    detector : Detector or dict, optional
+        The detector and its band (``--magnitude``, ``--band``, ``--resolution``, ...); a dict is
+        ``Detector(**detector)``. Default ``Detector()``.
+    physical : dict, str or path-like, optional
+        The physical conditions (``pupilxt evaluate --physical``): a dict of ``pupilxt conditions
+        --config``'s keys or such a JSON file. Default None: the MROI worst case's.
+    pixel_detector : Detector or dict, optional
+        As in :func:`evaluate` (``--pixel-detector``): each channel's Monte-Carlo on its pixels.
+    progress : bool or callable, default False
+        As in :func:`simulate`.
+    comm : mpi4py communicator, optional
+        As in :func:`simulate`; only rank 0 returns the result, the other ranks get ``None``.
+
+    Returns
+    -------
+    BandError or None
+        ``.channels`` (ChannelError: ``.wavelength_um``, ``.conditions``, ``.evaluation``,
+        ``.error``), ``.worst_channel`` per baseline (numpy), ``.worst_baseline``, ``.to_json()``
+        (the ``"detector"["band"]`` section of ``pupilxt evaluate --json``). ``None`` on the ranks
+        other than 0 when `comm` is given.
+
+    Raises
+    ------
+    ValueError
+        A bad value (a detector or physical field out of range): the message names it.
+    TypeError
+        A wrong type, e.g. `detector` not a Detector or a dict.
+    OSError
+        A `physical` file that cannot be read.
+
+    See Also
+    --------
+    evaluate : One wavelength.
+    total_error : One wavelength's bias and noise.
+
+    Examples
+    --------
+    >>> import pupilxt
+    >>> band = pupilxt.band_error("0,2,6", sampling=pupilxt.Sampling(pupil_px=16, realisations=8, bins=4),
+    ...                           detector={"magnitude": 6, "resolution": 3})  # doctest: +SKIP
+    >>> len(band.channels)  # doctest: +SKIP
+    1
+    """
+    layout_value = _as_layout(layout)
+    conditions = _envelope(conditions)
+    sampling = Sampling() if sampling is None else sampling
+    detector_value = _detector(detector) or Detector()
+    if physical is not None and not isinstance(physical, dict):
+        physical = _os.fspath(physical)
+    handle = _processes(comm)
+    return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._band_error(
+        layout_value, conditions, sampling, detector_value, physical, _detector(pixel_detector, "pixel_detector"),
+        reporter, handle)), comm)
 
 
 def _observation(array, target, telescopes, calibrator, paths=None):

@@ -148,6 +148,21 @@ class TotalError:
     def to_json(self) -> Dict[str, Any]: ...
 
 
+class ChannelError:
+    wavelength_um: float
+    conditions: List[Condition]
+    evaluation: "LayoutEvaluation"
+    error: TotalError
+
+
+class BandError:
+    channels: List[ChannelError]
+    worst_channel: npt.NDArray[np.int32]
+    worst_baseline: int
+    def brief_report(self) -> str: ...
+    def to_json(self) -> Dict[str, Any]: ...
+
+
 class SearchResult:
     optimal_length: float
     proven: bool
@@ -326,7 +341,8 @@ def simulate(condition: Optional[Condition] = ..., sampling: Optional[Sampling] 
              progress: Progress = ..., comm: Any = ...) -> SimulationResult: ...
 def evaluate(layout: LayoutLike, conditions: Conditions = ..., sampling: Optional[Sampling] = ..., *,
              curves: bool = ..., progress: Progress = ..., checkpoint: Optional[PathLike] = ...,
-             comm: Any = ..., closure_terms: bool = ...) -> LayoutEvaluation: ...
+             comm: Any = ..., closure_terms: bool = ...,
+             pixel_detector: Union[Detector, Mapping[str, Any], None] = ...) -> LayoutEvaluation: ...
 def rank(beams: int = ..., *, grid: Real = ..., min_spacing: Optional[Real] = ..., min_baseline: Optional[Real] = ...,
          gap: Optional[Real] = ..., max_length: Optional[Real] = ..., slack: Optional[Real] = ...,
          candidates: Optional[Iterable[LayoutLike]] = ..., conditions: Conditions = ...,
@@ -338,6 +354,11 @@ def rank(beams: int = ..., *, grid: Real = ..., min_spacing: Optional[Real] = ..
          progress: Progress = ..., comm: Any = ...) -> RankResult: ...
 def total_error(evaluation: LayoutEvaluation, detector: Union[Detector, Mapping[str, Any], None] = ...,
                 **fields: Any) -> TotalError: ...
+def band_error(layout: LayoutLike, conditions: Conditions = ..., sampling: Optional[Sampling] = ..., *,
+               detector: Union[Detector, Mapping[str, Any], None] = ...,
+               physical: Union[Mapping[str, Any], PathLike, None] = ...,
+               pixel_detector: Union[Detector, Mapping[str, Any], None] = ...,
+               progress: Progress = ..., comm: Any = ...) -> BandError: ...
 def assign(layout: LayoutLike, array: Observation, target: Observation, *,
            telescopes: Union[str, Sequence[str], None] = ..., calibrator: Optional[Observation] = ...,
            conditions: Conditions = ..., calibrator_conditions: Conditions = ...,

@@ -328,6 +328,9 @@ void bind_detector(py::module_& m) {
       .def("brief_report", &LayoutError::brief_report, "What `pupilxt evaluate --magnitude` prints after the baselines.")
       .def("to_json", [](const LayoutError& e) { return to_python(e.to_json()); }, "evaluate's \"detector\" section.");
   m.def("_total_error", [](const LayoutEvaluation& e, const Detector& d) { return layout_error(e, d); });
+  m.def("_detector_from_dict", [](const py::dict& fields, const std::string& field) {
+    return Detector::from_json(from_python(fields, field), field);
+  });
 }
 
 
@@ -499,11 +502,41 @@ py::class_<LayoutEvaluation> bind_evaluate(py::module_& m) {
   m.def("_evaluate",
         [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, bool curves,
            const std::string& name, const std::string& checkpoint, const py::object& progress,
-           const std::optional<long long>& comm, bool closure_terms) {
-          return run_verb<LayoutEvaluation>(EvaluateOptions{layout, name, envelope, sampling, curves, closure_terms},
+           const std::optional<long long>& comm, bool closure_terms, const std::optional<Detector>& pixel_detector) {
+          return run_verb<LayoutEvaluation>(EvaluateOptions{layout, name, envelope, sampling, curves, closure_terms, pixel_detector},
                                             progress, comm, checkpoint);
         });
   return evaluation;
+}
+
+// The band (evaluate --channels, docs/detector.md): every channel's evaluation and total error.
+void bind_band(py::module_& m) {
+  py::class_<ChannelError>(m, "ChannelError", "One spectral channel of a band: its physics, evaluation and total error.")
+      .def_readonly("wavelength_um", &ChannelError::wavelength_um, "the channel's centre, um")
+      .def_readonly("conditions", &ChannelError::conditions, "its envelope (Condition), one per reference condition")
+      .def_readonly("evaluation", &ChannelError::evaluation, "its LayoutEvaluation (no curves)")
+      .def_readonly("error", &ChannelError::error, "its TotalError (the channel's detector: channel_detector)");
+  py::class_<BandError>(m, "BandError", "Every channel of the detector's band with its own physics; per baseline the worst channel.")
+      .def_readonly("channels", &BandError::channels, "per channel (ChannelError), shortest wavelength first")
+      .def_property_readonly("worst_channel", [](const BandError& b) {
+             return py::array_t<int>(static_cast<py::ssize_t>(b.worst_channel.size()), b.worst_channel.data());
+           }, "per baseline (evaluation order): the index of the channel of its largest total error (numpy array)")
+      .def_readonly("worst_baseline", &BandError::worst_baseline, "the baseline with the largest total error over the band")
+      .def("brief_report", &BandError::brief_report, "What `pupilxt evaluate --magnitude M --channels` prints for the band.")
+      .def("to_json", [](const BandError& b) { return to_python(b.to_json()); }, "evaluate's \"detector\".\"band\" section.");
+  m.def("_band_error",
+        [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, const Detector& detector,
+           const py::object& physical, const std::optional<Detector>& pixel_detector, const py::object& progress,
+           const std::optional<long long>& comm) {
+          BandOptions o{layout, envelope, PhysicalConditions::mroi_worst_case(), detector, sampling, pixel_detector};
+          if (py::isinstance<py::str>(physical)) {  // a `conditions --config` file, as evaluate --physical
+            const std::string path = physical.cast<std::string>();
+            o.physical = physical_conditions_from_json(read_json_file(path), path);
+          } else if (!physical.is_none()) {
+            o.physical = physical_conditions_from_json(from_python(physical, "physical"), "physical");
+          }
+          return run_verb<BandError>(o, progress, comm);
+        });
 }
 
 // A rank's candidates and its ranked layouts.
@@ -597,6 +630,7 @@ void bind_physics(py::module_& m) {
   py::class_<SimulationResult> simulation = bind_simulate(m);
   py::class_<LayoutEvaluation> evaluation = bind_evaluate(m);
   add_result_pickling(simulation, evaluation);
+  bind_band(m);
   bind_rank(m);
 }
 

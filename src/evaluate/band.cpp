@@ -55,6 +55,13 @@ BandError band_error(const Layout& layout, const std::vector<Condition>& envelop
   return band;
 }
 
+BandError run(const BandOptions& options, const Control& control) {
+  EvaluateControl c{control};
+  c.pixel_detector = options.pixel_detector;
+  if (c.pixel_detector) c.pixel_detector->validate("pixel_detector.");
+  return band_error(options.layout, options.envelope, options.physical, options.detector, options.sampling, c);
+}
+
 nlohmann::json BandError::to_json() const {
   nlohmann::json channels_json = nlohmann::json::array();
   for (const ChannelError& c : channels) {

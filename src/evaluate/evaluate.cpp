@@ -442,6 +442,7 @@ LayoutEvaluation run(const EvaluateOptions& options, const Control& control) {
   c.curves = options.curves;
   c.object_terms = options.object_terms;
   c.pixel_detector = options.pixel_detector;
+  if (c.pixel_detector) c.pixel_detector->validate("pixel_detector.");  // a front end's own check may be absent (Python's attributes)
   return evaluate_layout(options.layout, options.envelope, options.sampling, c, options.name);
 }
 

@@ -19,7 +19,7 @@ import pupilxt
 
 CLASSES = ["Layout", "Condition", "Sampling", "SearchResult", "CheckResult", "SimulationResult",
            "LayoutEvaluation", "RankResult", "RankedLayout", "CandidateSummary", "AssignResult",
-           "BaselineCrosstalk", "TermLeak"]
+           "BaselineCrosstalk", "TermLeak", "BandError", "ChannelError"]
 
 # Functions attached to the C++ classes by python/pupilxt/__init__.py: numpydoc like the functions.
 ATTACHED = ["LayoutEvaluation.to_pandas", "LayoutEvaluation.to_xarray", "LayoutEvaluation.write_oifits",
