@@ -4,6 +4,7 @@
 // noise per pixel per frame (seeded streams, bit-identical for any thread count), and the power
 // spectrum of a linear fringe estimator with its noise biases removed and its variance (Gordon &
 // Buscher 2012, A&A 541, A46: the moment method for any linear estimator, Poisson + Gaussian noise).
+#include <array>
 #include <complex>
 #include <cstdint>
 #include <string>
@@ -106,6 +107,12 @@ struct RawPower {
 };
 RawPower raw_power(const std::vector<double>& counts, double read_noise_e, const std::vector<std::complex<double>>& weights,
                    double excess_noise = 1);
+// The frame's linear estimate X = sum_p w_p D_p (of a mean pattern: m). The overloads below that
+// take it formed (an n-beam frame's baselines feed both the power spectrum and every triangle's
+// bispectrum: each estimate formed once per frame) give the same bits as those that form it.
+std::complex<double> linear_estimate(const std::vector<double>& counts, const std::vector<std::complex<double>>& weights);
+RawPower raw_power(const std::vector<double>& counts, double read_noise_e, const std::vector<std::complex<double>>& weights,
+                   double excess_noise, std::complex<double> estimate);
 
 // The triple product of three linear estimates, X1 X2 conj(X3) (f3 = f1 + f2 for a closing triangle),
 // with its noise biases removed by the same moment method: with u = (w1, w2, conj w3) and
@@ -117,6 +124,12 @@ std::complex<double> unbiased_bispectrum(const std::vector<double>& counts, doub
                                          const std::vector<std::complex<double>>& w1,
                                          const std::vector<std::complex<double>>& w2,
                                          const std::vector<std::complex<double>>& w3, double excess_noise = 1);
+// The same with the frame's estimates (linear_estimate by w1, w2, w3; not conjugated) formed.
+std::complex<double> unbiased_bispectrum(const std::vector<double>& counts, double read_noise_e,
+                                         const std::vector<std::complex<double>>& w1,
+                                         const std::vector<std::complex<double>>& w2,
+                                         const std::vector<std::complex<double>>& w3, double excess_noise,
+                                         const std::array<std::complex<double>, 3>& estimates);
 // The noiseless triple product m1 m2 conj(m3) of a mean pattern.
 std::complex<double> noiseless_bispectrum(const std::vector<double>& mean_counts,
                                           const std::vector<std::complex<double>>& w1,
@@ -159,6 +172,10 @@ struct PowerSpectrumNoise {
 };
 PowerSpectrumNoise power_spectrum_noise(const std::vector<double>& mean_counts, double read_noise_e,
                                         const std::vector<std::complex<double>>& weights, double excess_noise = 1);
+// The same with m = linear_estimate(mean_counts, weights) formed.
+PowerSpectrumNoise power_spectrum_noise(const std::vector<double>& mean_counts, double read_noise_e,
+                                        const std::vector<std::complex<double>>& weights, double excess_noise,
+                                        std::complex<double> m);
 
 // V^2 of one baseline over an observation of `frames` frames, n beams: V^2 = n^2 <Q> / <F>^2 and its
 // standard error by the delta method from the closed forms (Q's variance, F's, their covariance).

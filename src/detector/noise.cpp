@@ -2,6 +2,7 @@
 // power spectrum, and its closed-form moments (Gordon & Buscher 2012's moment method, written out
 // for independent pixels; the derivation is in docs/detector.md).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -54,16 +55,23 @@ void detect_frame(const std::vector<double>& mean_counts, double read_noise_e, s
     counts[p] = f2 * static_cast<double>(detector::poisson(photons, mean_counts[p] / f2)) + read_noise_e * reads.normal();
 }
 
+cdouble linear_estimate(const std::vector<double>& counts, const std::vector<cdouble>& weights) {
+  cdouble x = 0;
+  for (std::size_t p = 0; p < counts.size(); ++p) x += weights[p] * counts[p];
+  return x;
+}
+
 RawPower raw_power(const std::vector<double>& counts, double read_noise_e, const std::vector<cdouble>& weights,
                    double excess_noise) {
+  return raw_power(counts, read_noise_e, weights, excess_noise, linear_estimate(counts, weights));
+}
+
+RawPower raw_power(const std::vector<double>& counts, double read_noise_e, const std::vector<cdouble>& weights,
+                   double excess_noise, cdouble estimate) {
   const double f2 = excess_noise * excess_noise;
-  cdouble x = 0;
   RawPower out;
-  for (std::size_t p = 0; p < counts.size(); ++p) {
-    x += weights[p] * counts[p];
-    out.bias += std::norm(weights[p]) * (f2 * counts[p] + read_noise_e * read_noise_e);
-  }
-  out.power = std::norm(x);
+  for (std::size_t p = 0; p < counts.size(); ++p) out.bias += std::norm(weights[p]) * (f2 * counts[p] + read_noise_e * read_noise_e);
+  out.power = std::norm(estimate);
   return out;
 }
 
@@ -103,23 +111,31 @@ struct Triple {
   cdouble unbiased, raw;
 };
 
+// The frame's estimates x = (X1, X2, X3) given (linear_estimate of the frame by w1, w2, w3): the
+// bias sums need the pixels again, the estimates not.
 Triple triple_product(const std::vector<double>& d, double read_noise_e, const std::vector<cdouble>& w1,
-                      const std::vector<cdouble>& w2, const std::vector<cdouble>& w3, double excess_noise) {
+                      const std::vector<cdouble>& w2, const std::vector<cdouble>& w3, double excess_noise,
+                      const std::array<cdouble, 3>& x) {
   const double s2 = read_noise_e * read_noise_e, f2 = excess_noise * excess_noise;
-  cdouble x1 = 0, x2 = 0, x3 = 0, s12 = 0, s13 = 0, s23 = 0, s123 = 0;
+  cdouble s12 = 0, s13 = 0, s23 = 0, s123 = 0;
   for (std::size_t p = 0; p < d.size(); ++p) {
     const cdouble u3 = std::conj(w3[p]);
     const double v = f2 * d[p] + s2;
-    x1 += w1[p] * d[p];
-    x2 += w2[p] * d[p];
-    x3 += u3 * d[p];
     s12 += w1[p] * w2[p] * v;
     s13 += w1[p] * u3 * v;
     s23 += w2[p] * u3 * v;
     s123 += w1[p] * w2[p] * u3 * (2 * f2 * f2 * d[p] + 3 * f2 * s2);
   }
+  // conj(X3) is the sum of conj(w3) D to the bit (negation is exact).
+  const cdouble x1 = x[0], x2 = x[1], x3 = std::conj(x[2]);
   const cdouble raw = x1 * x2 * x3;
   return {raw - s12 * x3 - s13 * x2 - s23 * x1 + s123, raw};
+}
+
+Triple triple_product(const std::vector<double>& d, double read_noise_e, const std::vector<cdouble>& w1,
+                      const std::vector<cdouble>& w2, const std::vector<cdouble>& w3, double excess_noise) {
+  return triple_product(d, read_noise_e, w1, w2, w3, excess_noise,
+                        {linear_estimate(d, w1), linear_estimate(d, w2), linear_estimate(d, w3)});
 }
 
 }  // namespace
@@ -129,15 +145,15 @@ cdouble unbiased_bispectrum(const std::vector<double>& counts, double read_noise
   return triple_product(counts, read_noise_e, w1, w2, w3, excess_noise).unbiased;
 }
 
+cdouble unbiased_bispectrum(const std::vector<double>& counts, double read_noise_e, const std::vector<cdouble>& w1,
+                            const std::vector<cdouble>& w2, const std::vector<cdouble>& w3, double excess_noise,
+                            const std::array<cdouble, 3>& estimates) {
+  return triple_product(counts, read_noise_e, w1, w2, w3, excess_noise, estimates).unbiased;
+}
+
 cdouble noiseless_bispectrum(const std::vector<double>& mu, const std::vector<cdouble>& w1,
                              const std::vector<cdouble>& w2, const std::vector<cdouble>& w3) {
-  cdouble m1 = 0, m2 = 0, m3 = 0;
-  for (std::size_t p = 0; p < mu.size(); ++p) {
-    m1 += w1[p] * mu[p];
-    m2 += w2[p] * mu[p];
-    m3 += w3[p] * mu[p];
-  }
-  return m1 * m2 * std::conj(m3);
+  return linear_estimate(mu, w1) * linear_estimate(mu, w2) * std::conj(linear_estimate(mu, w3));
 }
 
 BispectrumSample sample_bispectrum(const std::vector<double>& mean_counts, double read_noise_e,
@@ -173,6 +189,11 @@ BispectrumSample sample_bispectrum(const std::vector<double>& mean_counts, doubl
 
 PowerSpectrumNoise power_spectrum_noise(const std::vector<double>& mu, double read_noise_e,
                                         const std::vector<cdouble>& w, double excess_noise) {
+  return power_spectrum_noise(mu, read_noise_e, w, excess_noise, linear_estimate(mu, w));
+}
+
+PowerSpectrumNoise power_spectrum_noise(const std::vector<double>& mu, double read_noise_e,
+                                        const std::vector<cdouble>& w, double excess_noise, cdouble m) {
   // D_p = mu_p + e_p, e_p with variance v_p = F^2 mu_p + s^2 and third and fourth cumulants
   // k3 = F^4 mu_p, k4 = F^6 mu_p (Poisson, F = 1; the Gaussian read noise adds to the variance
   // only). With m = sum w_p mu_p, a_p = 2 Re(conj(m) w_p) and c_p = |w_p|^2, the bias estimate
@@ -182,8 +203,6 @@ PowerSpectrumNoise power_spectrum_noise(const std::vector<double>& mu, double re
   //   Cov(Q, F) = sum g v + sum c k3.
   const double s2 = read_noise_e * read_noise_e, f2 = excess_noise * excess_noise;
   PowerSpectrumNoise out;
-  cdouble m = 0;
-  for (std::size_t p = 0; p < mu.size(); ++p) m += w[p] * mu[p];
   out.power = std::norm(m);
   double linear = 0, skew = 0, kurt = 0, cv = 0, cov = 0;
   cdouble w2v = 0;

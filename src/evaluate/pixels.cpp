@@ -34,10 +34,17 @@ void PixelStage::accumulate(const cdouble* slice, std::uint64_t seed, long r, st
   sums[0] += flux;
   sums[1] += flux * flux;
   sums[2] += flux0;
+  // Each baseline's estimate of the noisy frame (x) and of the noiseless one (m), formed once for
+  // its power spectrum and every triangle's bispectrum.
+  std::vector<cdouble> x(weights_.size()), m(weights_.size());
+  for (std::size_t b = 0; b < weights_.size(); ++b) {
+    x[b] = linear_estimate(counts, weights_[b]);
+    m[b] = linear_estimate(mean, weights_[b]);
+  }
   for (std::size_t b = 0; b < weights_.size(); ++b) {
     double* s = sums + kPixelGlobalSums + kPixelSumsPerBaseline * b;
-    const RawPower raw = raw_power(counts, read, weights_[b], excess);
-    const PowerSpectrumNoise closed = power_spectrum_noise(mean, read, weights_[b], excess);
+    const RawPower raw = raw_power(counts, read, weights_[b], excess, x[b]);
+    const PowerSpectrumNoise closed = power_spectrum_noise(mean, read, weights_[b], excess, m[b]);
     const double q = raw.power - raw.bias;
     s[0] += q;
     s[1] += q * q;
@@ -50,15 +57,16 @@ void PixelStage::accumulate(const cdouble* slice, std::uint64_t seed, long r, st
   for (std::size_t t = 0; t < triangles_.size(); ++t) {
     const PixelTriangleSpec& c = triangles_[t];
     double* s = sums + triangle_base() + kPixelSumsPerTriangle * t;
-    const cdouble x = unbiased_bispectrum(counts, read, weights_[c.ij], weights_[c.jk], weights_[c.ik], excess);
-    const cdouble x0 = noiseless_bispectrum(mean, weights_[c.ij], weights_[c.jk], weights_[c.ik]);
-    s[0] += x.real();
-    s[1] += x.imag();
-    s[2] += x.real() * x.real();
-    s[3] += x.imag() * x.imag();
-    s[4] += x.real() * x.imag();
-    s[5] += x0.real();
-    s[6] += x0.imag();
+    const cdouble y = unbiased_bispectrum(counts, read, weights_[c.ij], weights_[c.jk], weights_[c.ik], excess,
+                                          {x[c.ij], x[c.jk], x[c.ik]});
+    const cdouble y0 = m[c.ij] * m[c.jk] * std::conj(m[c.ik]);  // noiseless_bispectrum of the mean
+    s[0] += y.real();
+    s[1] += y.imag();
+    s[2] += y.real() * y.real();
+    s[3] += y.imag() * y.imag();
+    s[4] += y.real() * y.imag();
+    s[5] += y0.real();
+    s[6] += y0.imag();
   }
 }
 
