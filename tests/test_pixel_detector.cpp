@@ -2,7 +2,8 @@
 // realisation's image binned onto the pixels with photon and read noise drawn per pixel, the
 // bias-free power spectrum per baseline. At small size: it changes no other figure, it is the
 // same for any thread count, its bias removal leaves nothing, its noise is the closed form's on the
-// same images and scales as the closed forms say; the excess noise factor.
+// same images (the power spectrum's and the triple product's) and scales as the closed forms say;
+// the excess noise factor.
 #include <cmath>
 #include <complex>
 #include <optional>
@@ -85,6 +86,8 @@ TEST_CASE("the pixel detector's figures are the same for any thread count") {
   const PixelTriangle t1 = run("0,2,5", d, 200, 1).per_condition[0].pixel_triangles[0];
   const PixelTriangle t2 = run("0,2,5", d, 200, 2).per_condition[0].pixel_triangles[0];
   CHECK(t1.sigma_closure_phase_deg == t2.sigma_closure_phase_deg);
+  CHECK(t1.sigma_t3_frame_detector == t2.sigma_t3_frame_detector);
+  CHECK(t1.sigma_t3_frame_closed == t2.sigma_t3_frame_closed);
 }
 
 TEST_CASE("the pixel detector removes the noise bias and its variance is the closed form's on the same images") {
@@ -110,6 +113,10 @@ TEST_CASE("the pixel detector removes the noise bias and its variance is the clo
       const PixelTriangle& t = e.per_condition[0].pixel_triangles[0];
       CHECK(std::fabs(t.residual_deg) < 3.5 * t.residual_stderr_deg);
       CHECK(t.sigma_closure_phase_deg > 0);
+      // Its detection-only frame scatter sqrt<|T - T_0|^2> is the closed form's (bispectrum_noise) on
+      // the same images: 10 % (2,000 frames: about 3 standard errors of a second moment this skewed).
+      CHECK(t.sigma_t3_frame_detector == doctest::Approx(t.sigma_t3_frame_closed).epsilon(0.1));
+      CHECK(t.sigma_t3_frame_closed > 0);
       // The evaluate document's detector section carries both (layout_error from the evaluation).
       const nlohmann::json j = layout_error(e, d).to_json();
       CHECK(j["baselines"][0].contains("monte_carlo"));

@@ -158,6 +158,11 @@ struct PixelTriangle {
   // Per observation (the detector's frames averaged): sqrt(Var_perp(T) / frames) / |<T>|, Var_perp
   // the frames' variance across <T>'s direction (the atmosphere's and the detection noise's).
   double sigma_closure_phase_deg = 0;
+  // The detection noise's frame scatter of T, sqrt<|T - T_0|^2>, and the closed form on the same
+  // noiseless frames, sqrt<Var(T | image)> (bispectrum_noise: Gordon & Buscher's moments, Poisson +
+  // Gaussian read noise), both over |<T_0>|: the like-for-like check of the V^2 side's
+  // sigma_v2_frame_detector and sigma_v2_frame_closed.
+  double sigma_t3_frame_detector = 0, sigma_t3_frame_closed = 0;
   nlohmann::json to_json() const;
 };
 

@@ -123,11 +123,14 @@ std::string LayoutError::pixel_report() const {
                   p.sigma_v2_frame_detector, p.sigma_v2_frame_closed, e.noise.sigma_v2, p.sigma_v2);
     s << line;
   }
-  if (!triangles.empty()) s << "  triangle  closure phase noisy / noiseless (deg)  residual (+-SE)      sigma per observation (deg)\n";
+  if (!triangles.empty())
+    s << "  triangle  closure phase noisy / noiseless (deg)  residual (+-SE)      sigma per observation (deg)  "
+         "T3 sigma/frame / |T0|: detector  closed@image\n";
   for (const auto& t : triangles) {
-    std::snprintf(line, sizeof line, "  %d-%d-%d     %+9.4f / %+9.4f               %+.2e (%.1e)   %.3e\n", t.beam_i, t.beam_j,
-                  t.beam_k, t.closure_phase_deg, t.closure_phase_noiseless_deg, t.residual_deg, t.residual_stderr_deg,
-                  t.sigma_closure_phase_deg);
+    std::snprintf(line, sizeof line, "  %d-%d-%d     %+9.4f / %+9.4f               %+.2e (%.1e)   %.3e                    "
+                  "%.3e                 %.3e\n", t.beam_i, t.beam_j, t.beam_k, t.closure_phase_deg,
+                  t.closure_phase_noiseless_deg, t.residual_deg, t.residual_stderr_deg, t.sigma_closure_phase_deg,
+                  t.sigma_t3_frame_detector, t.sigma_t3_frame_closed);
     s << line;
   }
   return s.str();
@@ -136,7 +139,9 @@ std::string LayoutError::pixel_report() const {
 nlohmann::json PixelTriangle::to_json() const {
   return {{"beams", {beam_i, beam_j, beam_k}}, {"closure_phase_deg", closure_phase_deg},
           {"closure_phase_noiseless_deg", closure_phase_noiseless_deg}, {"residual_deg", residual_deg},
-          {"residual_stderr_deg", residual_stderr_deg}, {"sigma_closure_phase_deg", sigma_closure_phase_deg}};
+          {"residual_stderr_deg", residual_stderr_deg}, {"sigma_closure_phase_deg", sigma_closure_phase_deg},
+          {"sigma_t3_frame_detector", sigma_t3_frame_detector},
+          {"sigma_t3_frame_closed_form_on_image", sigma_t3_frame_closed}};
 }
 
 nlohmann::json PixelNoise::to_json() const {

@@ -67,6 +67,8 @@ void PixelStage::accumulate(const cdouble* slice, std::uint64_t seed, long r, st
     s[4] += y.real() * y.imag();
     s[5] += y0.real();
     s[6] += y0.imag();
+    s[7] += std::norm(y - y0);
+    s[8] += bispectrum_noise(mean, read, weights_[c.ij], weights_[c.jk], weights_[c.ik], excess).variance;
   }
 }
 
@@ -158,6 +160,8 @@ std::vector<PixelTriangle> PixelStage::triangle_figures(const std::vector<engine
     const double across = sn * sn * var_re + c * c * var_im - 2 * sn * c * cov;
     x.sigma_closure_phase_deg =
         kDeg * std::sqrt(std::max(0.0, across) / static_cast<double>(detector_.frames_per_observation())) / std::abs(mean);
+    x.sigma_t3_frame_detector = std::sqrt(s[7] / m) / std::abs(mean0);
+    x.sigma_t3_frame_closed = std::sqrt(s[8] / m) / std::abs(mean0);
     out.push_back(x);
   }
   return out;

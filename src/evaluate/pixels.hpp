@@ -22,8 +22,8 @@ inline constexpr std::uint64_t kDetectorStream = std::uint64_t{1} << 40;
 // What a realisation adds: [F, F^2, F_0] (the noisy frame's counts, squared, the noiseless frame's),
 // then per baseline kPixelSumsPerBaseline values: Q, Q^2, Q F, |m|^2, (Q - |m|^2)^2, Var(Q | image)
 // (the closed form), |X|^2 (raw); then per triangle kPixelSumsPerTriangle: Re T, Im T, (Re T)^2,
-// (Im T)^2, Re T Im T, Re T_0, Im T_0.
-inline constexpr std::size_t kPixelGlobalSums = 3, kPixelSumsPerBaseline = 7, kPixelSumsPerTriangle = 7;
+// (Im T)^2, Re T Im T, Re T_0, Im T_0, |T - T_0|^2, Var(T | image) (the closed form).
+inline constexpr std::size_t kPixelGlobalSums = 3, kPixelSumsPerBaseline = 7, kPixelSumsPerTriangle = 9;
 
 // A triangle of beams i < j < k and its baselines' indices (evaluation order): f_ij, f_jk, f_ik.
 struct PixelTriangleSpec {
