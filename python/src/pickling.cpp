@@ -77,6 +77,17 @@ double TriangleClosure::* const kTriangleReals[] = {
 double TriangleLeak::* const kTriangleLeakReals[] = {
     &TriangleLeak::t3_real, &TriangleLeak::t3_imag, &TriangleLeak::closure_phase_deg, &TriangleLeak::closure_phase_stderr_deg,
     &TriangleLeak::t3_amplitude, &TriangleLeak::t3_amplitude_stderr};
+// The pixel detector's figures (docs/detector.md): total_error of an unpickled evaluation has them.
+double PixelNoise::* const kPixelNoiseReals[] = {
+    &PixelNoise::photons_per_beam, &PixelNoise::transfer,      &PixelNoise::v2,
+    &PixelNoise::v2_stderr,        &PixelNoise::v2_raw,        &PixelNoise::v2_noiseless,
+    &PixelNoise::residual_bias,    &PixelNoise::residual_bias_stderr,
+    &PixelNoise::sigma_v2_frame,   &PixelNoise::sigma_v2_frame_detector,
+    &PixelNoise::sigma_v2_frame_closed, &PixelNoise::sigma_v2};
+double PixelTriangle::* const kPixelTriangleReals[] = {
+    &PixelTriangle::closure_phase_deg, &PixelTriangle::closure_phase_noiseless_deg, &PixelTriangle::residual_deg,
+    &PixelTriangle::residual_stderr_deg, &PixelTriangle::sigma_closure_phase_deg,
+    &PixelTriangle::sigma_t3_frame_detector, &PixelTriangle::sigma_t3_frame_closed};
 double SimulationTiming::* const kTimingReals[] = {&SimulationTiming::screens, &SimulationTiming::propagation,
                                                    &SimulationTiming::combination, &SimulationTiming::total_wall};
 
@@ -148,10 +159,31 @@ TriangleClosure triangle_from(const py::tuple& s) {
   return t;
 }
 
+py::tuple pixel_noise_state(const PixelNoise& p) { return py::make_tuple(p.pixels, p.frames, reals_of(p, kPixelNoiseReals)); }
+PixelNoise pixel_noise_from(const py::tuple& s) {
+  PixelNoise p;
+  p.pixels = s[0].cast<int>();
+  p.frames = s[1].cast<long>();
+  set_reals(p, kPixelNoiseReals, s[2]);
+  return p;
+}
+py::tuple pixel_triangle_state(const PixelTriangle& t) {
+  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, reals_of(t, kPixelTriangleReals));
+}
+PixelTriangle pixel_triangle_from(const py::tuple& s) {
+  PixelTriangle t;
+  t.beam_i = s[0].cast<int>();
+  t.beam_j = s[1].cast<int>();
+  t.beam_k = s[2].cast<int>();
+  set_reals(t, kPixelTriangleReals, s[3]);
+  return t;
+}
+
 py::tuple condition_evaluation_state(const ConditionEvaluation& c) {
   return py::make_tuple(c.condition, list_of(c.baselines, baseline_state), c.curve.spatial_frequency, c.curve.v2,
                         c.curve.v2_stderr, c.realisations, c.bins, c.image_grid, c.propagation_grid, c.seconds,
-                        list_of(c.triangles, triangle_state));
+                        list_of(c.triangles, triangle_state), list_of(c.pixel_noise, pixel_noise_state),
+                        list_of(c.pixel_triangles, pixel_triangle_state));
 }
 ConditionEvaluation condition_evaluation_from(const py::tuple& s) {
   ConditionEvaluation c;
@@ -166,6 +198,10 @@ ConditionEvaluation condition_evaluation_from(const py::tuple& s) {
   c.propagation_grid = s[8].cast<long>();
   c.seconds = s[9].cast<double>();
   if (s.size() > 10) c.triangles = vector_of<TriangleClosure>(s[10], triangle_from);  // #23: closure phases
+  if (s.size() > 12) {  // #24: the pixel detector's (states pickled before it have 11 fields)
+    c.pixel_noise = vector_of<PixelNoise>(s[11], pixel_noise_from);
+    c.pixel_triangles = vector_of<PixelTriangle>(s[12], pixel_triangle_from);
+  }
   return c;
 }
 

@@ -103,6 +103,8 @@ def test_the_pixel_detector_equals_the_cli_json(tmp_path):
     assert all(r["monte_carlo"]["frames"] == 24 for r in rows) and rows[0]["monte_carlo"]["sigma_v2"] > 0
     assert len(error.to_json()["monte_carlo_triangles"]) == 1
     assert pupilxt.Detector(**error.to_json()["detector"]) == detector
+    for copied in (pickle.loads(pickle.dumps(evaluation)), copy.deepcopy(evaluation)):   # the figures travel along
+        assert pupilxt.total_error(copied, detector).to_json() == error.to_json()
     plain = pupilxt.total_error(pupilxt.evaluate("0,2,6", sampling=SMALL, curves=False), detector).to_json()
     assert "monte_carlo" not in plain["baselines"][0] and "monte_carlo_triangles" not in plain
     assert [r["sigma_v2"] for r in plain["baselines"]] == [r["sigma_v2"] for r in rows]   # the closed form alike
