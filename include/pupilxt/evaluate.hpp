@@ -158,6 +158,11 @@ struct PixelTriangle {
   // Per observation (the detector's frames averaged): sqrt(Var_perp(T) / frames) / |<T>|, Var_perp
   // the frames' variance across <T>'s direction (the atmosphere's and the detection noise's).
   double sigma_closure_phase_deg = 0;
+  // The detection noise's frame scatter of T, sqrt<|T - T_0|^2>, and the closed form on the same
+  // noiseless frames, sqrt<Var(T | image)> (bispectrum_noise: Gordon & Buscher's moments, Poisson +
+  // Gaussian read noise), both over |<T_0>|: the like-for-like check of the V^2 side's
+  // sigma_v2_frame_detector and sigma_v2_frame_closed.
+  double sigma_t3_frame_detector = 0, sigma_t3_frame_closed = 0;
   nlohmann::json to_json() const;
 };
 
@@ -301,5 +306,18 @@ Detector channel_detector(const Detector& detector, double wavelength_um, double
 // The band of `options` (its layout, envelope, sampling, object_terms and pixel_detector; no curves).
 BandError band_error(const EvaluateOptions& options, const PhysicalConditions& physical, const Detector& detector,
                      const Control& control = {});
+
+// What `pupilxt evaluate --magnitude M --channels [--physical FILE] [--pixel-detector]` and
+// pupilxt.band_error() ask for: band_error of the options under the run's Control; pixel_detector
+// (none: off) is the pixel detector each channel sees through channel_detector.
+struct BandOptions {
+  Layout layout{{0, 1}, Rational{1, 1}};
+  std::vector<Condition> envelope{Condition::mroi_worst_case()};
+  PhysicalConditions physical = PhysicalConditions::mroi_worst_case();
+  Detector detector;
+  Sampling sampling;
+  std::optional<Detector> pixel_detector;
+};
+BandError run(const BandOptions& options, const Control& control = {});
 
 }  // namespace pupilxt
