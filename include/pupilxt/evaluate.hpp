@@ -308,15 +308,12 @@ BandError band_error(const EvaluateOptions& options, const PhysicalConditions& p
                      const Control& control = {});
 
 // What `pupilxt evaluate --magnitude M --channels [--physical FILE] [--pixel-detector]` and
-// pupilxt.band_error() ask for: band_error of the options under the run's Control; pixel_detector
-// (none: off) is the pixel detector each channel sees through channel_detector.
+// pupilxt.band_error() ask for: band_error of the options under the run's Control; the
+// evaluation's pixel_detector (none: off) is the one each channel sees through channel_detector.
 struct BandOptions {
-  Layout layout{{0, 1}, Rational{1, 1}};
-  std::vector<Condition> envelope{Condition::mroi_worst_case()};
+  EvaluateOptions evaluation;
   PhysicalConditions physical = PhysicalConditions::mroi_worst_case();
   Detector detector;
-  Sampling sampling;
-  std::optional<Detector> pixel_detector;
 };
 BandError run(const BandOptions& options, const Control& control = {});
 

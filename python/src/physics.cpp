@@ -516,7 +516,12 @@ void bind_band(py::module_& m) {
         [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, const Detector& detector,
            const py::object& physical, const std::optional<Detector>& pixel_detector, const py::object& progress,
            const std::optional<long long>& comm) {
-          BandOptions o{layout, envelope, PhysicalConditions::mroi_worst_case(), detector, sampling, pixel_detector};
+          BandOptions o;
+          o.evaluation.layout = layout;
+          o.evaluation.envelope = envelope;
+          o.evaluation.sampling = sampling;
+          o.evaluation.pixel_detector = pixel_detector;
+          o.detector = detector;
           if (py::isinstance<py::str>(physical)) {  // a `conditions --config` file, as evaluate --physical
             const std::string path = physical.cast<std::string>();
             o.physical = physical_conditions_from_json(read_json_file(path), path);

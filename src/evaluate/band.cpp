@@ -58,10 +58,8 @@ BandError band_error(const EvaluateOptions& options, const PhysicalConditions& p
 }
 
 BandError run(const BandOptions& options, const Control& control) {
-  EvaluateControl c{control};
-  c.pixel_detector = options.pixel_detector;
-  if (c.pixel_detector) c.pixel_detector->validate("pixel_detector.");
-  return band_error(options.layout, options.envelope, options.physical, options.detector, options.sampling, c);
+  if (options.evaluation.pixel_detector) options.evaluation.pixel_detector->validate("pixel_detector.");
+  return band_error(options.evaluation, options.physical, options.detector, control);
 }
 
 nlohmann::json BandError::to_json() const {
