@@ -32,11 +32,8 @@ int run_check(const CheckArguments& arguments) {
   options.layout = resolve_layout(arguments.layout, options.grid_step, "--layout");
   std::optional<CheckResult> result;  // a CheckResult holds its layout: none before the run
   // The root alone checks (under mpirun the others do nothing), so its search is one process's.
-  const int status = run_verb({cluster::Communicator::single_process(), false, "", "", ""}, [&](const Control& control) { result.emplace(run(options, control)); },
-                              [&](OutputBatch& outputs) {
-                                if (!arguments.json_path.empty()) outputs.stage_json(arguments.json_path, result->to_json());
-                                return result->brief_report();
-                              });
+  const int status =
+      run_verb_to_json({cluster::Communicator::single_process(), false, "", "", ""}, options, arguments.json_path, result);
   return status != 0 ? status : result->satisfied() ? 0 : 1;
 }
 

@@ -73,16 +73,12 @@ int run_rank(RankCommand& a, const CommandContext& context) {
                  {"--array", array_file(a.sky.array).string()}},
                 {{"--json", a.json_path}});
   const RankOptions o = rank_options(a);
-  RankResult result;
+  std::optional<RankResult> result;
   const std::string survives =
       o.cache_directory.empty() ? std::string("nothing written")
                                 : "nothing written; finished screening curves and verification bins are cached in " +
                                       o.cache_directory + ", rerun to resume";
-  return run_verb({context.processes, a.quiet, "", "", survives}, [&](const Control& control) { result = run(o, control); },
-                  [&](OutputBatch& outputs) {
-    if (!a.json_path.empty()) outputs.stage_json(a.json_path, result.to_json());
-    return result.brief_report();
-  });
+  return run_verb_to_json({context.processes, a.quiet, "", "", survives}, o, a.json_path, result);
 }
 
 }  // namespace

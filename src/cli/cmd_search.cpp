@@ -40,15 +40,11 @@ SearchOptions search_options(const SearchArguments& arguments) {
 int run_search(const SearchArguments& arguments, const CommandContext& context) {
   const SearchOptions options = search_options(arguments);
   check_outputs({}, {{"--json", arguments.json_file}});
-  SearchResult result;
+  std::optional<SearchResult> result;
   VerbTail tail{context.processes, arguments.quiet, "", "", ""};
   tail.progress_unit = "nodes";
   tail.report_when_quiet = true;  // the listing is the result
-  return run_verb(tail, [&](const Control& control) { result = run(options, control); },
-                  [&](OutputBatch& outputs) {
-                    if (!arguments.json_file.empty()) outputs.stage_json(arguments.json_file, result.to_json());
-                    return result.brief_report();
-                  });
+  return run_verb_to_json(tail, options, arguments.json_file, result);
 }
 
 }  // namespace

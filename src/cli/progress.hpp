@@ -4,6 +4,7 @@
 #include <chrono>
 #include <csignal>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "pupilxt/cluster.hpp"
@@ -62,5 +63,17 @@ struct VerbTail {
 };
 int run_verb(const VerbTail& tail, const std::function<void(const Control& control)>& work,
              const std::function<std::string(OutputBatch& outputs)>& finish);
+
+// run_verb for a verb whose one output is its result's JSON (search, check, rank): `result` is
+// run(options, control), its to_json() staged to json_path (when given), its brief report printed.
+template <class Options, class Result>
+int run_verb_to_json(const VerbTail& tail, const Options& options, const std::string& json_path,
+                     std::optional<Result>& result) {
+  return run_verb(tail, [&](const Control& control) { result.emplace(run(options, control)); },
+                  [&](OutputBatch& outputs) {
+                    if (!json_path.empty()) outputs.stage_json(json_path, result->to_json());
+                    return result->brief_report();
+                  });
+}
 
 }  // namespace pupilxt::cli
