@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <array>
 #include <complex>
+#include <tuple>
+#include <type_traits>
 
 #include <pybind11/complex.h>
 #include <pybind11/stl.h>
@@ -51,6 +53,105 @@ std::vector<T> vector_of(const py::handle& list, Restore restore) {
   return out;
 }
 
+// A state written and read from one list of entries, so that its order (the pickle format) is
+// stated once: each entry is one element of the tuple, saved as save(value) and read back by
+// load(value, element). An entry is a member as itself, a part of one (`piece`), a list of reals
+// (`reals`), a list of structs (`list`), or a struct as its own state (`nested`).
+template <class T, class M>
+struct Member {
+  M T::*member;
+  py::object save(const T& v) const { return py::cast(v.*member); }
+  void load(T& v, const py::handle& h) const { v.*member = h.cast<M>(); }
+};
+template <class T, class M>
+Member<T, M> as_is(M T::*member) { return {member}; }
+
+template <class T, class Save, class Load>
+struct Codec {
+  Save save_as;
+  Load load_from;
+  py::object save(const T& v) const {
+    auto out = save_as(v);
+    if constexpr (std::is_base_of_v<py::handle, decltype(out)>) return std::move(out);
+    else return py::cast(std::move(out));
+  }
+  void load(T& v, const py::handle& h) const { load_from(v, h); }
+};
+template <class T, class Save, class Load>
+Codec<T, Save, Load> codec(Save save, Load load) { return {save, load}; }
+
+// `part(value)` is a reference into the value (a Rational's numerator, a nested struct's field).
+template <class T, class Part>
+auto piece(Part part) {
+  return codec<T>([part](const T& v) { return py::cast(part(v)); },
+                  [part](T& v, const py::handle& h) { auto& m = part(v); m = h.cast<std::remove_reference_t<decltype(m)>>(); });
+}
+
+template <class T, class M, std::size_t N>
+auto reals(M T::* const (&members)[N]) {
+  return codec<T>([&members](const T& v) { return reals_of(v, members); },
+                  [&members](T& v, const py::handle& h) { set_reals(v, members, h); });
+}
+
+template <class T, class E, class State, class Restore>
+auto list(std::vector<E> T::*member, State state, Restore restore) {
+  return codec<T>([member, state](const T& v) { return list_of(v.*member, state); },
+                  [member, restore](T& v, const py::handle& h) { v.*member = vector_of<E>(h, restore); });
+}
+
+template <class T, class... E>
+py::tuple save_state(const T& v, const std::tuple<E...>& entries) {
+  return std::apply([&v](const auto&... e) { return py::make_tuple(e.save(v)...); }, entries);
+}
+// The first s.size() entries from s: a state written before the later entries has fewer fields,
+// and the value keeps its defaults for those.
+template <class T, class... E>
+void load_state(T& v, const std::tuple<E...>& entries, const py::tuple& s) {
+  std::size_t k = 0;
+  std::apply([&](const auto&... e) { ((k < s.size() ? (e.load(v, s[k]), ++k) : k), ...); }, entries);
+}
+template <class T, class... E>
+T restored(const std::tuple<E...>& entries, const py::tuple& s) {
+  T v;
+  load_state(v, entries, s);
+  return v;
+}
+
+// Entries of the value as one sub-tuple of the state; it reads back from `oldest` to all of its
+// fields (a state written before the later ones has fewer), any other size is a ValueError.
+template <class V, class... E>
+void load_group(V& v, const std::tuple<E...>& entries, const py::handle& h, const char* type, std::size_t oldest) {
+  const auto t = h.cast<py::tuple>();
+  if (t.size() < oldest || t.size() > sizeof...(E))
+    throw py::value_error(std::string("pickle: damaged ") + type + " state (a field count differs)");
+  load_state(v, entries, t);
+}
+template <class T, class... E>
+auto group(std::tuple<E...> entries, const char* type, std::size_t oldest = sizeof...(E)) {
+  return codec<T>([entries](const T& v) { return save_state(v, entries); },
+                  [entries, type, oldest](T& v, const py::handle& h) { load_group(v, entries, h, type, oldest); });
+}
+// A member struct as the sub-tuple of its own entries.
+template <class T, class M, class... E>
+auto nested(M T::*member, std::tuple<E...> entries, const char* type) {
+  return codec<T>([member, entries](const T& v) { return save_state(v.*member, entries); },
+                  [member, entries, type](T& v, const py::handle& h) { load_group(v.*member, entries, h, type, sizeof...(E)); });
+}
+// A JSON member as its text.
+template <class T>
+auto json_text(nlohmann::json T::*member) {
+  return codec<T>([member](const T& v) { return (v.*member).dump(); },
+                  [member](T& v, const py::handle& h) { v.*member = nlohmann::json::parse(h.cast<std::string>()); });
+}
+// A Rational member as two fields, numerator and denominator (spliced in with std::tuple_cat).
+template <class T>
+auto rational_fields(Rational T::*member) {
+  return std::tuple{codec<T>([member](const T& v) { return (v.*member).numerator; },
+                             [member](T& v, const py::handle& h) { (v.*member).numerator = h.cast<std::int64_t>(); }),
+                    codec<T>([member](const T& v) { return (v.*member).denominator; },
+                             [member](T& v, const py::handle& h) { (v.*member).denominator = h.cast<std::int64_t>(); })};
+}
+
 double TermLeak::* const kLeakReals[] = {&TermLeak::centre, &TermLeak::offset, &TermLeak::delta_v2,
                                          &TermLeak::delta_v2_stderr};
 double BaselineCrosstalk::* const kBaselineReals[] = {
@@ -91,60 +192,50 @@ double PixelTriangle::* const kPixelTriangleReals[] = {
 double SimulationTiming::* const kTimingReals[] = {&SimulationTiming::screens, &SimulationTiming::propagation,
                                                    &SimulationTiming::combination, &SimulationTiming::total_wall};
 
-py::tuple leak_state(const TermLeak& t) { return py::make_tuple(t.beam_i, t.beam_j, reals_of(t, kLeakReals)); }
-TermLeak leak_from(const py::tuple& s) {
-  TermLeak t;
-  t.beam_i = s[0].cast<int>();
-  t.beam_j = s[1].cast<int>();
-  set_reals(t, kLeakReals, s[2]);
-  return t;
+// A state of these entries, read back only from one of the same size.
+template <class T, class... E>
+T restored_exactly(const std::tuple<E...>& entries, const py::tuple& s, const char* type) {
+  if (s.size() != sizeof...(E)) throw py::value_error(std::string("pickle: damaged ") + type + " state (a field count differs)");
+  return restored<T>(entries, s);
 }
 
-py::tuple baseline_state(const BaselineCrosstalk& b) {
-  return py::make_tuple(b.beam_i, b.beam_j, reals_of(b, kBaselineReals), list_of(b.baselines, leak_state),
-                        list_of(b.mirrored, leak_state));
-}
+const auto kLeakState = std::tuple{as_is(&TermLeak::beam_i), as_is(&TermLeak::beam_j), reals(kLeakReals)};
+py::tuple leak_state(const TermLeak& t) { return save_state(t, kLeakState); }
+TermLeak leak_from(const py::tuple& s) { return restored_exactly<TermLeak>(kLeakState, s, "TermLeak"); }
+
+const auto kBaselineState = std::tuple{as_is(&BaselineCrosstalk::beam_i), as_is(&BaselineCrosstalk::beam_j),
+                                       reals(kBaselineReals), list(&BaselineCrosstalk::baselines, leak_state, leak_from),
+                                       list(&BaselineCrosstalk::mirrored, leak_state, leak_from)};
+py::tuple baseline_state(const BaselineCrosstalk& b) { return save_state(b, kBaselineState); }
 BaselineCrosstalk baseline_from(const py::tuple& s) {
-  BaselineCrosstalk b;
-  b.beam_i = s[0].cast<int>();
-  b.beam_j = s[1].cast<int>();
-  set_reals(b, kBaselineReals, s[2]);
-  b.baselines = vector_of<TermLeak>(s[3], leak_from);
-  b.mirrored = vector_of<TermLeak>(s[4], leak_from);
-  return b;
+  return restored_exactly<BaselineCrosstalk>(kBaselineState, s, "BaselineCrosstalk");
 }
 
-py::tuple triangle_leak_state(const TriangleLeak& l) {
-  return py::make_tuple(l.own, l.term_u, l.term_v, reals_of(l, kTriangleLeakReals));
-}
-TriangleLeak triangle_leak_from(const py::tuple& state) {
-  const py::tuple s = state;
-  if (s.size() != 4) throw py::value_error("pickle: damaged TriangleLeak state (a field count differs)");
-  TriangleLeak l;
-  l.own = s[0].cast<int>();
-  l.term_u = s[1].cast<std::array<int, 3>>();
-  l.term_v = s[2].cast<std::array<int, 3>>();
-  set_reals(l, kTriangleLeakReals, s[3]);
-  return l;
+const auto kTriangleLeakState = std::tuple{as_is(&TriangleLeak::own), as_is(&TriangleLeak::term_u),
+                                           as_is(&TriangleLeak::term_v), reals(kTriangleLeakReals)};
+py::tuple triangle_leak_state(const TriangleLeak& l) { return save_state(l, kTriangleLeakState); }
+TriangleLeak triangle_leak_from(const py::tuple& s) {
+  return restored_exactly<TriangleLeak>(kTriangleLeakState, s, "TriangleLeak");
 }
 
+// Then the object terms (#23 item 3), four lists of reals, in triangle_state.
+const auto kTriangleState = std::tuple{as_is(&TriangleClosure::beam_i),      as_is(&TriangleClosure::beam_j),
+                                       as_is(&TriangleClosure::beam_k),      as_is(&TriangleClosure::independent),
+                                       reals(kTriangleReals), list(&TriangleClosure::leaks, triangle_leak_state, triangle_leak_from)};
 py::tuple triangle_state(const TriangleClosure& t) {
   // object_terms and object_terms_per_bin (#23 item 3) as lists of reals: re, im, then the bins'
   std::vector<double> re, im, bins_re, bins_im;
   for (const auto& z : t.object_terms) re.push_back(z.real()), im.push_back(z.imag());
   for (const auto& bin : t.object_terms_per_bin)
     for (const auto& z : bin) bins_re.push_back(z.real()), bins_im.push_back(z.imag());
-  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, t.independent, reals_of(t, kTriangleReals),
-                        list_of(t.leaks, triangle_leak_state), re, im, bins_re, bins_im);
+  py::list s(save_state(t, kTriangleState));
+  for (const auto& terms : {re, im, bins_re, bins_im}) s.append(py::cast(terms));
+  return py::tuple(s);
 }
 TriangleClosure triangle_from(const py::tuple& s) {
+  if (s.size() != 6 && s.size() != 10) throw py::value_error("pickle: damaged TriangleClosure state (a field count differs)");
   TriangleClosure t;
-  t.beam_i = s[0].cast<int>();
-  t.beam_j = s[1].cast<int>();
-  t.beam_k = s[2].cast<int>();
-  t.independent = s[3].cast<bool>();
-  set_reals(t, kTriangleReals, s[4]);
-  t.leaks = vector_of<TriangleLeak>(s[5], triangle_leak_from);
+  load_state(t, kTriangleState, s);
   if (s.size() > 9) {
     const auto re = s[6].cast<std::vector<double>>(), im = s[7].cast<std::vector<double>>();
     const auto bins_re = s[8].cast<std::vector<double>>(), bins_im = s[9].cast<std::vector<double>>();
@@ -159,164 +250,97 @@ TriangleClosure triangle_from(const py::tuple& s) {
   return t;
 }
 
-py::tuple pixel_noise_state(const PixelNoise& p) { return py::make_tuple(p.pixels, p.frames, reals_of(p, kPixelNoiseReals)); }
-PixelNoise pixel_noise_from(const py::tuple& s) {
-  PixelNoise p;
-  p.pixels = s[0].cast<int>();
-  p.frames = s[1].cast<long>();
-  set_reals(p, kPixelNoiseReals, s[2]);
-  return p;
-}
-py::tuple pixel_triangle_state(const PixelTriangle& t) {
-  return py::make_tuple(t.beam_i, t.beam_j, t.beam_k, reals_of(t, kPixelTriangleReals));
-}
+const auto kPixelNoiseState = std::tuple{as_is(&PixelNoise::pixels), as_is(&PixelNoise::frames), reals(kPixelNoiseReals)};
+py::tuple pixel_noise_state(const PixelNoise& p) { return save_state(p, kPixelNoiseState); }
+PixelNoise pixel_noise_from(const py::tuple& s) { return restored_exactly<PixelNoise>(kPixelNoiseState, s, "PixelNoise"); }
+const auto kPixelTriangleState = std::tuple{as_is(&PixelTriangle::beam_i), as_is(&PixelTriangle::beam_j),
+                                            as_is(&PixelTriangle::beam_k), reals(kPixelTriangleReals)};
+py::tuple pixel_triangle_state(const PixelTriangle& t) { return save_state(t, kPixelTriangleState); }
 PixelTriangle pixel_triangle_from(const py::tuple& s) {
-  PixelTriangle t;
-  t.beam_i = s[0].cast<int>();
-  t.beam_j = s[1].cast<int>();
-  t.beam_k = s[2].cast<int>();
-  set_reals(t, kPixelTriangleReals, s[3]);
-  return t;
+  return restored_exactly<PixelTriangle>(kPixelTriangleState, s, "PixelTriangle");
 }
 
-py::tuple condition_evaluation_state(const ConditionEvaluation& c) {
-  return py::make_tuple(c.condition, list_of(c.baselines, baseline_state), c.curve.spatial_frequency, c.curve.v2,
-                        c.curve.v2_stderr, c.realisations, c.bins, c.image_grid, c.propagation_grid, c.seconds,
-                        list_of(c.triangles, triangle_state), list_of(c.pixel_noise, pixel_noise_state),
-                        list_of(c.pixel_triangles, pixel_triangle_state));
+template <class T>
+auto curve_field(std::vector<double> Curve::*member) {
+  return codec<T>([member](const T& c) { return c.curve.*member; },
+                  [member](T& c, const py::handle& h) { c.curve.*member = h.cast<std::vector<double>>(); });
 }
+// 10 fields before the closure phases (#23), 11 before the pixel detector (#24).
+const auto kConditionEvaluationState = std::tuple{
+    as_is(&ConditionEvaluation::condition), list(&ConditionEvaluation::baselines, baseline_state, baseline_from),
+    curve_field<ConditionEvaluation>(&Curve::spatial_frequency), curve_field<ConditionEvaluation>(&Curve::v2),
+    curve_field<ConditionEvaluation>(&Curve::v2_stderr), as_is(&ConditionEvaluation::realisations),
+    as_is(&ConditionEvaluation::bins), as_is(&ConditionEvaluation::image_grid),
+    as_is(&ConditionEvaluation::propagation_grid), as_is(&ConditionEvaluation::seconds),
+    list(&ConditionEvaluation::triangles, triangle_state, triangle_from),
+    list(&ConditionEvaluation::pixel_noise, pixel_noise_state, pixel_noise_from),
+    list(&ConditionEvaluation::pixel_triangles, pixel_triangle_state, pixel_triangle_from)};
+py::tuple condition_evaluation_state(const ConditionEvaluation& c) { return save_state(c, kConditionEvaluationState); }
 ConditionEvaluation condition_evaluation_from(const py::tuple& s) {
-  ConditionEvaluation c;
-  c.condition = s[0].cast<Condition>();
-  c.baselines = vector_of<BaselineCrosstalk>(s[1], baseline_from);
-  c.curve.spatial_frequency = s[2].cast<std::vector<double>>();
-  c.curve.v2 = s[3].cast<std::vector<double>>();
-  c.curve.v2_stderr = s[4].cast<std::vector<double>>();
-  c.realisations = s[5].cast<long>();
-  c.bins = s[6].cast<int>();
-  c.image_grid = s[7].cast<int>();
-  c.propagation_grid = s[8].cast<long>();
-  c.seconds = s[9].cast<double>();
-  if (s.size() > 10) c.triangles = vector_of<TriangleClosure>(s[10], triangle_from);  // #23: closure phases
-  if (s.size() > 12) {  // #24: the pixel detector's (states pickled before it have 11 fields)
-    c.pixel_noise = vector_of<PixelNoise>(s[11], pixel_noise_from);
-    c.pixel_triangles = vector_of<PixelTriangle>(s[12], pixel_triangle_from);
-  }
-  return c;
+  if (s.size() != 10 && s.size() != 11 && s.size() != 13)
+    throw py::value_error("pickle: damaged ConditionEvaluation state (a field count differs)");
+  return restored<ConditionEvaluation>(kConditionEvaluationState, s);
 }
 
-py::tuple evaluation_state(const LayoutEvaluation& e) {
-  const auto& w = e.worst;
-  return py::make_tuple(e.name, e.layout, e.positions_px, e.sampling, e.curves, e.object_visibility,
-                        list_of(e.per_condition, condition_evaluation_state), list_of(e.baselines, baseline_state),
-                        e.baseline_condition,
-                        py::make_tuple(w.delta_v2, w.delta_v2_stderr, w.beam_i, w.beam_j, w.spatial_frequency, w.condition),
-                        e.method, e.seconds, list_of(e.triangles, triangle_state), e.triangle_condition, w.triangle);
-}
+using Worst = LayoutEvaluation::Worst;
+// 12 fields before the worst-condition triangles (#23).
+const auto kEvaluationState = std::tuple{
+    as_is(&LayoutEvaluation::name), as_is(&LayoutEvaluation::layout), as_is(&LayoutEvaluation::positions_px),
+    as_is(&LayoutEvaluation::sampling), as_is(&LayoutEvaluation::curves), as_is(&LayoutEvaluation::object_visibility),
+    list(&LayoutEvaluation::per_condition, condition_evaluation_state, condition_evaluation_from),
+    list(&LayoutEvaluation::baselines, baseline_state, baseline_from), as_is(&LayoutEvaluation::baseline_condition),
+    nested(&LayoutEvaluation::worst,
+           std::tuple{as_is(&Worst::delta_v2), as_is(&Worst::delta_v2_stderr), as_is(&Worst::beam_i), as_is(&Worst::beam_j),
+                      as_is(&Worst::spatial_frequency), as_is(&Worst::condition)},
+           "LayoutEvaluation worst"),
+    as_is(&LayoutEvaluation::method), as_is(&LayoutEvaluation::seconds),
+    list(&LayoutEvaluation::triangles, triangle_state, triangle_from), as_is(&LayoutEvaluation::triangle_condition),
+    piece<LayoutEvaluation>([](auto& e) -> auto& { return e.worst.triangle; })};
+py::tuple evaluation_state(const LayoutEvaluation& e) { return save_state(e, kEvaluationState); }
 LayoutEvaluation evaluation_from(const py::tuple& s) {
   if (s.size() != 12 && s.size() != 15) throw py::value_error("pickle: damaged LayoutEvaluation state");
-  LayoutEvaluation e;
-  e.name = s[0].cast<std::string>();
-  e.layout = s[1].cast<Layout>();
-  e.positions_px = s[2].cast<std::vector<int>>();
-  e.sampling = s[3].cast<Sampling>();
-  e.curves = s[4].cast<bool>();
-  e.object_visibility = s[5].cast<std::vector<std::complex<double>>>();
-  e.per_condition = vector_of<ConditionEvaluation>(s[6], condition_evaluation_from);
-  e.baselines = vector_of<BaselineCrosstalk>(s[7], baseline_from);
-  e.baseline_condition = s[8].cast<std::vector<int>>();
-  const auto w = s[9].cast<py::tuple>();
-  e.worst = {w[0].cast<double>(), w[1].cast<double>(), w[2].cast<int>(),
-             w[3].cast<int>(),    w[4].cast<double>(), w[5].cast<int>()};
-  e.method = s[10].cast<std::string>();
-  e.seconds = s[11].cast<double>();
-  if (s.size() == 15) {  // #23: the worst-condition triangles
-    e.triangles = vector_of<TriangleClosure>(s[12], triangle_from);
-    e.triangle_condition = s[13].cast<std::vector<int>>();
-    e.worst.triangle = s[14].cast<int>();
-  }
-  return e;
+  return restored<LayoutEvaluation>(kEvaluationState, s);
 }
 
-py::tuple simulation_state(const SimulationResult& r) {
-  return py::make_tuple(
-      r.condition, r.sampling, r.separation,
-      py::make_tuple(r.propagation_grid, r.propagation_grid_forced, r.propagation_grid_minimum, r.screen_px,
-                     r.image_grid, r.separation_px, r.stop_px, r.pinhole_px, r.pinhole_radius_px, r.separation_given,
-                     r.separation_min, r.separation_max),
-      py::make_tuple(r.realisations, r.bins, r.bins_resumed), r.spatial_frequency, r.v2, r.v2_stderr, r.v2_bins,
-      reals_of(r.timing, kTimingReals));
-}
+using R = SimulationResult;
+const auto kSimulationState = std::tuple{
+    as_is(&R::condition), as_is(&R::sampling), as_is(&R::separation),
+    group<R>(std::tuple{as_is(&R::propagation_grid), as_is(&R::propagation_grid_forced), as_is(&R::propagation_grid_minimum),
+                        as_is(&R::screen_px), as_is(&R::image_grid), as_is(&R::separation_px), as_is(&R::stop_px),
+                        as_is(&R::pinhole_px), as_is(&R::pinhole_radius_px), as_is(&R::separation_given),
+                        as_is(&R::separation_min), as_is(&R::separation_max)},
+             "SimulationResult grids", 9),  // 9: written before #19's separation given and range
+    group<R>(std::tuple{as_is(&R::realisations), as_is(&R::bins), as_is(&R::bins_resumed)}, "SimulationResult run size"),
+    as_is(&R::spatial_frequency), as_is(&R::v2), as_is(&R::v2_stderr), as_is(&R::v2_bins),
+    codec<R>([](const R& r) { return reals_of(r.timing, kTimingReals); },
+             [](R& r, const py::handle& h) { set_reals(r.timing, kTimingReals, h); })};
+py::tuple simulation_state(const SimulationResult& r) { return save_state(r, kSimulationState); }
 SimulationResult simulation_from(const py::tuple& s) {
-  if (s.size() != 10) throw py::value_error("pickle: damaged SimulationResult state");
-  SimulationResult r;
-  r.condition = s[0].cast<Condition>();
-  r.sampling = s[1].cast<Sampling>();
-  r.separation = s[2].cast<double>();
-  const auto g = s[3].cast<py::tuple>();
-  r.propagation_grid = g[0].cast<long>();
-  r.propagation_grid_forced = g[1].cast<bool>();
-  r.propagation_grid_minimum = g[2].cast<long>();
-  r.screen_px = g[3].cast<int>();
-  r.image_grid = g[4].cast<int>();
-  r.separation_px = g[5].cast<int>();
-  r.stop_px = g[6].cast<int>();
-  r.pinhole_px = g[7].cast<int>();
-  r.pinhole_radius_px = g[8].cast<double>();
-  if (g.size() >= 12) {  // #19: the separation given and the range accepted
-    r.separation_given = g[9].cast<double>();
-    r.separation_min = g[10].cast<double>();
-    r.separation_max = g[11].cast<double>();
-  }
-  const auto n = s[4].cast<py::tuple>();
-  r.realisations = n[0].cast<long>();
-  r.bins = n[1].cast<int>();
-  r.bins_resumed = n[2].cast<int>();
-  r.spatial_frequency = s[5].cast<std::vector<double>>();
-  r.v2 = s[6].cast<std::vector<double>>();
-  r.v2_stderr = s[7].cast<std::vector<double>>();
-  r.v2_bins = s[8].cast<std::vector<std::vector<double>>>();
-  set_reals(r.timing, kTimingReals, s[9]);
-  return r;
+  return restored_exactly<SimulationResult>(kSimulationState, s, "SimulationResult");
 }
 
-py::tuple search_state(const SearchResult& r) {
-  return py::make_tuple(r.query.dump(), r.beams, r.grid_step.numerator, r.grid_step.denominator,
-                        r.optimal_length_in_steps, r.proven, r.layouts, r.truncated_by_limit, r.nodes,
-                        py::make_tuple(r.seconds, r.serial_seconds, r.threads, r.processes));
-}
-SearchResult search_from(const py::tuple& s) {
-  if (s.size() != 10) throw py::value_error("pickle: damaged SearchResult state");
-  SearchResult r;
-  r.query = nlohmann::json::parse(s[0].cast<std::string>());
-  r.beams = s[1].cast<int>();
-  r.grid_step = {s[2].cast<std::int64_t>(), s[3].cast<std::int64_t>()};
-  r.optimal_length_in_steps = s[4].cast<std::int64_t>();
-  r.proven = s[5].cast<bool>();
-  r.layouts = s[6].cast<std::vector<Layout>>();
-  r.truncated_by_limit = s[7].cast<bool>();
-  r.nodes = s[8].cast<std::uint64_t>();
-  const auto t = s[9].cast<py::tuple>();
-  r.seconds = t[0].cast<double>();
-  r.serial_seconds = t[1].cast<double>();
-  r.threads = t[2].cast<int>();
-  r.processes = t[3].cast<int>();
-  return r;
-}
+const auto kSearchState = std::tuple_cat(
+    std::tuple{json_text(&SearchResult::query), as_is(&SearchResult::beams)}, rational_fields(&SearchResult::grid_step),
+    std::tuple{as_is(&SearchResult::optimal_length_in_steps), as_is(&SearchResult::proven), as_is(&SearchResult::layouts),
+               as_is(&SearchResult::truncated_by_limit), as_is(&SearchResult::nodes),
+               group<SearchResult>(std::tuple{as_is(&SearchResult::seconds), as_is(&SearchResult::serial_seconds),
+                                              as_is(&SearchResult::threads), as_is(&SearchResult::processes)},
+                                   "SearchResult timing")});
+py::tuple search_state(const SearchResult& r) { return save_state(r, kSearchState); }
+SearchResult search_from(const py::tuple& s) { return restored_exactly<SearchResult>(kSearchState, s, "SearchResult"); }
 
-py::tuple check_state(const CheckResult& r) {
-  return py::make_tuple(r.query.dump(), r.layout, r.grid_step.numerator, r.grid_step.denominator,
-                        py::make_tuple(r.limits.min_spacing_in_steps, r.limits.min_baseline_in_steps, r.limits.gap_in_steps),
-                        r.violations, r.optimal_length_in_steps);
-}
-CheckResult check_from(const py::tuple& s) {
-  if (s.size() != 7) throw py::value_error("pickle: damaged CheckResult state");
-  CheckResult r{nlohmann::json::parse(s[0].cast<std::string>()), s[1].cast<Layout>(),
-                Rational{s[2].cast<std::int64_t>(), s[3].cast<std::int64_t>()}, {}, {}, {}};
-  const auto l = s[4].cast<py::tuple>();
-  r.limits = {l[0].cast<std::int64_t>(), l[1].cast<std::int64_t>(), l[2].cast<std::int64_t>()};
-  r.violations = s[5].cast<std::vector<std::string>>();
-  r.optimal_length_in_steps = s[6].cast<std::optional<std::int64_t>>();
+const auto kCheckState = std::tuple_cat(
+    std::tuple{json_text(&CheckResult::query), as_is(&CheckResult::layout)}, rational_fields(&CheckResult::grid_step),
+    std::tuple{nested(&CheckResult::limits,
+                      std::tuple{as_is(&LayoutLimits::min_spacing_in_steps), as_is(&LayoutLimits::min_baseline_in_steps),
+                                 as_is(&LayoutLimits::gap_in_steps)},
+                      "CheckResult limits"),
+               as_is(&CheckResult::violations), as_is(&CheckResult::optimal_length_in_steps)});
+py::tuple check_state(const CheckResult& r) { return save_state(r, kCheckState); }
+CheckResult check_from(const py::tuple& s) {  // a CheckResult has no default (a Layout has none)
+  if (s.size() != std::tuple_size_v<decltype(kCheckState)>) throw py::value_error("pickle: damaged CheckResult state");
+  CheckResult r{{}, s[1].cast<Layout>()};
+  load_state(r, kCheckState, s);
   return r;
 }
 
@@ -347,26 +371,21 @@ Target target_from(const py::handle& state) {
   return t;
 }
 
-py::tuple assign_options_state(const AssignOptions& o) {
-  return py::make_tuple(o.array.to_json().dump(), o.telescopes, target_state(o.target), target_state(o.calibrator),
-                        static_cast<int>(o.metric), o.top, o.exhaustive_beams, o.restarts, o.seed, o.threads,
-                        o.spectral_resolution);
-}
+using AO = AssignOptions;
+const auto kAssignOptionsState = std::tuple{
+    codec<AO>([](const AO& o) { return o.array.to_json().dump(); },
+              [](AO& o, const py::handle& h) { o.array = Array::from_json(nlohmann::json::parse(h.cast<std::string>()), "array"); }),
+    as_is(&AO::telescopes),
+    codec<AO>([](const AO& o) { return target_state(o.target); }, [](AO& o, const py::handle& h) { o.target = target_from(h); }),
+    codec<AO>([](const AO& o) { return target_state(o.calibrator); },
+              [](AO& o, const py::handle& h) { o.calibrator = target_from(h); }),
+    codec<AO>([](const AO& o) { return static_cast<int>(o.metric); },
+              [](AO& o, const py::handle& h) { o.metric = static_cast<AssignMetric>(h.cast<int>()); }),
+    as_is(&AO::top), as_is(&AO::exhaustive_beams), as_is(&AO::restarts), as_is(&AO::seed), as_is(&AO::threads),
+    as_is(&AO::spectral_resolution)};
+py::tuple assign_options_state(const AssignOptions& o) { return save_state(o, kAssignOptionsState); }
 AssignOptions assign_options_from(const py::handle& state) {
-  const py::tuple s = fields(state, 11, "AssignOptions");
-  AssignOptions o;
-  o.array = Array::from_json(nlohmann::json::parse(s[0].cast<std::string>()), "array");
-  o.telescopes = s[1].cast<std::vector<int>>();
-  o.target = target_from(s[2]);
-  o.calibrator = target_from(s[3]);
-  o.metric = static_cast<AssignMetric>(s[4].cast<int>());
-  o.top = s[5].cast<int>();
-  o.exhaustive_beams = s[6].cast<int>();
-  o.restarts = s[7].cast<int>();
-  o.seed = s[8].cast<std::uint64_t>();
-  o.threads = s[9].cast<int>();
-  o.spectral_resolution = s[10].cast<double>();
-  return o;
+  return restored_exactly<AssignOptions>(kAssignOptionsState, state.cast<py::tuple>(), "AssignOptions");
 }
 
 double Assignment::* const kAssignmentReals[] = {&Assignment::score, &Assignment::worst_error,
@@ -381,10 +400,11 @@ Assignment assignment_from(const py::tuple& state) {
   return a;
 }
 
-py::tuple contribution_state(const ErrorContribution& c) { return py::make_tuple(c.term, c.position_i, c.position_j, c.error); }
+const auto kContributionState = std::tuple{as_is(&ErrorContribution::term), as_is(&ErrorContribution::position_i),
+                                           as_is(&ErrorContribution::position_j), as_is(&ErrorContribution::error)};
+py::tuple contribution_state(const ErrorContribution& c) { return save_state(c, kContributionState); }
 ErrorContribution contribution_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 4, "ErrorContribution");
-  return {s[0].cast<std::string>(), s[1].cast<int>(), s[2].cast<int>(), s[3].cast<double>()};
+  return restored_exactly<ErrorContribution>(kContributionState, state, "ErrorContribution");
 }
 
 int CalibratedBaseline::* const kCalibratedInts[] = {&CalibratedBaseline::position_i, &CalibratedBaseline::position_j,
@@ -397,30 +417,21 @@ double CalibratedBaseline::* const kCalibratedReals[] = {
     &CalibratedBaseline::v2_calibrator_true, &CalibratedBaseline::v2_calibrated,
     &CalibratedBaseline::v2_calibrated_stderr, &CalibratedBaseline::error,
     &CalibratedBaseline::relative_error};
-py::tuple calibrated_state(const CalibratedBaseline& b) {
-  return py::make_tuple(reals_of(b, kCalibratedInts), reals_of(b, kCalibratedReals), contribution_state(b.dominant),
-                        list_of(b.contributions, contribution_state));
-}
+const auto kCalibratedState = std::tuple{
+    reals(kCalibratedInts), reals(kCalibratedReals),
+    codec<CalibratedBaseline>([](const CalibratedBaseline& b) { return contribution_state(b.dominant); },
+                              [](CalibratedBaseline& b, const py::handle& h) { b.dominant = contribution_from(h.cast<py::tuple>()); }),
+    list(&CalibratedBaseline::contributions, contribution_state, contribution_from)};
+py::tuple calibrated_state(const CalibratedBaseline& b) { return save_state(b, kCalibratedState); }
 CalibratedBaseline calibrated_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 4, "CalibratedBaseline");
-  CalibratedBaseline b;
-  set_reals(b, kCalibratedInts, s[0]);
-  set_reals(b, kCalibratedReals, s[1]);
-  b.dominant = contribution_from(s[2].cast<py::tuple>());
-  b.contributions = vector_of<ErrorContribution>(s[3], contribution_from);
-  return b;
+  return restored_exactly<CalibratedBaseline>(kCalibratedState, state, "CalibratedBaseline");
 }
 
 double DiameterFit::* const kFitReals[] = {&DiameterFit::diameter_mas, &DiameterFit::bias_mas, &DiameterFit::bias_percent,
                                            &DiameterFit::rms_residual};
-py::tuple fit_state(const DiameterFit& f) { return py::make_tuple(f.fitted, reals_of(f, kFitReals)); }
-DiameterFit fit_from(const py::handle& state) {
-  const py::tuple s = fields(state, 2, "DiameterFit");
-  DiameterFit f;
-  f.fitted = s[0].cast<bool>();
-  set_reals(f, kFitReals, s[1]);
-  return f;
-}
+const auto kFitState = std::tuple{as_is(&DiameterFit::fitted), reals(kFitReals)};
+py::tuple fit_state(const DiameterFit& f) { return save_state(f, kFitState); }
+DiameterFit fit_from(const py::handle& state) { return restored_exactly<DiameterFit>(kFitState, state.cast<py::tuple>(), "DiameterFit"); }
 
 int CalibratedTriangle::* const kTriangleInts[] = {
     &CalibratedTriangle::position_i,  &CalibratedTriangle::position_j,  &CalibratedTriangle::position_k,
@@ -433,40 +444,22 @@ double CalibratedTriangle::* const kCalibratedTriangleReals[] = {
     &CalibratedTriangle::t3_amplitude_calibrated, &CalibratedTriangle::closure_phase_calibrated_deg,
     &CalibratedTriangle::t3_amplitude_calibrated_stderr, &CalibratedTriangle::closure_phase_calibrated_stderr_deg,
     &CalibratedTriangle::closure_phase_error_deg, &CalibratedTriangle::t3_amplitude_relative_error};
-py::tuple calibrated_triangle_state(const CalibratedTriangle& t) {
-  std::vector<int> ints;
-  for (auto m : kTriangleInts) ints.push_back(t.*m);
-  return py::make_tuple(ints, reals_of(t, kCalibratedTriangleReals));
-}
+const auto kCalibratedTriangleState = std::tuple{reals(kTriangleInts), reals(kCalibratedTriangleReals)};
+py::tuple calibrated_triangle_state(const CalibratedTriangle& t) { return save_state(t, kCalibratedTriangleState); }
 CalibratedTriangle calibrated_triangle_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 2, "CalibratedTriangle");
-  CalibratedTriangle t;
-  const auto ints = s[0].cast<std::vector<int>>();
-  if (ints.size() != std::size(kTriangleInts)) throw py::value_error("pickle: damaged CalibratedTriangle state");
-  for (std::size_t k = 0; k < ints.size(); ++k) t.*kTriangleInts[k] = ints[k];
-  set_reals(t, kCalibratedTriangleReals, s[1]);
-  return t;
+  return restored_exactly<CalibratedTriangle>(kCalibratedTriangleState, state, "CalibratedTriangle");
 }
 
 double Snapshot::* const kSnapshotReals[] = {&Snapshot::hour_angle_h, &Snapshot::wavelength_um, &Snapshot::elevation_deg,
                                              &Snapshot::linearised_bias_mas, &Snapshot::worst_error,
                                              &Snapshot::worst_closure_phase_error_deg};
-py::tuple snapshot_state(const Snapshot& s) {
-  return py::make_tuple(reals_of(s, kSnapshotReals), s.condition, s.worst_baseline, list_of(s.baselines, calibrated_state),
-                        fit_state(s.fit), s.worst_triangle, list_of(s.triangles, calibrated_triangle_state));
-}
-Snapshot snapshot_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 7, "Snapshot");
-  Snapshot snapshot;
-  set_reals(snapshot, kSnapshotReals, s[0]);
-  snapshot.condition = s[1].cast<int>();
-  snapshot.worst_baseline = s[2].cast<int>();
-  snapshot.baselines = vector_of<CalibratedBaseline>(s[3], calibrated_from);
-  snapshot.fit = fit_from(s[4]);
-  snapshot.worst_triangle = s[5].cast<int>();
-  snapshot.triangles = vector_of<CalibratedTriangle>(s[6], calibrated_triangle_from);
-  return snapshot;
-}
+const auto kSnapshotState = std::tuple{
+    reals(kSnapshotReals), as_is(&Snapshot::condition), as_is(&Snapshot::worst_baseline),
+    list(&Snapshot::baselines, calibrated_state, calibrated_from),
+    codec<Snapshot>([](const Snapshot& s) { return fit_state(s.fit); }, [](Snapshot& s, const py::handle& h) { s.fit = fit_from(h); }),
+    as_is(&Snapshot::worst_triangle), list(&Snapshot::triangles, calibrated_triangle_state, calibrated_triangle_from)};
+py::tuple snapshot_state(const Snapshot& s) { return save_state(s, kSnapshotState); }
+Snapshot snapshot_from(const py::tuple& state) { return restored_exactly<Snapshot>(kSnapshotState, state, "Snapshot"); }
 
 py::tuple detail_state(const AssignmentDetail& d) {
   return py::make_tuple(assignment_state(d.assignment), list_of(d.snapshots, snapshot_state), fit_state(d.night_fit));
@@ -520,57 +513,37 @@ void set_telescope_paths(AssignResult& r, const py::handle& state) {
   r.sampling = s[7].cast<Sampling>();
 }
 
-py::tuple assign_state(const AssignResult& r) {
-  return py::make_tuple(assign_options_state(r.options), r.layout, r.layout_name, r.condition_labels,
-                        r.calibrator_conditions_differ, r.hour_angles_h, r.method, r.permutations, r.scored,
-                        list_of(r.ranking, assignment_state), detail_state(r.best), detail_state(r.worst),
-                        tie_state(r.best_tie), tie_state(r.worst_tie), list_of(r.evaluations, evaluation_state),
-                        py::make_tuple(r.search_seconds, r.evaluation_seconds), telescope_paths_state(r));
-}
-AssignResult assign_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 17, "AssignResult");
-  AssignResult r;
-  r.options = assign_options_from(s[0]);
-  r.layout = s[1].cast<Layout>();
-  r.layout_name = s[2].cast<std::string>();
-  r.condition_labels = s[3].cast<std::vector<std::string>>();
-  r.calibrator_conditions_differ = s[4].cast<bool>();
-  r.hour_angles_h = s[5].cast<std::vector<double>>();
-  r.method = s[6].cast<std::string>();
-  r.permutations = s[7].cast<long long>();
-  r.scored = s[8].cast<long long>();
-  r.ranking = vector_of<Assignment>(s[9], assignment_from);
-  r.best = detail_from(s[10]);
-  r.worst = detail_from(s[11]);
-  r.best_tie = tie_from(s[12]);
-  r.worst_tie = tie_from(s[13]);
-  r.evaluations = vector_of<LayoutEvaluation>(s[14], evaluation_from);
-  const py::tuple t = fields(s[15], 2, "AssignResult timing");
-  r.search_seconds = t[0].cast<double>();
-  r.evaluation_seconds = t[1].cast<double>();
-  set_telescope_paths(r, s[16]);
-  return r;
-}
+using AR = AssignResult;
+const auto kAssignState = std::tuple{
+    codec<AR>([](const AR& r) { return assign_options_state(r.options); },
+              [](AR& r, const py::handle& h) { r.options = assign_options_from(h); }),
+    as_is(&AR::layout), as_is(&AR::layout_name), as_is(&AR::condition_labels), as_is(&AR::calibrator_conditions_differ),
+    as_is(&AR::hour_angles_h), as_is(&AR::method), as_is(&AR::permutations), as_is(&AR::scored),
+    list(&AR::ranking, assignment_state, assignment_from),
+    codec<AR>([](const AR& r) { return detail_state(r.best); }, [](AR& r, const py::handle& h) { r.best = detail_from(h); }),
+    codec<AR>([](const AR& r) { return detail_state(r.worst); }, [](AR& r, const py::handle& h) { r.worst = detail_from(h); }),
+    codec<AR>([](const AR& r) { return tie_state(r.best_tie); }, [](AR& r, const py::handle& h) { r.best_tie = tie_from(h); }),
+    codec<AR>([](const AR& r) { return tie_state(r.worst_tie); }, [](AR& r, const py::handle& h) { r.worst_tie = tie_from(h); }),
+    list(&AR::evaluations, evaluation_state, evaluation_from),
+    group<AR>(std::tuple{as_is(&AR::search_seconds), as_is(&AR::evaluation_seconds)}, "AssignResult timing"),
+    codec<AR>(telescope_paths_state, set_telescope_paths)};
+py::tuple assign_state(const AssignResult& r) { return save_state(r, kAssignState); }
+AssignResult assign_from(const py::tuple& state) { return restored_exactly<AssignResult>(kAssignState, state, "AssignResult"); }
 
 // The search's limits (its callbacks, cancel flag and processes belong to the run, not the result).
-py::tuple search_options_state(const SearchOptions& o) {
-  return py::make_tuple(o.beams, o.grid_step.numerator, o.grid_step.denominator, rational_state(o.min_spacing),
-                        rational_state(o.min_baseline), rational_state(o.gap), rational_state(o.max_length),
-                        rational_state(o.slack), o.limit, o.threads);
+template <class T>
+auto optional_rational(std::optional<Rational> T::*member) {
+  return codec<T>([member](const T& v) { return rational_state(v.*member); },
+                  [member](T& v, const py::handle& h) { v.*member = rational_from(h); });
 }
+const auto kSearchOptionsState = std::tuple_cat(
+    std::tuple{as_is(&SearchOptions::beams)}, rational_fields(&SearchOptions::grid_step),
+    std::tuple{optional_rational(&SearchOptions::min_spacing), optional_rational(&SearchOptions::min_baseline),
+               optional_rational(&SearchOptions::gap), optional_rational(&SearchOptions::max_length),
+               optional_rational(&SearchOptions::slack), as_is(&SearchOptions::limit), as_is(&SearchOptions::threads)});
+py::tuple search_options_state(const SearchOptions& o) { return save_state(o, kSearchOptionsState); }
 SearchOptions search_options_from(const py::handle& state) {
-  const py::tuple s = fields(state, 10, "SearchOptions");
-  SearchOptions o;
-  o.beams = s[0].cast<int>();
-  o.grid_step = {s[1].cast<std::int64_t>(), s[2].cast<std::int64_t>()};
-  o.min_spacing = rational_from(s[3]);
-  o.min_baseline = rational_from(s[4]);
-  o.gap = rational_from(s[5]);
-  o.max_length = rational_from(s[6]);
-  o.slack = rational_from(s[7]);
-  o.limit = s[8].cast<std::optional<std::int64_t>>();
-  o.threads = s[9].cast<int>();
-  return o;
+  return restored_exactly<SearchOptions>(kSearchOptionsState, state.cast<py::tuple>(), "SearchOptions");
 }
 
 py::tuple rank_options_state(const RankOptions& o) {
@@ -605,28 +578,16 @@ RankOptions rank_options_from(const py::handle& state) {
   return o;
 }
 
-py::tuple curves_state(const ScreeningCurves& c) {
-  return py::make_tuple(c.condition, py::make_tuple(c.beams, c.pupil_px, c.image_grid, c.periodic), c.pair_v2,
-                        c.pair_v2_stderr, c.dc_v2, c.dc_v2_stderr, c.realisations, c.seconds, c.from_cache, c.cache_file);
-}
+using SC = ScreeningCurves;
+const auto kCurvesState = std::tuple{
+    as_is(&SC::condition),
+    group<SC>(std::tuple{as_is(&SC::beams), as_is(&SC::pupil_px), as_is(&SC::image_grid), as_is(&SC::periodic)},
+              "ScreeningCurves sizes"),
+    as_is(&SC::pair_v2), as_is(&SC::pair_v2_stderr), as_is(&SC::dc_v2), as_is(&SC::dc_v2_stderr), as_is(&SC::realisations),
+    as_is(&SC::seconds), as_is(&SC::from_cache), as_is(&SC::cache_file)};
+py::tuple curves_state(const ScreeningCurves& c) { return save_state(c, kCurvesState); }
 ScreeningCurves curves_from(const py::tuple& state) {
-  const py::tuple s = fields(state, 10, "ScreeningCurves");
-  ScreeningCurves c;
-  c.condition = s[0].cast<Condition>();
-  const py::tuple sizes = fields(s[1], 4, "ScreeningCurves sizes");
-  c.beams = sizes[0].cast<int>();
-  c.pupil_px = sizes[1].cast<int>();
-  c.image_grid = sizes[2].cast<int>();
-  c.periodic = sizes[3].cast<bool>();
-  c.pair_v2 = s[2].cast<std::vector<std::vector<double>>>();
-  c.pair_v2_stderr = s[3].cast<std::vector<std::vector<double>>>();
-  c.dc_v2 = s[4].cast<std::vector<double>>();
-  c.dc_v2_stderr = s[5].cast<std::vector<double>>();
-  c.realisations = s[6].cast<long>();
-  c.seconds = s[7].cast<double>();
-  c.from_cache = s[8].cast<bool>();
-  c.cache_file = s[9].cast<std::string>();
-  return c;
+  return restored_exactly<ScreeningCurves>(kCurvesState, state, "ScreeningCurves");
 }
 
 py::tuple ranked_state(const RankedLayout& r) {

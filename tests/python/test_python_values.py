@@ -378,6 +378,39 @@ def test_rank_and_assign_results_pickle_and_deepcopy(tmp_path):
     assert again["snapshots"] == assigned.to_json()["best"]["snapshots"]
 
 
+# States pickled by older modules (tests/python/pickles/write_results.py wrote them): the one of
+# main 43b6ebf (before the pickle states were written from one table of entries each) and an older
+# one that predates the pixel detector and the separation range (its SimulationResult grids have 9
+# fields, its ConditionEvaluation 11). Each still loads, and the state the loaded result gives
+# holds every field that module wrote, as it wrote it: 43b6ebf's exactly, the older one's with the
+# newer fields after them.
+PICKLES = os.path.join(os.path.dirname(__file__), "pickles")
+
+
+def _same_fields(new, old, exact, where="state"):
+    # sequences field by field, reals by their repr (NaN equals NaN), the rest by ==
+    if isinstance(old, (tuple, list)):
+        assert type(new) is type(old) and (len(new) == len(old) if exact else len(new) >= len(old)), where
+        for k, value in enumerate(old):
+            _same_fields(new[k], value, exact, f"{where}[{k}]")
+    elif isinstance(old, float):
+        assert repr(new) == repr(old), where
+    else:
+        assert new == old, where
+
+
+@pytest.mark.parametrize("written_by", ["43b6ebf", "older"])
+@pytest.mark.parametrize("name", ["evaluate", "simulate", "search", "check", "rank", "assign"])
+def test_a_pickle_of_the_older_code_loads(name, written_by):
+    import lzma
+    with lzma.open(os.path.join(PICKLES, f"results-{written_by}.pickle.xz"), "rb") as f:
+        result, state = pickle.load(f)[name]
+    result = pickle.loads(result)
+    _same_fields(result.__getstate__(), pickle.loads(state), exact=written_by == "43b6ebf")
+    again = pickle.loads(pickle.dumps(result))
+    assert again == result and again.to_json() == result.to_json()
+
+
 @pytest.mark.parametrize("make", [_tiny_rank, _tiny_assign, lambda: pupilxt.evaluate("0,2,6", sampling=TINY),
                                   lambda: pupilxt.simulate(sampling=TINY), lambda: pupilxt.search(5),
                                   lambda: pupilxt.check("0,2,6")], ids=["rank", "assign", "evaluate", "simulate",
