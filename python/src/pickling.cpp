@@ -1,7 +1,9 @@
 // Pickling of the results a user sends between processes (ProcessPoolExecutor, Dask, Ray): a
 // SearchResult, CheckResult, SimulationResult, LayoutEvaluation, RankResult and AssignResult as
-// tuples of their fields, each number member listed once below; JSON members (the query, an
-// array, a target) as their text. A state whose field count differs (a pickle of another version)
+// tuples of their fields; JSON members (the query, an array, a target) as their text. A state's
+// order is the pickle format: it is stated once, in one table of entries per struct (kLeakState,
+// kSimulationState, ...) that both writes the state and reads it back (save_state, load_state);
+// tests/python/pickles holds states older code wrote, which must keep loading. A state whose field count differs (a pickle of another version)
 // is a ValueError. What does not travel: the engine configuration a run keeps for its image
 // writers (a copy's images cannot be written), and a rank's search callbacks (progress, cancel,
 // processes: the query records the search); every figure and document is the original's.
@@ -302,18 +304,18 @@ LayoutEvaluation evaluation_from(const py::tuple& s) {
   return restored<LayoutEvaluation>(kEvaluationState, s);
 }
 
-using R = SimulationResult;
+using SR = SimulationResult;
 const auto kSimulationState = std::tuple{
-    as_is(&R::condition), as_is(&R::sampling), as_is(&R::separation),
-    group<R>(std::tuple{as_is(&R::propagation_grid), as_is(&R::propagation_grid_forced), as_is(&R::propagation_grid_minimum),
-                        as_is(&R::screen_px), as_is(&R::image_grid), as_is(&R::separation_px), as_is(&R::stop_px),
-                        as_is(&R::pinhole_px), as_is(&R::pinhole_radius_px), as_is(&R::separation_given),
-                        as_is(&R::separation_min), as_is(&R::separation_max)},
+    as_is(&SR::condition), as_is(&SR::sampling), as_is(&SR::separation),
+    group<SR>(std::tuple{as_is(&SR::propagation_grid), as_is(&SR::propagation_grid_forced), as_is(&SR::propagation_grid_minimum),
+                        as_is(&SR::screen_px), as_is(&SR::image_grid), as_is(&SR::separation_px), as_is(&SR::stop_px),
+                        as_is(&SR::pinhole_px), as_is(&SR::pinhole_radius_px), as_is(&SR::separation_given),
+                        as_is(&SR::separation_min), as_is(&SR::separation_max)},
              "SimulationResult grids", 9),  // 9: written before #19's separation given and range
-    group<R>(std::tuple{as_is(&R::realisations), as_is(&R::bins), as_is(&R::bins_resumed)}, "SimulationResult run size"),
-    as_is(&R::spatial_frequency), as_is(&R::v2), as_is(&R::v2_stderr), as_is(&R::v2_bins),
-    codec<R>([](const R& r) { return reals_of(r.timing, kTimingReals); },
-             [](R& r, const py::handle& h) { set_reals(r.timing, kTimingReals, h); })};
+    group<SR>(std::tuple{as_is(&SR::realisations), as_is(&SR::bins), as_is(&SR::bins_resumed)}, "SimulationResult run size"),
+    as_is(&SR::spatial_frequency), as_is(&SR::v2), as_is(&SR::v2_stderr), as_is(&SR::v2_bins),
+    codec<SR>([](const SR& r) { return reals_of(r.timing, kTimingReals); },
+             [](SR& r, const py::handle& h) { set_reals(r.timing, kTimingReals, h); })};
 py::tuple simulation_state(const SimulationResult& r) { return save_state(r, kSimulationState); }
 SimulationResult simulation_from(const py::tuple& s) {
   return restored_exactly<SimulationResult>(kSimulationState, s, "SimulationResult");
