@@ -917,7 +917,10 @@ def band_error(layout, conditions=None, sampling=None, *, detector=None, physica
     sampling = Sampling() if sampling is None else sampling
     detector_value = _detector(detector) or Detector()
     if physical is not None and not isinstance(physical, dict):
-        physical = _os.fspath(physical)
+        try:
+            physical = _os.fspath(physical)
+        except TypeError:
+            raise TypeError(f"physical: expected a dict or a path, got {type(physical).__name__}") from None
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._band_error(
         layout_value, conditions, sampling, detector_value, physical, _detector(pixel_detector, "pixel_detector"),
