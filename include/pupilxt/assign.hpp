@@ -365,6 +365,43 @@ struct EvaluationCalibration {
 EvaluationCalibration calibrate_evaluation(const LayoutEvaluation& evaluation, const AssignOptions& options,
                                            const Control& control = {});
 
+// The band on a resolved object (evaluate --magnitude M --channels --array A --target T;
+// docs/detector.md, "The band on a resolved object"): in every channel of a BandError, the object's
+// |V(B/lambda_k)|^2 on each pair's projected baseline (telescope k on pupil position k) at each
+// observable hour angle, taken through that channel's point-source breakdown (object_measured_v2,
+// per condition) to its measured V^2; the bias is measured - own x |V|^2 (the point source's
+// delta_v2 when |V| = 1), the noise the channel's detector's at the measured V^2. Per baseline and
+// channel the (condition, hour angle) of the largest total error is kept. The channels' deltas are
+// the band's physical ones (delta ∝ lambda), not assign's per-telescope paths.
+struct ObjectBaselineError {
+  int beam_i = 0, beam_j = 0;             // pupil positions
+  std::string telescope_i, telescope_j;   // the stations feeding them
+  int condition = 0;                      // index into the channel's conditions
+  double hour_angle_h = 0;
+  double baseline_m = 0;                  // projected length
+  double v2_object = 0;                   // |V(B/lambda)|^2, the truth
+  double v2_measured = 0;                 // through the channel's breakdown
+  double bias = 0;                        // v2_measured - own x v2_object
+  BaselineNoise noise;                    // at v2_measured
+  double total = 0;                       // sqrt(bias^2 + sigma^2)
+  double crossover_magnitude = 0;         // NaN: none in [-5, 25]
+};
+struct ObjectChannelError {
+  double wavelength_um = 0;
+  std::vector<ObjectBaselineError> baselines;  // the band's baseline order
+};
+struct ObjectBandError {
+  std::string target;                     // its name
+  std::vector<double> hour_angles_h;      // observable, sampled
+  std::vector<ObjectChannelError> channels;  // the band's, shortest wavelength first
+  std::vector<int> worst_channel;         // per baseline: the channel of the largest total
+  int worst_baseline = 0;                 // the baseline with the largest total over the band
+  nlohmann::json to_json() const;         // evaluate's "detector"."band"."object"
+  std::string brief_report() const;
+};
+// InputError naming the observation's field (telescopes, target) as AssignOptions::validate does.
+ObjectBandError object_band_error(const BandError& band, const AssignOptions& observation);
+
 // The verb's front door: assign_telescopes of the options under the run's Control (checkpoint per
 // condition path + ".c<i>", the calibrator's path + ".calibrator.c<i>").
 AssignResult run(const AssignTelescopesOptions& options, const Control& control = {});

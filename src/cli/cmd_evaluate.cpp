@@ -88,10 +88,12 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
   LayoutEvaluation result;
   EvaluationCalibration calibrated;
   BandError band;
+  ObjectBandError object_band;  // the band on the observation's object (--channels with --array/--target)
   return run_verb({context.processes, a.quiet, a.checkpoint_path, ".c*", ""}, [&](const Control& control) {
     result = run(in.options, control);
     if (a.sky.given()) calibrated = calibrate_evaluation(result, observation, control);  // per telescope: simulations
-    if (a.channels) band = band_error(in.options, physical, detector, control);
+    if (a.channels) band = run(BandOptions{in.options, physical, detector}, control);
+    if (a.channels && a.sky.given()) object_band = object_band_error(band, observation);
   }, [&](OutputBatch& outputs) {
     nlohmann::json document = result.to_json();
     if (a.sky.given()) document["calibrated"] = calibrated.to_json();   // docs/assign.md
@@ -103,6 +105,10 @@ int run_evaluate(EvaluateCommand& a, const CommandContext& context) {
       if (a.channels) {
         document["detector"]["band"] = band.to_json();
         noise_report += band.brief_report();
+        if (a.sky.given()) {
+          document["detector"]["band"]["object"] = object_band.to_json();
+          noise_report += object_band.brief_report();
+        }
       }
     }
     if (!a.json_path.empty()) outputs.stage_json(a.json_path, document);
