@@ -95,7 +95,7 @@ __version__ = _pupilxt.__version__
 __all__ = [
     "search", "check", "layout", "catalogue", "simulate", "evaluate", "rank", "assign", "calibrate",
     "conditions_from_physical", "physical_to_dimensionless", "total_error",
-    "band_error",
+    "band_error", "object_band_error",
     "Layout", "Condition", "Sampling", "Detector",
 ]
 
@@ -925,6 +925,58 @@ def band_error(layout, conditions=None, sampling=None, *, detector=None, physica
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._band_error(
         layout_value, conditions, sampling, detector_value, physical, _detector(pixel_detector, "pixel_detector"),
         reporter, handle)), comm)
+
+
+def object_band_error(band, array, target, *, telescopes=None):
+    """The band on a resolved object, as ``pupilxt evaluate --magnitude M --channels --array --target``.
+
+    In every channel of `band` (a :func:`band_error` result), the object's ``|V(B/lambda)|^2`` on
+    each pair's projected baseline (telescope k on pupil position k) at each observable hour angle,
+    through that channel's point-source breakdown to its measured V^2; the bias is measured minus
+    own x ``|V|^2`` (the point source's when ``|V| = 1``) and the noise the channel's detector's at
+    the measured V^2 (docs/detector.md, "The band on a resolved object"). The channels' deltas are
+    the band's physical ones, not per-telescope paths.
+
+    Parameters
+    ----------
+    band : BandError
+        The result of :func:`band_error` for the layout.
+    array : str, path-like or dict
+        As in :func:`assign` (station positions in metres).
+    target : str, path-like or dict
+        As in :func:`assign`; its wavelengths are replaced by the band's channels.
+    telescopes : list of str or str, optional
+        As in :func:`assign`: station names, telescope k on pupil position k.
+
+    Returns
+    -------
+    dict
+        The ``"detector"["band"]["object"]`` section of ``pupilxt evaluate --json``: ``target``,
+        ``hour_angles_h``, ``channels`` (per channel and baseline the worst condition and hour angle:
+        ``v2_object``, ``v2_measured``, ``bias``, ``sigma_v2``, ``total_error``, ``baseline_m``,
+        ``telescopes``, ...), ``worst_over_band`` and ``worst``.
+
+    Raises
+    ------
+    ValueError
+        A bad value (an unknown array, station or target model): the message names it.
+    TypeError
+        A wrong type, e.g. `band` not a :class:`BandError`.
+
+    See Also
+    --------
+    band_error : The band on a point source.
+    calibrate : One wavelength's calibrated V^2 on the object.
+
+    Examples
+    --------
+    >>> import pupilxt
+    >>> band = pupilxt.band_error("0,2,6", detector={"magnitude": 6, "resolution": 10})  # doctest: +SKIP
+    >>> pupilxt.object_band_error(band, "chara", "ud:0.6", telescopes="S1,E1,W1")["worst"]  # doctest: +SKIP
+    """
+    if not isinstance(band, BandError):
+        raise TypeError(f"band: expected a BandError, got {type(band).__name__}")
+    return _pupilxt._object_band_error(band, _observation(array, target, telescopes, None))
 
 
 def _observation(array, target, telescopes, calibrator, paths=None):

@@ -334,6 +334,8 @@ def band_error(layout: LayoutLike, conditions: Conditions = ..., sampling: Optio
                physical: Union[Mapping[str, Any], PathLike, None] = ...,
                pixel_detector: Union[Detector, Mapping[str, Any], None] = ...,
                progress: Progress = ..., comm: Any = ...) -> BandError: ...
+def object_band_error(band: BandError, array: Observation, target: Observation, *,
+                      telescopes: Union[str, Sequence[str], None] = ...) -> Dict[str, Any]: ...
 def assign(layout: LayoutLike, array: Observation, target: Observation, *,
            telescopes: Union[str, Sequence[str], None] = ..., calibrator: Optional[Observation] = ...,
            conditions: Conditions = ..., calibrator_conditions: Conditions = ...,

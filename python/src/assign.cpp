@@ -155,6 +155,9 @@ void bind_assign(py::module_& m) {
           return run_verb<AssignResult>(o, progress, comm, checkpoint);
         });
 
+  m.def("_object_band_error", [](const BandError& band, const py::object& observation) {
+    return to_python(object_band_error(band, observation_of(observation)).to_json());
+  });
   m.def("_calibrate", [](const LayoutEvaluation& evaluation, const py::object& observation, const py::object& progress) {
     return to_python(calibrated_of(evaluation, observation_of(observation), progress).to_json());
   });

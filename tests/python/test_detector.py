@@ -139,6 +139,22 @@ def test_the_band_equals_the_cli_json(tmp_path):
         pupilxt.band_error("0,2,6", sampling=TINY, detector={"read_noise_e": -1})
 
 
+def test_the_band_on_an_object_equals_the_cli_json(tmp_path):
+    detector = {"magnitude": 6, "resolution": 15}                     # two channels of H
+    band = pupilxt.band_error("0,2,6", sampling=SMALL, detector=detector)
+    section = pupilxt.object_band_error(band, "chara", "ud:0.6", telescopes="S1,E1,W1")
+    document = cli_document(tmp_path, "evaluate", "--layout", "0,2,6", *SMALL_FLAGS, "--magnitude", "6",
+                            "--resolution", "15", "--channels", "--array", "chara", "--telescopes", "S1,E1,W1",
+                            "--target", "ud:0.6")
+    assert section == document["detector"]["band"]["object"]
+    assert [c["wavelength_um"] for c in section["channels"]] == [c.wavelength_um for c in band.channels]
+    assert all(r["v2_object"] < 1 for r in section["worst_over_band"])
+    with pytest.raises(ValueError, match="telescopes"):
+        pupilxt.object_band_error(band, "chara", "ud:0.6", telescopes="S1,E1,XX")
+    with pytest.raises(TypeError, match="band"):
+        pupilxt.object_band_error(band.channels[0], "chara", "ud:0.6")
+
+
 def test_rank_with_the_detector_equals_the_cli_json(tmp_path):
     names = ["0,2,6", "0,2,5", "0,3,7"]
     (tmp_path / "c.json").write_text(json.dumps(names))
