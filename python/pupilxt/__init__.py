@@ -987,7 +987,7 @@ def _observation(array, target, telescopes, calibrator, paths=None):
     if paths is not None and not isinstance(paths, dict):
         raise TypeError("paths: expected a dict of telescope-path options, got " + type(paths).__name__)
     return {"array": array if isinstance(array, dict) else _os.fspath(array),
-            "telescopes": list(telescopes or []),
+            "telescopes": [] if telescopes is None else list(telescopes),
             "target": target if isinstance(target, dict) else _os.fspath(target),
             "calibrator": None if calibrator is None else (
                 calibrator if isinstance(calibrator, dict) else _os.fspath(calibrator)),

@@ -104,17 +104,13 @@ int curve_lags(const Condition& condition, const Sampling& o, const ScreeningReq
 }
 
 nlohmann::json cache_key(const Condition& condition, const Sampling& o, const ScreeningRequest& r, int lags) {
-  return {{"condition", condition.to_json(r.beams)},
-          {"beams", r.beams},
-          {"realisations", o.realisations},
-          {"bins", o.bins},
-          {"pupil_px", o.pupil_px},
-          {"seed", o.seed},
-          {"propagation_grid", o.propagation_grid},
-          // Without a pinhole the terms do not depend on the image grid: one entry serves any length range.
-          {"image_grid", condition.pinhole ? image_grid_of(o, r) : 0},
-          {"lags", lags},
-          {"version", kVersion}};
+  // The sampling's fields that move numbers (Sampling::numbers_key), flat beside the rest: the key
+  // of the entries already written (JSON objects keep their keys sorted, so the text is the same).
+  nlohmann::json key = o.numbers_key();
+  // Without a pinhole the terms do not depend on the image grid: one entry serves any length range.
+  key["image_grid"] = condition.pinhole ? image_grid_of(o, r) : 0;
+  key.update({{"condition", condition.to_json(r.beams)}, {"beams", r.beams}, {"lags", lags}, {"version", kVersion}});
+  return key;
 }
 
 // The root reads the entry and every process checks the same text, so all agree on a hit.

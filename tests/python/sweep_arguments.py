@@ -110,6 +110,16 @@ def evaluation():
     return _EVALUATION[0]
 
 
+_BAND = []
+
+
+def band():
+    # One tiny one-channel band of the same layout, made once: object_band_error reads it.
+    if not _BAND:
+        _BAND.append(pupilxt.band_error("0,2,6", sampling=tiny(), detector={"resolution": 3}))
+    return _BAND[0]
+
+
 def write_evaluation_oifits(**kwargs):
     evaluation().write_oifits(**kwargs)
 
@@ -137,7 +147,11 @@ TARGETS = [
     ("physical_to_dimensionless", pupilxt.physical_to_dimensionless,
      ["telescope_diameter_m", "seeing_fwhm_arcsec", "wavelength_um", "legs", "zenith_angle_deg"], {}),
     ("simulate", pupilxt.simulate, ["condition", "separation", "progress"], {"sampling": tiny}),
-    ("evaluate", pupilxt.evaluate, ["layout", "conditions", "curves", "checkpoint"], {"sampling": tiny}),
+    ("evaluate", pupilxt.evaluate, ["layout", "conditions", "curves", "checkpoint", "pixel_detector"], {"sampling": tiny}),
+    # The band's detector defaults to one channel (H at R = 3) when the sweep draws none.
+    ("band_error", pupilxt.band_error, ["layout", "conditions", "detector", "physical", "pixel_detector"],
+     {"sampling": tiny}),
+    ("object_band_error", pupilxt.object_band_error, ["band", "array", "target", "telescopes"], {}),
     # rank searches its own candidates only when given none: a search's listing is not yet estimated
     # before the run (issue #21 item 5; a 4-beam rank to length 300 passed 1.2 GB in 20 s), so the
     # sweep always hands it candidates (swept or the default two) and leaves max_length out.
@@ -154,9 +168,10 @@ TARGETS = [
 REQUIRED = {"calibrate": ["evaluation", "array", "target", "telescopes"], "total_error": ["evaluation"],
             "LayoutEvaluation.write_oifits": ["path", "array", "target", "telescopes"],
             "Layout": ["positions"], "layout": ["argument"], "search": ["beams"], "check": ["layout"],
-            "evaluate": ["layout"], "assign": ["layout", "array", "target", "telescopes"],
+            "evaluate": ["layout"], "band_error": ["layout", "detector"],
+            "object_band_error": ["band", "array", "target", "telescopes"], "assign": ["layout", "array", "target", "telescopes"],
             "conditions_from_physical": ["legs"], "physical_to_dimensionless": ["legs"], "rank": ["candidates"]}
-DEFAULTS = {"evaluation": evaluation, "path": "sweep.fits", "beams": 3, "layout": "0,2,6", "positions": "0,2,6", "argument": "0,2,6", "array": "chara",
+DEFAULTS = {"evaluation": evaluation, "band": band, "detector": {"resolution": 3}, "path": "sweep.fits", "beams": 3, "layout": "0,2,6", "positions": "0,2,6", "argument": "0,2,6", "array": "chara",
             "target": {"model": "point", "declination_deg": 30}, "telescopes": "S1,S2,E1", "candidates": ["0,2,6", "0,2,5"], "legs": [{"beam_diameter_m": 0.02, "length_per_beam_m": [1.0, 2.0, 3.0]}]}
 ALLOWED = (ValueError, TypeError, OSError, MemoryError, KeyError, IndexError, OverflowError, ImportError, Alarm)
 
