@@ -61,17 +61,13 @@ Engine::Engine(const EngineConfig& config) : config_(config) {
   pupil_side_ = 2 * pupil_half_ + 1;
   field_half_ = config_.field_half;
   field_side_ = 2 * field_half_ + 1;
-  // Pupil: pixels with r < d/2 about pixel (d/2, d/2) (integer division), i.e. symmetric offsets.
-  for (int x = -pupil_half_; x <= pupil_half_; ++x)
-    for (int y = -pupil_half_; y <= pupil_half_; ++y)
-      if (static_cast<double>(x) * x + static_cast<double>(y) * y < d * d / 4.0) {
-        pixel_index_.push_back((x + pupil_half_) * pupil_side_ + (y + pupil_half_));
-        px_.push_back(x);
-        py_.push_back(y);
-        // 1/e^2 intensity radius w: amplitude exp(-r^2 / w^2).
-        const double w = config_.gaussian_diameter_px / 2.0;
-        amplitude_.push_back(w > 0 ? static_cast<float>(std::exp(-(x * x + y * y) / (w * w))) : 1.0f);
-      }
+  const EngineConfig::Pupil& pupil = config_.pupil;
+  for (std::size_t p = 0; p < pupil.x_px.size(); ++p) {
+    pixel_index_.push_back((pupil.x_px[p] + pupil_half_) * pupil_side_ + (pupil.y_px[p] + pupil_half_));
+    px_.push_back(pupil.x_px[p]);
+    py_.push_back(pupil.y_px[p]);
+  }
+  amplitude_ = pupil.amplitude;
   if (config_.stop)
     for (int y = -field_half_; y <= field_half_; ++y) stop_rows_.push_back(disc_row_half(config_.beta * d / 2.0, y));
   if (config_.atmosphere) {

@@ -39,9 +39,13 @@ struct EngineConfig {
   // A resolved object: per pair (Combiner::pair_index order) the object's complex visibility that
   // weights the pair's interference in the slice (see CombinerConfig); empty = a point source.
   std::vector<std::complex<double>> pair_weights;
-  // Fibre-fed beams: 1/e^2 intensity diameter of a Gaussian amplitude across the pupil disc, px
-  // (0 = uniform top-hat beams).
-  double gaussian_diameter_px{};
+  // The beam's pupil as sampled, the same for every beam: its pixels (offsets from the centre, px;
+  // x outer, y inner) and the beam's amplitude on each (1 for a top-hat beam, the fibre's Gaussian
+  // profile for a fibre-fed one). The lowering's pupil_samples is the one place it is drawn.
+  struct Pupil {
+    std::vector<int> x_px, y_px;
+    std::vector<float> amplitude;
+  } pupil;
 
   // What was given beside what is used (Ceres' num_threads_given / num_threads_used): each value as
   // the Sampling, the Condition or the caller's request stated it (0 = automatic), next to the one

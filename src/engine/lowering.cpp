@@ -23,6 +23,23 @@ std::vector<atmosphere::ZernikeFilter::Mode> removed_modes(const Condition& c) {
   return modes;
 }
 
+// The pupil's pixels: r < d/2 about pixel (d/2, d/2) (integer division), i.e. symmetric offsets,
+// x outer and y inner; the beam's amplitude on each: 1, or for a fibre-fed beam exp(-r^2 / w^2)
+// with w the 1/e^2 intensity radius.
+EngineConfig::Pupil pupil_samples(const Condition& c, int d) {
+  EngineConfig::Pupil pupil;
+  const int half = disc_half(d / 2.0);
+  const double w = c.mode == BeamModel::gaussian ? c.gaussian_diameter * d / 2.0 : 0.0;
+  for (int x = -half; x <= half; ++x)
+    for (int y = -half; y <= half; ++y)
+      if (static_cast<double>(x) * x + static_cast<double>(y) * y < d * d / 4.0) {
+        pupil.x_px.push_back(x);
+        pupil.y_px.push_back(y);
+        pupil.amplitude.push_back(w > 0 ? static_cast<float>(std::exp(-(x * x + y * y) / (w * w))) : 1.0f);
+      }
+  return pupil;
+}
+
 // The MTF is kept out to the layout's span plus the reach of its terms beyond it: the stop's
 // diameter (or 6 d without a stop, where the seeing halo ends), plus 4 d of the propagated wings.
 int frequencies_for(const Condition& c, int span_px, int image_grid, int pupil_px) {
@@ -107,7 +124,7 @@ EngineConfig engine_config(const std::vector<int>& positions_px, const Condition
   e.term_lags = r.term_lags;
   e.pinhole = c.pinhole;
   e.pinhole_radius_px = c.pinhole_radius * e.image_grid / static_cast<double>(d);
-  e.gaussian_diameter_px = c.mode == BeamModel::gaussian ? c.gaussian_diameter * d : 0.0;
+  e.pupil = pupil_samples(c, d);
   if (s.propagation_grid > 0 && e.stop && s.propagation_grid < c.beta * d)
     throw InputError("propagation_grid", "smaller than the stop", ">= beta * pupil_px");
   e.grid = s.propagation_grid > 0 ? s.propagation_grid : automatic_propagation_grid(e);
