@@ -188,7 +188,17 @@ if(PUPILXT_PYTHON_BUILT)
   set_target_properties(pupilxt_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
   set(PUPILXT_PYTHON_DIR ${CMAKE_BINARY_DIR}/python/pupilxt)
   file(GLOB PUPILXT_PYTHON_BINDINGS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/src/*.cpp)
-  pybind11_add_module(_pupilxt ${PUPILXT_PYTHON_BINDINGS})
+  # The result classes' attributes, their docstrings and the pickles' member lists, from the data
+  # file python/attributes.json (cmake/attributes.cmake): <build>/generated/python/attributes.inc.
+  set(PUPILXT_ATTRIBUTES ${CMAKE_SOURCE_DIR}/python/attributes.json)
+  set(PUPILXT_ATTRIBUTES_INC ${CMAKE_BINARY_DIR}/generated/python/attributes.inc)
+  add_custom_command(OUTPUT ${PUPILXT_ATTRIBUTES_INC}
+    COMMAND ${CMAKE_COMMAND} -DATTRIBUTES=${PUPILXT_ATTRIBUTES} -DOUT=${PUPILXT_ATTRIBUTES_INC}
+      -P ${CMAKE_SOURCE_DIR}/cmake/attributes.cmake
+    DEPENDS ${PUPILXT_ATTRIBUTES} ${CMAKE_SOURCE_DIR}/cmake/attributes.cmake
+    COMMENT "Writing the Python attributes and pickle orders from python/attributes.json")
+  pybind11_add_module(_pupilxt ${PUPILXT_PYTHON_BINDINGS} ${PUPILXT_ATTRIBUTES_INC})
+  target_include_directories(_pupilxt PRIVATE ${CMAKE_BINARY_DIR}/generated/python)
   target_link_libraries(_pupilxt PRIVATE pupilxt_core)
   pupilxt_precompile(_pupilxt <pybind11/pybind11.h> <pybind11/stl.h> <pybind11/numpy.h> <nlohmann/json.hpp>)
   set_target_properties(_pupilxt PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PUPILXT_PYTHON_DIR})
@@ -208,9 +218,9 @@ if(PUPILXT_PYTHON_BUILT)
       # The stub with the parameter tables' attributes written in (cmake/stub.cmake).
       add_custom_command(OUTPUT ${python_target}
         COMMAND ${CMAKE_COMMAND} -DPUPILXT=$<TARGET_FILE:pupilxt> -DSTUB_IN=${python_source} -DSTUB_OUT=${python_target}
-          -P ${CMAKE_SOURCE_DIR}/cmake/stub.cmake
-        DEPENDS ${python_source} pupilxt ${CMAKE_SOURCE_DIR}/cmake/stub.cmake
-        COMMENT "Writing the stub ${python_name} in python/pupilxt from the parameter tables")
+          -DATTRIBUTES=${PUPILXT_ATTRIBUTES} -P ${CMAKE_SOURCE_DIR}/cmake/stub.cmake
+        DEPENDS ${python_source} pupilxt ${CMAKE_SOURCE_DIR}/cmake/stub.cmake ${PUPILXT_ATTRIBUTES}
+        COMMENT "Writing the stub ${python_name} in python/pupilxt from the parameter tables and python/attributes.json")
     else()
       add_custom_command(OUTPUT ${python_target}
         COMMAND ${CMAKE_COMMAND} -E copy ${python_source} ${python_target}

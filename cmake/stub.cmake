@@ -1,7 +1,9 @@
-# Writes the Python package's stub STUB_OUT from STUB_IN (python/pupilxt/__init__.pyi): each line
-# "    # fields: NAME" becomes the attributes the binding makes from that parameter table, as
-# `PUPILXT schema --stub NAME` prints them from the table. Run by the build (cmake -P).
+# Writes the Python package's stub STUB_OUT from STUB_IN (python/pupilxt/__init__.pyi): a line
+# "    # fields: NAME" becomes that parameter table's attributes (`PUPILXT schema --stub NAME`), a line
+# "    # attributes: CLASS" the class's attributes and shared methods as ATTRIBUTES
+# (python/attributes.json) lists them, "# class: CLASS" the whole class. Run by the build (cmake -P).
 file(READ "${STUB_IN}" text)
+file(READ "${ATTRIBUTES}" document)
 string(REGEX MATCHALL "\n    # fields: [a-z-]+\n" marks "${text}")
 if(NOT marks)
   message(FATAL_ERROR "${STUB_IN}: no '    # fields: NAME' line")
@@ -14,6 +16,58 @@ foreach(mark IN LISTS marks)
     message(FATAL_ERROR "${STUB_IN}: the fields of '${name}': ${error}")
   endif()
   string(REPLACE "${mark}" "\n${lines}" text "${text}")
+endforeach()
+
+# The body of CLASS in the stub: "name: type" a plain attribute (an @property where the data file
+# says "property"), then the lines of each of its "methods" groups ("stub_methods").
+function(class_body class out_var)
+  string(JSON entry ERROR_VARIABLE unknown GET "${document}" classes ${class})
+  if(unknown)
+    message(FATAL_ERROR "${STUB_IN}: '${class}' is not a class of ${ATTRIBUTES}")
+  endif()
+  string(JSON count ERROR_VARIABLE table LENGTH "${entry}" attributes)
+  if(table)
+    set(count 0)  # a parameter table's class: its fields come from "# fields: NAME"
+  endif()
+  set(body "")
+  if(count GREATER 0)
+    math(EXPR last "${count} - 1")
+    foreach(k RANGE ${last})
+      string(JSON name GET "${document}" classes ${class} attributes ${k} name)
+      string(JSON type GET "${document}" classes ${class} attributes ${k} type)
+      string(JSON property ERROR_VARIABLE plain GET "${document}" classes ${class} attributes ${k} property)
+      if(property)  # absent: ...-NOTFOUND, false
+        string(APPEND body "    @property\n    def ${name}(self) -> ${type}: ...\n")
+      else()
+        string(APPEND body "    ${name}: ${type}\n")
+      endif()
+    endforeach()
+  endif()
+  string(JSON groups ERROR_VARIABLE none LENGTH "${document}" classes ${class} methods)
+  if(NOT none AND groups GREATER 0)
+    math(EXPR last "${groups} - 1")
+    foreach(g RANGE ${last})
+      string(JSON group GET "${document}" classes ${class} methods ${g})
+      string(JSON lines LENGTH "${document}" stub_methods ${group})
+      math(EXPR last_line "${lines} - 1")
+      foreach(l RANGE ${last_line})
+        string(JSON line GET "${document}" stub_methods ${group} ${l})
+        string(REPLACE "{class}" "${class}" line "${line}")
+        string(APPEND body "    ${line}\n")
+      endforeach()
+    endforeach()
+  endif()
+  set(${out_var} "${body}" PARENT_SCOPE)
+endfunction()
+
+string(REGEX MATCHALL "\n(    # attributes|# class): [A-Za-z]+\n" marks "${text}")
+foreach(mark IN LISTS marks)
+  string(REGEX REPLACE "\n(    # attributes|# class): ([A-Za-z]+)\n" "\\2" class "${mark}")
+  class_body(${class} body)
+  if(mark MATCHES "# class:")
+    set(body "class ${class}:\n${body}")
+  endif()
+  string(REPLACE "${mark}" "\n${body}" text "${text}")
 endforeach()
 file(WRITE "${STUB_OUT}.tmp" "${text}")
 file(RENAME "${STUB_OUT}.tmp" "${STUB_OUT}")

@@ -102,23 +102,15 @@ AssignOptions observation_of(const py::object& observation) {
 void bind_assign(py::module_& m) {
   py::class_<AssignResult> assign(m, "AssignResult",
                                   "Telescope-to-position assignments ranked by calibrated error; V^2, mas, metres, hours.");
-  assign.def_property_readonly(
-          "best_telescopes", [](const AssignResult& r) { return names_of(r.options.array, r.best.assignment.telescope_of_position); },
-          "station names by pupil position, best assignment")
-      .def_property_readonly(
-          "worst_telescopes", [](const AssignResult& r) { return names_of(r.options.array, r.worst.assignment.telescope_of_position); },
-          "station names by pupil position, worst assignment scored")
-      .def_property_readonly("best_worst_error", [](const AssignResult& r) { return r.best.assignment.worst_error; },
-                             "largest |calibrated - true V^2| of the best assignment")
-      .def_property_readonly("worst_worst_error", [](const AssignResult& r) { return r.worst.assignment.worst_error; },
-                             "largest |calibrated - true V^2| of the worst assignment scored")
-      .def_property_readonly("hour_angles_h", [](const AssignResult& r) {
-        return py::array_t<double>(static_cast<py::ssize_t>(r.hour_angles_h.size()), r.hour_angles_h.data()); },
-        "the hour angles scored, hours (numpy array)")
-      .def_readonly("method", &AssignResult::method, "\"exhaustive\" or \"local search\"")
-      .def_readonly("permutations", &AssignResult::permutations, "n!")
-      .def_readonly("scored", &AssignResult::scored, "assignments scored (n! when exhaustive)")
-      .def_readonly("evaluations", &AssignResult::evaluations, "the point-source LayoutEvaluations (target, calibrator)");
+  bind_attributes(assign, {
+      {"best_telescopes", py::cpp_function([](const AssignResult& r) {
+         return names_of(r.options.array, r.best.assignment.telescope_of_position); })},
+      {"worst_telescopes", py::cpp_function([](const AssignResult& r) {
+         return names_of(r.options.array, r.worst.assignment.telescope_of_position); })},
+      {"best_worst_error", py::cpp_function([](const AssignResult& r) { return r.best.assignment.worst_error; })},
+      {"worst_worst_error", py::cpp_function([](const AssignResult& r) { return r.worst.assignment.worst_error; })},
+      {"hour_angles_h", py::cpp_function([](const AssignResult& r) {
+         return py::array_t<double>(static_cast<py::ssize_t>(r.hour_angles_h.size()), r.hour_angles_h.data()); })}});
   add_report(assign, "assign", ": the best and worst assignments");
   add_assign_pickling(assign);
 

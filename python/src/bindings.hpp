@@ -1,12 +1,17 @@
 #pragma once
 // Shared helpers of the _pupilxt extension: JSON <-> Python objects, Rationals from Python
-// decimal text, and the interruptible runner of long calls (GIL released, Ctrl-C polled).
+// decimal text, the interruptible runner of long calls (GIL released, Ctrl-C polled), and the
+// result classes' attributes and pickle orders as python/attributes.json states them.
 #include <atomic>
+#include <map>
 #include <memory>
 #include <functional>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <tuple>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 #include <pybind11/pybind11.h>
@@ -133,6 +138,62 @@ void add_result_pickling(py::class_<SimulationResult>& simulation, py::class_<La
 void add_search_pickling(py::class_<SearchResult>& search, py::class_<CheckResult>& check);
 void add_rank_pickling(py::class_<RankResult>& rank);
 void add_assign_pickling(py::class_<AssignResult>& assign);
+
+// The result classes' attributes, said once in python/attributes.json: the build writes from it
+// (cmake/attributes.cmake) an `Attributes<Struct>` per class, its `entries` in the data file's
+// order, each a plain member or a computed one, with its docstring; an `ArrayColumns<Struct>` per
+// struct a dict of numpy arrays shows column by column (`columns`: key and member); and a
+// `PickleOrder<Struct>` per struct whose pickle state holds plain member lists (`reals`, `ints`:
+// the format's order).
+template <class T, class M>
+struct PlainAttribute {
+  const char* name;
+  M T::*member;
+  const char* doc;
+};
+struct ComputedAttribute {
+  const char* name;
+  const char* doc;
+};
+template <class T, class M>
+constexpr PlainAttribute<T, M> plain(const char* name, M T::*member, const char* doc) { return {name, member, doc}; }
+constexpr ComputedAttribute computed(const char* name, const char* doc) { return {name, doc}; }
+template <class T>
+struct Attributes;
+template <class T>
+struct PickleOrder;
+template <class T>
+struct ArrayColumns;
+
+#include "attributes.inc"
+
+// The getters of a class's computed attributes, by name (the data file gives their docstrings).
+using Getters = std::map<std::string, py::cpp_function>;
+
+template <class T, class M>
+void bind_attribute(py::class_<T>& type, const PlainAttribute<T, M>& a, Getters&) {
+  type.def_readonly(a.name, a.member, a.doc);
+}
+template <class T>
+void bind_attribute(py::class_<T>& type, const ComputedAttribute& a, Getters& getters) {
+  const auto getter = getters.find(a.name);
+  if (getter == getters.end())
+    throw std::logic_error(std::string("python/attributes.json: ") + Attributes<T>::kPythonName + "." + a.name +
+                           " is computed, and the binding gives no getter for it");
+  type.def_property_readonly(a.name, getter->second, py::return_value_policy::reference_internal, a.doc);
+  getters.erase(getter);
+}
+
+// Every attribute of T's class, read-only, in the data file's order: a plain member as itself, a
+// computed one by its getter. A getter the data file does not name fails the import, as a computed
+// attribute without a getter does: the two cannot drift apart.
+template <class T>
+void bind_attributes(py::class_<T>& type, Getters getters = {}) {
+  std::apply([&](const auto&... a) { (bind_attribute(type, a, getters), ...); }, Attributes<T>::entries);
+  if (!getters.empty())
+    throw std::logic_error(std::string("python/attributes.json: ") + Attributes<T>::kPythonName + " has no attribute " +
+                           getters.begin()->first + ", which the binding gives a getter for");
+}
 
 void bind_layouts(py::module_& m);
 void bind_physics(py::module_& m);

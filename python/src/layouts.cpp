@@ -20,6 +20,13 @@ py::array_t<double> array_of(const std::vector<double>& values) {
   return py::array_t<double>(static_cast<py::ssize_t>(values.size()), values.data());
 }
 
+// (beam_i, beam_j, separation in beam diameters) for every pair of a layout, i < j.
+py::list baselines_of(const Layout& l) {
+  py::list out;
+  for (const Baseline& b : l.baselines()) out.append(py::make_tuple(b.beam_i, b.beam_j, l.to_beam_diameters(b.separation_in_steps)));
+  return out;
+}
+
 }  // namespace
 
 SearchOptions search_options(int beams, const std::string& grid, const Decimal& min_spacing,
@@ -85,31 +92,23 @@ void bind_layout_type(py::module_& m) {
            "Layout(positions, grid=None): beam positions in beam diameters (a sequence of numbers or "
            "\"0,2,6\"), on a grid of `grid` beam diameters (None: the coarsest of 1, 0.5, 0.25, 0.1, "
            "0.05, 0.01 that holds them); shifted so that the first beam is at 0.")
-      .def_property_readonly("positions", [](const Layout& l) { return array_of(l.positions_in_beam_diameters()); },
-                             "beam positions, beam diameters (numpy array)")
-      .def_property_readonly("marks", &Layout::marks_in_steps, "beam positions in whole grid steps")
-      .def_property_readonly("grid", [](const Layout& l) { return l.grid_step().to_double(); }, "grid step, beam diameters")
-      .def_property_readonly("beam_count", &Layout::beam_count, "number of beams")
-      .def_property_readonly("length", &Layout::length_in_beam_diameters, "last position minus first, beam diameters")
-      .def_property_readonly("min_spacing", [](const Layout& l) { return l.to_beam_diameters(l.min_spacing_in_steps()); },
-                             "smallest gap between adjacent beams, beam diameters")
-      .def_property_readonly("min_baseline", [](const Layout& l) { return l.to_beam_diameters(l.min_baseline_in_steps()); },
-                             "shortest baseline, beam diameters")
-      .def_property_readonly("min_gap", [](const Layout& l) { return l.to_beam_diameters(l.min_gap_in_steps()); },
-                             "smallest distance between two MTF terms, the DC term at 0 included, beam diameters")
-      .def_property_readonly("non_redundant", &Layout::is_non_redundant, "True when every baseline is distinct (a Golomb ruler)")
-      .def_property_readonly("baselines",
-                             [](const Layout& l) {
-                               py::list out;
-                               for (const Baseline& b : l.baselines())
-                                 out.append(py::make_tuple(b.beam_i, b.beam_j, l.to_beam_diameters(b.separation_in_steps)));
-                               return out;
-                             },
-                             "(beam_i, beam_j, separation in beam diameters) for every pair, i < j")
       .def("mirrored", &Layout::mirrored, "The layout seen in a mirror (positions length - x).")
       .def("canonical", &Layout::canonical, "The one of the layout and its mirror that a search lists.")
       .def("to_json", [](const Layout& l) { return to_python(to_json(l)); },
            "The layout as pupilxt's JSON writes it: positions, grid, length, baselines (beam diameters).");
+  const auto in_d = [](std::int64_t (Layout::*steps)() const) {
+    return py::cpp_function([steps](const Layout& l) { return l.to_beam_diameters((l.*steps)()); });
+  };
+  bind_attributes(layout, {{"positions", py::cpp_function([](const Layout& l) { return array_of(l.positions_in_beam_diameters()); })},
+                           {"marks", py::cpp_function(&Layout::marks_in_steps)},
+                           {"grid", py::cpp_function([](const Layout& l) { return l.grid_step().to_double(); })},
+                           {"beam_count", py::cpp_function(&Layout::beam_count)},
+                           {"length", py::cpp_function(&Layout::length_in_beam_diameters)},
+                           {"min_spacing", in_d(&Layout::min_spacing_in_steps)},
+                           {"min_baseline", in_d(&Layout::min_baseline_in_steps)},
+                           {"min_gap", in_d(&Layout::min_gap_in_steps)},
+                           {"non_redundant", py::cpp_function(&Layout::is_non_redundant)},
+                           {"baselines", py::cpp_function(&baselines_of)}});
   add_layout_values(layout);
 
   m.def("_layout_from_json", [](const py::object& document, const std::string& grid, const std::string& field) {
@@ -139,15 +138,7 @@ void bind_layout_type(py::module_& m) {
 
 py::class_<SearchResult> bind_search(py::module_& m) {
   py::class_<SearchResult> search(m, "SearchResult", "The layouts a search found; lengths in beam diameters.");
-  search.def_property_readonly("optimal_length", &SearchResult::optimal_length_in_beam_diameters,
-                             "shortest length found under the limits, beam diameters")
-      .def_readonly("proven", &SearchResult::proven, "True when every shorter length was searched exhaustively")
-      .def_readonly("layouts", &SearchResult::layouts, "the Layouts found, one per mirror pair, shortest first")
-      .def_readonly("truncated_by_limit", &SearchResult::truncated_by_limit, "True when `limit` cut the list")
-      .def_readonly("beams", &SearchResult::beams, "number of beams")
-      .def_readonly("nodes", &SearchResult::nodes, "marks placed by the search, all threads")
-      .def_readonly("seconds", &SearchResult::seconds, "wall time, s")
-      .def_readonly("threads", &SearchResult::threads, "threads used (\"0 = all cores\" resolved)");
+  bind_attributes(search, {{"optimal_length", py::cpp_function(&SearchResult::optimal_length_in_beam_diameters)}});
   add_report(search, "search", ": length, proof, count, nodes, time");
 
   m.def("_search",
@@ -165,15 +156,11 @@ py::class_<SearchResult> bind_search(py::module_& m) {
 
 py::class_<CheckResult> bind_check(py::module_& m) {
   py::class_<CheckResult> check(m, "CheckResult", "A proposed layout checked against the limits; lengths in beam diameters.");
-  check.def_readonly("layout", &CheckResult::layout, "the Layout checked")
-      .def_readonly("violations", &CheckResult::violations, "each limit it breaks, one line each (empty: none)")
-      .def_property_readonly("satisfied", &CheckResult::satisfied, "True when no limit is violated")
-      .def_property_readonly("optimal_length",
-                             [](const CheckResult& r) -> std::optional<double> {
-                               if (!r.optimal_length_in_steps) return std::nullopt;
-                               return r.grid_step.to_double() * static_cast<double>(*r.optimal_length_in_steps);
-                             },
-                             "optimal length under the same limits, beam diameters (None: not searched)");
+  bind_attributes(check, {{"satisfied", py::cpp_function(&CheckResult::satisfied)},
+                          {"optimal_length", py::cpp_function([](const CheckResult& r) -> std::optional<double> {
+                             if (!r.optimal_length_in_steps) return std::nullopt;
+                             return r.grid_step.to_double() * static_cast<double>(*r.optimal_length_in_steps);
+                           })}});
   add_report(check, "check", "");
 
   m.def("_check",

@@ -70,6 +70,23 @@ auto column_view(double BaselineCrosstalk::*member) {
   };
 }
 
+// LayoutEvaluation's per-baseline columns: each attribute and the BaselineCrosstalk member it views.
+const std::pair<const char*, double BaselineCrosstalk::*> kEvaluationColumns[] = {
+    {"spatial_frequency", &BaselineCrosstalk::spatial_frequency}, {"v2_own", &BaselineCrosstalk::v2_own},
+    {"v2_measured", &BaselineCrosstalk::v2_measured},             {"delta_v2", &BaselineCrosstalk::delta_v2},
+    {"delta_v2_stderr", &BaselineCrosstalk::delta_v2_stderr},     {"dc", &BaselineCrosstalk::dc}};
+
+// The worst baseline as a dict: delta_v2, delta_v2_stderr, beams, spatial_frequency, condition.
+py::dict worst_of(const LayoutEvaluation& e) {
+  py::dict w;
+  w["delta_v2"] = e.worst.delta_v2;
+  w["delta_v2_stderr"] = e.worst.delta_v2_stderr;
+  w["beams"] = py::make_tuple(e.worst.beam_i, e.worst.beam_j);
+  w["spatial_frequency"] = e.worst.spatial_frequency;
+  w["condition"] = e.worst.condition;
+  return w;
+}
+
 // The breakdown by leak as arrays [triangle, pair] (every triangle has its 6n - 9 pairs in one
 // order): the own peak (0 f_ij, 1 f_jk, 2 f_ik), the terms [triangle, pair, peak, (u, v)] (u = -1:
 // DC), the contributions. Empty arrays for a screened evaluation without triangles.
@@ -88,14 +105,7 @@ py::dict leak_breakdown_of(const std::vector<TriangleClosure>& t) {
   py::dict out;
   out["own"] = own;
   out["terms"] = terms;
-  const std::pair<const char*, double TriangleLeak::*> columns[] = {
-      {"t3_real", &TriangleLeak::t3_real},
-      {"t3_imag", &TriangleLeak::t3_imag},
-      {"closure_phase_deg", &TriangleLeak::closure_phase_deg},
-      {"closure_phase_stderr_deg", &TriangleLeak::closure_phase_stderr_deg},
-      {"t3_amplitude", &TriangleLeak::t3_amplitude},
-      {"t3_amplitude_stderr", &TriangleLeak::t3_amplitude_stderr}};
-  for (const auto& [name, member] : columns) {
+  for (const auto& [name, member] : ArrayColumns<TriangleLeak>::columns) {
     py::array_t<double> column({count, pairs});
     auto c = column.mutable_unchecked<2>();
     for (py::ssize_t i = 0; i < count; ++i)
@@ -121,25 +131,7 @@ py::dict triangles_of(const LayoutEvaluation& e) {
   out["beams"] = beams;
   out["independent"] = independent;
   out["condition"] = py::array_t<int>(count, e.triangle_condition.data());
-  const std::pair<const char*, double TriangleClosure::*> columns[] = {
-      {"closure_phase_deg", &TriangleClosure::closure_phase_deg},
-      {"closure_phase_stderr_deg", &TriangleClosure::closure_phase_stderr_deg},
-      {"closure_phase_bias_deg", &TriangleClosure::closure_phase_bias_deg},
-      {"closure_phase_bias_stderr_deg", &TriangleClosure::closure_phase_bias_stderr_deg},
-      {"closure_phase_own_deg", &TriangleClosure::closure_phase_own_deg},
-      {"t3_amplitude", &TriangleClosure::t3_amplitude},
-      {"t3_amplitude_stderr", &TriangleClosure::t3_amplitude_stderr},
-      {"t3_amplitude_own", &TriangleClosure::t3_amplitude_own},
-      {"t3_amplitude_bias", &TriangleClosure::t3_amplitude_bias},
-      {"t3_amplitude_bias_stderr", &TriangleClosure::t3_amplitude_bias_stderr},
-      {"closure_phase_direct_deg", &TriangleClosure::closure_phase_direct_deg},
-      {"closure_phase_direct_stderr_deg", &TriangleClosure::closure_phase_direct_stderr_deg},
-      {"closure_phase_bias_pairs_deg", &TriangleClosure::closure_phase_bias_pairs_deg},
-      {"closure_phase_bias_pairs_stderr_deg", &TriangleClosure::closure_phase_bias_pairs_stderr_deg},
-      {"t3_amplitude_bias_pairs", &TriangleClosure::t3_amplitude_bias_pairs},
-      {"closure_phase_bias_direct_deg", &TriangleClosure::closure_phase_bias_direct_deg},
-      {"closure_phase_bias_direct_stderr_deg", &TriangleClosure::closure_phase_bias_direct_stderr_deg}};
-  for (const auto& [name, member] : columns) {
+  for (const auto& [name, member] : ArrayColumns<TriangleClosure>::columns) {
     py::array_t<double> column(count);
     auto c = column.mutable_unchecked<1>();
     for (py::ssize_t i = 0; i < count; ++i) c(i) = t[i].*member;
@@ -261,6 +253,43 @@ auto error_column(Get get) {
   };
 }
 
+// (beam_i, beam_j) per baseline of an evaluation or a total error, in the order of its arrays.
+template <class Owner>
+py::list beam_pairs_of(const Owner& owner) {
+  py::list out;
+  for (const auto& b : owner.baselines) out.append(py::make_tuple(b.beam_i, b.beam_j));
+  return out;
+}
+
+// TotalError: the attributes of python/attributes.json; the per-baseline columns (numpy arrays in
+// evaluation order) by name and one baseline's figure.
+void bind_total_error(py::module_& m) {
+  py::class_<LayoutError> total(m, "TotalError",
+                                "Bias and detection noise of an evaluation's baselines (numpy arrays, evaluation order).");
+  Getters getters{
+      {"beam_pairs", py::cpp_function(&beam_pairs_of<LayoutError>)},
+      {"pixels", py::cpp_function([](const LayoutError& e) { return e.baselines.empty() ? 0 : e.baselines[0].noise.pixels; })},
+      {"worst_total_error", py::cpp_function(&LayoutError::worst_total)}};
+  struct Column {
+    const char* name;
+    double (*figure)(const BaselineError&);
+  };
+  static constexpr Column kColumns[] = {
+      {"spatial_frequency", [](const BaselineError& b) { return b.noise.spatial_frequency; }},
+      {"v2", [](const BaselineError& b) { return b.noise.v2; }},
+      {"bias", [](const BaselineError& b) { return b.bias; }},
+      {"sigma_v2", [](const BaselineError& b) { return b.noise.sigma_v2; }},
+      {"sigma_v2_frame", [](const BaselineError& b) { return b.noise.sigma_v2_frame; }},
+      {"total_error", [](const BaselineError& b) { return b.total; }},
+      {"crossover_magnitude", [](const BaselineError& b) { return b.crossover_magnitude; }},
+      {"photon_bias_removed", [](const BaselineError& b) { return b.noise.photon_bias; }},
+      {"read_bias_removed", [](const BaselineError& b) { return b.noise.read_bias; }}};
+  for (const Column& c : kColumns) getters[c.name] = py::cpp_function(error_column(c.figure));
+  bind_attributes(total, std::move(getters));
+  total.def("brief_report", &LayoutError::brief_report, "What `pupilxt evaluate --magnitude` prints after the baselines.")
+      .def("to_json", [](const LayoutError& e) { return to_python(e.to_json()); }, "evaluate's \"detector\" section.");
+}
+
 // The detector (docs/detector.md): Detector(**fields), the total error of an evaluation
 // (TotalError, numpy columns per baseline) and the band's.
 void bind_detector(py::module_& m) {
@@ -284,37 +313,7 @@ void bind_detector(py::module_& m) {
       .def("to_json", [](const Detector& d) { return to_python(d.to_json()); }, "Every field as a dict (Detector(**d) rebuilds it).");
   value_semantics(detector, "Detector", [](const Detector& d) { return d.to_json(); }, detector_from_kwargs);
 
-  py::class_<LayoutError> total(m, "TotalError",
-                                "Bias and detection noise of an evaluation's baselines (numpy arrays, evaluation order).");
-  total.def_readonly("detector", &LayoutError::detector, "the Detector")
-      .def_property_readonly("beam_pairs", [](const LayoutError& e) {
-             py::list out;
-             for (const auto& b : e.baselines) out.append(py::make_tuple(b.beam_i, b.beam_j));
-             return out;
-           }, "(beam_i, beam_j) per baseline")
-      .def_property_readonly("pixels", [](const LayoutError& e) { return e.baselines.empty() ? 0 : e.baselines[0].noise.pixels; },
-                             "pixels read along the fringes")
-      .def_property_readonly("worst_total_error", &LayoutError::worst_total, "the largest total error")
-      .def("brief_report", &LayoutError::brief_report, "What `pupilxt evaluate --magnitude` prints after the baselines.")
-      .def("to_json", [](const LayoutError& e) { return to_python(e.to_json()); }, "evaluate's \"detector\" section.");
-  // The per-baseline columns (numpy arrays in evaluation order): name, one baseline's figure, what it is.
-  struct Column {
-    const char* name;
-    double (*figure)(const BaselineError&);
-    const char* doc;
-  };
-  static constexpr Column kColumns[] = {
-      {"spatial_frequency", [](const BaselineError& b) { return b.noise.spatial_frequency; }, "beam diameters"},
-      {"v2", [](const BaselineError& b) { return b.noise.v2; }, "the V^2 the noise is computed for (the measured one)"},
-      {"bias", [](const BaselineError& b) { return b.bias; }, "the crosstalk bias (worst condition's delta V^2)"},
-      {"sigma_v2", [](const BaselineError& b) { return b.noise.sigma_v2; }, "the observation's sigma(V^2)"},
-      {"sigma_v2_frame", [](const BaselineError& b) { return b.noise.sigma_v2_frame; }, "one frame's sigma(V^2)"},
-      {"total_error", [](const BaselineError& b) { return b.total; }, "sqrt(bias^2 + sigma^2)"},
-      {"crossover_magnitude", [](const BaselineError& b) { return b.crossover_magnitude; },
-       "the magnitude where sigma = |bias| (NaN: none in [-5, 25])"},
-      {"photon_bias_removed", [](const BaselineError& b) { return b.noise.photon_bias; }, "the photon bias removed, V^2 units"},
-      {"read_bias_removed", [](const BaselineError& b) { return b.noise.read_bias; }, "the read-noise bias removed, V^2 units"}};
-  for (const Column& c : kColumns) total.def_property_readonly(c.name, error_column(c.figure), kept(std::string("per baseline: ") + c.doc));
+  bind_total_error(m);
   m.def("_total_error", [](const LayoutEvaluation& e, const Detector& d) { return layout_error(e, d); });
   m.def("_detector_from_dict", [](const py::dict& fields, const std::string& field) {
     return Detector::from_json(from_python(fields, field), field);
@@ -378,22 +377,13 @@ void bind_descriptions(py::module_& m) {
 // simulate: its result and the call.
 py::class_<SimulationResult> bind_simulate(py::module_& m) {
   py::class_<SimulationResult> simulation(m, "SimulationResult", "Two-beam V^2 curves; spatial frequency in beam diameters.");
-  simulation.def_readonly("condition", &SimulationResult::condition, "the Condition simulated")
-      .def_readonly("sampling", &SimulationResult::sampling, "the Sampling used")
-      .def_readonly("separation", &SimulationResult::separation, "beam diameters")
-      .def_readonly("realisations", &SimulationResult::realisations, "atmospheric realisations used (1 without atmosphere)")
-      .def_readonly("bins", &SimulationResult::bins, "bins of realisations behind the standard errors")
-      .def_readonly("propagation_grid", &SimulationResult::propagation_grid, "Fresnel propagation grid used, px")
-      .def_readonly("image_grid", &SimulationResult::image_grid, "image grid N used, px (sampling 1/N per pupil px)")
-      .def_property_readonly("spatial_frequency", vector_view(&SimulationResult::spatial_frequency),
-                             "spatial frequencies, beam diameters (read-only view)")
-      .def_property_readonly("v2", vector_view(&SimulationResult::v2), "mean V^2 at each spatial frequency (read-only view)")
-      .def_property_readonly("v2_stderr", vector_view(&SimulationResult::v2_stderr),
-                             "standard error of v2 from the bins (read-only view)")
-      .def_property_readonly("v2_bins", [](const SimulationResult& r) { return matrix_of(r.v2_bins); },
-                             "V^2 per bin and spatial frequency, [bin, k] (numpy array)")
-      .def_property_readonly("wall_seconds", [](const SimulationResult& r) { return r.timing.total_wall; }, "wall time, s")
-      .def("to_csv", &SimulationResult::to_csv, "spatial_frequency,v2,v2_stderr as CSV text (what --csv writes).");
+  bind_attributes(simulation,
+                  {{"spatial_frequency", py::cpp_function(vector_view(&SimulationResult::spatial_frequency))},
+                   {"v2", py::cpp_function(vector_view(&SimulationResult::v2))},
+                   {"v2_stderr", py::cpp_function(vector_view(&SimulationResult::v2_stderr))},
+                   {"v2_bins", py::cpp_function([](const SimulationResult& r) { return matrix_of(r.v2_bins); })},
+                   {"wall_seconds", py::cpp_function([](const SimulationResult& r) { return r.timing.total_wall; })}});
+  simulation.def("to_csv", &SimulationResult::to_csv, "spatial_frequency,v2,v2_stderr as CSV text (what --csv writes).");
   add_report(simulation, "simulate", ": run size, grids, V^2, delta V^2");
 
   m.def("_simulate",
@@ -407,84 +397,25 @@ py::class_<SimulationResult> bind_simulate(py::module_& m) {
 // evaluate: the leaks, the baselines, the result and the call.
 // A baseline's figures and the leaks that make its delta V^2.
 void bind_baselines(py::module_& m) {
-  py::class_<TermLeak>(m, "TermLeak", "One MTF term's leak onto a baseline's peak; positions in beam diameters.")
-      .def_readonly("beam_i", &TermLeak::beam_i, "first beam of the leaking term's pair (0-based, position order)")
-      .def_readonly("beam_j", &TermLeak::beam_j, "second beam of the leaking term's pair")
-      .def_readonly("centre", &TermLeak::centre, "the term's centre, beam diameters (negative: mirrored)")
-      .def_readonly("offset", &TermLeak::offset, "distance from the measured peak to the term's centre, beam diameters")
-      .def_readonly("delta_v2", &TermLeak::delta_v2, "V^2 this term adds at the peak")
-      .def_readonly("delta_v2_stderr", &TermLeak::delta_v2_stderr, "its standard error");
-  py::class_<BaselineCrosstalk>(m, "BaselineCrosstalk", "Figures at one baseline's peak and the leaks that make its delta V^2.")
-      .def_readonly("beam_i", &BaselineCrosstalk::beam_i, "first beam of the baseline (0-based, position order)")
-      .def_readonly("beam_j", &BaselineCrosstalk::beam_j, "second beam of the baseline")
-      .def_readonly("spatial_frequency", &BaselineCrosstalk::spatial_frequency, "the baseline's peak, beam diameters")
-      .def_readonly("v2_own", &BaselineCrosstalk::v2_own, "V^2 of the baseline's own term alone")
-      .def_readonly("v2_measured", &BaselineCrosstalk::v2_measured, "V^2 measured with every beam present")
-      .def_readonly("delta_v2", &BaselineCrosstalk::delta_v2, "crosstalk: v2_measured - v2_own (the sum of the leaks)")
-      .def_readonly("delta_v2_stderr", &BaselineCrosstalk::delta_v2_stderr, "its standard error")
-      .def_readonly("dc", &BaselineCrosstalk::dc, "the DC term's leak, V^2")
-      .def_readonly("baselines", &BaselineCrosstalk::baselines, "the other baselines' leaks (TermLeak), largest first")
-      .def_readonly("mirrored", &BaselineCrosstalk::mirrored, "the mirrored terms' leaks (TermLeak), largest first")
-      .def("to_json", [](const BaselineCrosstalk& b) { return to_python(b.to_json()); }, "The baseline as evaluate's JSON writes it.");
-
+  py::class_<TermLeak> leak(m, "TermLeak", "One MTF term's leak onto a baseline's peak; positions in beam diameters.");
+  bind_attributes(leak);
+  py::class_<BaselineCrosstalk> baseline(m, "BaselineCrosstalk",
+                                         "Figures at one baseline's peak and the leaks that make its delta V^2.");
+  bind_attributes(baseline);
+  baseline.def("to_json", [](const BaselineCrosstalk& b) { return to_python(b.to_json()); },
+               "The baseline as evaluate's JSON writes it.");
 }
 
 py::class_<LayoutEvaluation> bind_evaluate(py::module_& m) {
   bind_baselines(m);
   py::class_<LayoutEvaluation> evaluation(m, "LayoutEvaluation",
                                           "Crosstalk of a layout, worst case over the conditions; per-baseline arrays.");
-  evaluation.def_readonly("name", &LayoutEvaluation::name, "catalogue name, \"\" if none")
-      .def_readonly("layout", &LayoutEvaluation::layout, "the Layout evaluated")
-      .def_readonly("method", &LayoutEvaluation::method, "\"verified\" (full simulation) or \"screened\" (term curves)")
-      .def_readonly("baselines", &LayoutEvaluation::baselines, "worst-condition figures per baseline")
-      .def_readonly("baseline_condition", &LayoutEvaluation::baseline_condition, "per baseline, the index of its worst condition")
-      .def_property_readonly("beam_pairs",
-                             [](const LayoutEvaluation& e) {
-                               py::list out;
-                               for (const auto& b : e.baselines) out.append(py::make_tuple(b.beam_i, b.beam_j));
-                               return out;
-                             },
-                             "(beam_i, beam_j) per baseline, in the order of the arrays")
-      .def_property_readonly("spatial_frequency",
-                             column_view(&BaselineCrosstalk::spatial_frequency),
-                             "per baseline: its peak, beam diameters (numpy array)")
-      .def_property_readonly("v2_own", column_view(&BaselineCrosstalk::v2_own),
-                             "per baseline: V^2 of its own term alone, worst condition (numpy array)")
-      .def_property_readonly("v2_measured",
-                             column_view(&BaselineCrosstalk::v2_measured),
-                             "per baseline: V^2 measured with every beam present (numpy array)")
-      .def_property_readonly("delta_v2", column_view(&BaselineCrosstalk::delta_v2),
-                             "per baseline: crosstalk delta V^2, worst condition (numpy array)")
-      .def_property_readonly("delta_v2_stderr",
-                             column_view(&BaselineCrosstalk::delta_v2_stderr),
-                             "per baseline: standard error of delta_v2 (numpy array)")
-      .def_property_readonly("dc", column_view(&BaselineCrosstalk::dc),
-                             "per baseline: the DC term's leak, V^2 (numpy array)")
-      .def_property_readonly("worst",
-                             [](const LayoutEvaluation& e) {
-                               py::dict w;
-                               w["delta_v2"] = e.worst.delta_v2;
-                               w["delta_v2_stderr"] = e.worst.delta_v2_stderr;
-                               w["beams"] = py::make_tuple(e.worst.beam_i, e.worst.beam_j);
-                               w["spatial_frequency"] = e.worst.spatial_frequency;
-                               w["condition"] = e.worst.condition;
-                               return w;
-                             },
-                             "the worst baseline: delta_v2, delta_v2_stderr, beams, spatial_frequency (beam diameters), condition")
-      .def_property_readonly("curves", &curves_of,
-                             "per condition: {condition, spatial_frequency (beam diameters), v2, v2_stderr}, read-only "
-                             "numpy views (empty arrays when evaluated with curves=False)")
-      .def_property_readonly("triangles", &triangles_of,
-                             "per triangle of beams i < j < k (worst condition), numpy arrays: beams (T x 3), independent, "
-                             "condition, closure_phase_deg and its stderr, closure_phase_bias_deg (against the own terms, "
-                             "same realisations) and its stderr, closure_phase_own_deg, t3_amplitude (1 for a perfect point "
-                             "source) and its stderr, t3_amplitude_own, t3_amplitude_bias and its stderr, the direct check "
-                             "(docs/evaluate.md, Closure phases), the breakdown's prediction closure_phase_bias_pairs_deg "
-                             "and the single image's closure_phase_bias_direct_deg with their stderrs, and 'leak': the "
-                             "breakdown by leak as arrays [triangle, pair] (own peak, terms [.., peak, (u, v)], t3_real, "
-                             "t3_imag, closure_phase_deg, t3_amplitude and stderrs); empty for two beams or a screened "
-                             "evaluation (but those of rank(metric='closure_phase' or 'both'): the screening model's)")
-      .def_readonly("seconds", &LayoutEvaluation::seconds, "wall time, s");
+  Getters getters{{"beam_pairs", py::cpp_function(&beam_pairs_of<LayoutEvaluation>)},
+                  {"worst", py::cpp_function(&worst_of)},
+                  {"curves", py::cpp_function(&curves_of)},
+                  {"triangles", py::cpp_function(&triangles_of)}};
+  for (const auto& [name, member] : kEvaluationColumns) getters[name] = py::cpp_function(column_view(member));
+  bind_attributes(evaluation, std::move(getters));
   add_report(evaluation, "evaluate", ": a table of the baselines and the worst");
 
   m.def("_evaluate",
@@ -499,18 +430,13 @@ py::class_<LayoutEvaluation> bind_evaluate(py::module_& m) {
 
 // The band (evaluate --channels, docs/detector.md): every channel's evaluation and total error.
 void bind_band(py::module_& m) {
-  py::class_<ChannelError>(m, "ChannelError", "One spectral channel of a band: its physics, evaluation and total error.")
-      .def_readonly("wavelength_um", &ChannelError::wavelength_um, "the channel's centre, um")
-      .def_readonly("conditions", &ChannelError::conditions, "its envelope (Condition), one per reference condition")
-      .def_readonly("evaluation", &ChannelError::evaluation, "its LayoutEvaluation (no curves)")
-      .def_readonly("error", &ChannelError::error, "its TotalError (the channel's detector: channel_detector)");
-  py::class_<BandError>(m, "BandError", "Every channel of the detector's band with its own physics; per baseline the worst channel.")
-      .def_readonly("channels", &BandError::channels, "per channel (ChannelError), shortest wavelength first")
-      .def_property_readonly("worst_channel", [](const BandError& b) {
-             return py::array_t<int>(static_cast<py::ssize_t>(b.worst_channel.size()), b.worst_channel.data());
-           }, "per baseline (evaluation order): the index of the channel of its largest total error (numpy array)")
-      .def_readonly("worst_baseline", &BandError::worst_baseline, "the baseline with the largest total error over the band")
-      .def("brief_report", &BandError::brief_report, "What `pupilxt evaluate --magnitude M --channels` prints for the band.")
+  py::class_<ChannelError> channel(m, "ChannelError", "One spectral channel of a band: its physics, evaluation and total error.");
+  bind_attributes(channel);
+  py::class_<BandError> band(m, "BandError", "Every channel of the detector's band with its own physics; per baseline the worst channel.");
+  bind_attributes(band, {{"worst_channel", py::cpp_function([](const BandError& b) {
+                            return py::array_t<int>(static_cast<py::ssize_t>(b.worst_channel.size()), b.worst_channel.data());
+                          })}});
+  band.def("brief_report", &BandError::brief_report, "What `pupilxt evaluate --magnitude M --channels` prints for the band.")
       .def("to_json", [](const BandError& b) { return to_python(b.to_json()); }, "evaluate's \"detector\".\"band\" section.");
   m.def("_band_error",
         [](const Layout& layout, const std::vector<Condition>& envelope, const Sampling& sampling, const Detector& detector,
@@ -534,53 +460,36 @@ void bind_band(py::module_& m) {
 
 // A rank's candidates and its ranked layouts.
 void bind_rank_entries(py::module_& m) {
-  py::class_<CandidateSummary>(m, "CandidateSummary", "One candidate of a rank: its layout and worst delta V^2.")
-      .def_readonly("layout", &CandidateSummary::layout, "the candidate Layout")
-      .def_readonly("worst_delta_v2", &CandidateSummary::worst_delta_v2, "worst delta V^2 over baselines and conditions")
-      .def_property_readonly("worst_beams", [](const CandidateSummary& c) { return py::make_tuple(c.worst_beam_i, c.worst_beam_j); },
-                             "(beam_i, beam_j) of its worst baseline")
-      .def_readonly("rank", &CandidateSummary::rank, "1 = best")
-      .def_readonly("verified", &CandidateSummary::verified, "True when the full simulation gave the figure")
-      .def_property_readonly("worst_total_error", [](const CandidateSummary& c) { return c.noise.empty() ? std::nan("") : c.noise[0].worst_total_error; },
-                             "with a detector: the worst sqrt(bias^2 + sigma^2) over the baselines at its magnitude (NaN without)")
-      .def_property_readonly("worst_sigma_v2", [](const CandidateSummary& c) { return c.noise.empty() ? std::nan("") : c.noise[0].worst_sigma_v2; },
-                             "with a detector: the largest sigma(V^2) over the baselines at its magnitude (NaN without)")
-      .def_property_readonly("total_error_at_magnitudes", [](const CandidateSummary& c) {
-             std::vector<double> totals;
-             for (std::size_t k = 1; k < c.noise.size(); ++k) totals.push_back(c.noise[k].worst_total_error);
-             return py::array_t<double>(static_cast<py::ssize_t>(totals.size()), totals.data());
-           }, "the worst total error at each of rank's magnitudes (numpy array; empty without)")
-      .def_readonly("worst_closure_phase_bias_deg", &CandidateSummary::worst_closure_phase_bias_deg,
-                    "with metric closure_phase or both: worst |closure-phase bias|, degrees (verified, else the screening model's)")
-      .def_property_readonly("worst_triangle", [](const CandidateSummary& c) { return py::make_tuple(c.worst_triangle[0], c.worst_triangle[1], c.worst_triangle[2]); },
-                             "(i, j, k) of its worst triangle (metric closure_phase or both)")
-      .def_readonly("pareto_layer", &CandidateSummary::pareto_layer, "metric both: its Pareto layer in (delta V^2, closure-phase bias), 1 first");
-  py::class_<RankedLayout>(m, "RankedLayout", "One of the best candidates of a rank, with its evaluation.")
-      .def_readonly("evaluation", &RankedLayout::evaluation, "its LayoutEvaluation")
-      .def_readonly("screened_worst_delta_v2", &RankedLayout::screened_worst_delta_v2, "worst delta V^2 from the screening curves")
-      .def_readonly("rank", &RankedLayout::rank, "1 = best")
-      .def_readonly("verified", &RankedLayout::verified, "True when the full simulation verified it")
-      .def_readonly("error", &RankedLayout::error, "with a detector: its TotalError at the detector's magnitude (None without)")
-      .def_readonly("screened_worst_closure_phase_bias_deg", &RankedLayout::screened_worst_closure_phase_bias_deg,
-                    "the screening model's worst |closure-phase bias|, degrees (metric closure_phase or both)");
+  py::class_<CandidateSummary> candidate(m, "CandidateSummary", "One candidate of a rank: its layout and worst delta V^2.");
+  const auto noise = [](double CandidateNoise::*figure) {
+    return py::cpp_function([figure](const CandidateSummary& c) { return c.noise.empty() ? std::nan("") : c.noise[0].*figure; });
+  };
+  bind_attributes(candidate,
+                  {{"worst_beams", py::cpp_function([](const CandidateSummary& c) { return py::make_tuple(c.worst_beam_i, c.worst_beam_j); })},
+                   {"worst_total_error", noise(&CandidateNoise::worst_total_error)},
+                   {"worst_sigma_v2", noise(&CandidateNoise::worst_sigma_v2)},
+                   {"total_error_at_magnitudes", py::cpp_function([](const CandidateSummary& c) {
+                      std::vector<double> totals;
+                      for (std::size_t k = 1; k < c.noise.size(); ++k) totals.push_back(c.noise[k].worst_total_error);
+                      return py::array_t<double>(static_cast<py::ssize_t>(totals.size()), totals.data());
+                    })},
+                   {"worst_triangle", py::cpp_function([](const CandidateSummary& c) {
+                      return py::make_tuple(c.worst_triangle[0], c.worst_triangle[1], c.worst_triangle[2]);
+                    })}});
+  py::class_<RankedLayout> ranked(m, "RankedLayout", "One of the best candidates of a rank, with its evaluation.");
+  bind_attributes(ranked);
 }
 
 void bind_rank(py::module_& m) {
   bind_rank_entries(m);
   py::class_<RankResult> rank(m, "RankResult", "Candidates ranked by worst delta V^2; lengths in beam diameters.");
-  rank.def_readonly("ranking", &RankResult::ranking, "the best `top`, best first")
-      .def_readonly("all", &RankResult::all, "every candidate, by rank")
-      .def_property_readonly("pareto", candidates_at(&RankResult::pareto),
-                             "the Pareto front of length against worst delta V^2 (CandidateSummary), shortest first")
-      .def_property_readonly("pareto_noise", candidates_at(&RankResult::pareto_noise),
-                             "with a detector: the front of length, worst delta V^2 and worst sigma(V^2) (CandidateSummary)")
-      .def_property_readonly("winners", candidates_at(&RankResult::winners),
-                             "with magnitudes: the candidate of smallest worst total error at each (CandidateSummary)")
-      .def_property_readonly("magnitudes", [](const RankResult& r) {
-             return py::array_t<double>(static_cast<py::ssize_t>(r.options.magnitudes.size()), r.options.magnitudes.data());
-           }, "the magnitudes of `winners` (numpy array)")
-      .def_readonly("screening_seconds", &RankResult::screening_seconds, "wall time of the screening, s")
-      .def_readonly("verification_seconds", &RankResult::verification_seconds, "wall time of the verification, s");
+  bind_attributes(rank, {{"pareto", py::cpp_function(candidates_at(&RankResult::pareto))},
+                         {"pareto_noise", py::cpp_function(candidates_at(&RankResult::pareto_noise))},
+                         {"winners", py::cpp_function(candidates_at(&RankResult::winners))},
+                         {"magnitudes", py::cpp_function([](const RankResult& r) {
+                            return py::array_t<double>(static_cast<py::ssize_t>(r.options.magnitudes.size()),
+                                                       r.options.magnitudes.data());
+                          })}});
   add_report(rank, "rank", ": the ranking and the Pareto front");
   add_rank_pickling(rank);
 

@@ -2,7 +2,8 @@
 // SearchResult, CheckResult, SimulationResult, LayoutEvaluation, RankResult and AssignResult as
 // tuples of their fields; JSON members (the query, an array, a target) as their text. A state's
 // order is the pickle format: it is stated once, in one table of entries per struct (kLeakState,
-// kSimulationState, ...) that both writes the state and reads it back (save_state, load_state);
+// kSimulationState, ...) that both writes the state and reads it back (save_state, load_state), its
+// plain member lists from python/attributes.json ("pickle_members", kReals<T>, kInts<T>);
 // tests/python/pickles holds states older code wrote, which must keep loading. A state whose field count differs (a pickle of another version)
 // is a ValueError. What does not travel: the engine configuration a run keeps for its image
 // writers (a copy's images cannot be written), and a rank's search callbacks (progress, cancel,
@@ -154,45 +155,12 @@ auto rational_fields(Rational T::*member) {
                              [member](T& v, const py::handle& h) { (v.*member).denominator = h.cast<std::int64_t>(); })};
 }
 
-double TermLeak::* const kLeakReals[] = {&TermLeak::centre, &TermLeak::offset, &TermLeak::delta_v2,
-                                         &TermLeak::delta_v2_stderr};
-double BaselineCrosstalk::* const kBaselineReals[] = {
-    &BaselineCrosstalk::spatial_frequency,       &BaselineCrosstalk::v2_own,
-    &BaselineCrosstalk::v2_own_stderr,           &BaselineCrosstalk::v2_measured,
-    &BaselineCrosstalk::v2_measured_stderr,      &BaselineCrosstalk::delta_v2,
-    &BaselineCrosstalk::delta_v2_stderr,         &BaselineCrosstalk::relative_delta_v2,
-    &BaselineCrosstalk::dc,                      &BaselineCrosstalk::dc_stderr,
-    &BaselineCrosstalk::v2_measured_direct,      &BaselineCrosstalk::v2_measured_direct_stderr,
-    &BaselineCrosstalk::delta_v2_direct,         &BaselineCrosstalk::delta_v2_direct_stderr,
-    &BaselineCrosstalk::interference,            &BaselineCrosstalk::interference_stderr};
-double TriangleClosure::* const kTriangleReals[] = {
-    &TriangleClosure::closure_phase_deg,        &TriangleClosure::closure_phase_stderr_deg,
-    &TriangleClosure::closure_phase_bias_deg,   &TriangleClosure::closure_phase_bias_stderr_deg,
-    &TriangleClosure::closure_phase_own_deg,    &TriangleClosure::closure_phase_own_stderr_deg,
-    &TriangleClosure::t3_amplitude,             &TriangleClosure::t3_amplitude_stderr,
-    &TriangleClosure::t3_amplitude_own,         &TriangleClosure::t3_amplitude_own_stderr,
-    &TriangleClosure::t3_amplitude_bias,        &TriangleClosure::t3_amplitude_bias_stderr,
-    &TriangleClosure::closure_phase_direct_deg, &TriangleClosure::closure_phase_direct_stderr_deg,
-    &TriangleClosure::t3_amplitude_direct,      &TriangleClosure::t3_amplitude_direct_stderr,
-    &TriangleClosure::closure_phase_bias_pairs_deg, &TriangleClosure::closure_phase_bias_pairs_stderr_deg,
-    &TriangleClosure::t3_amplitude_bias_pairs,  &TriangleClosure::t3_amplitude_bias_pairs_stderr,
-    &TriangleClosure::closure_phase_bias_direct_deg, &TriangleClosure::closure_phase_bias_direct_stderr_deg};
-double TriangleLeak::* const kTriangleLeakReals[] = {
-    &TriangleLeak::t3_real, &TriangleLeak::t3_imag, &TriangleLeak::closure_phase_deg, &TriangleLeak::closure_phase_stderr_deg,
-    &TriangleLeak::t3_amplitude, &TriangleLeak::t3_amplitude_stderr};
-// The pixel detector's figures (docs/detector.md): total_error of an unpickled evaluation has them.
-double PixelNoise::* const kPixelNoiseReals[] = {
-    &PixelNoise::photons_per_beam, &PixelNoise::transfer,      &PixelNoise::v2,
-    &PixelNoise::v2_stderr,        &PixelNoise::v2_raw,        &PixelNoise::v2_noiseless,
-    &PixelNoise::residual_bias,    &PixelNoise::residual_bias_stderr,
-    &PixelNoise::sigma_v2_frame,   &PixelNoise::sigma_v2_frame_detector,
-    &PixelNoise::sigma_v2_frame_closed, &PixelNoise::sigma_v2};
-double PixelTriangle::* const kPixelTriangleReals[] = {
-    &PixelTriangle::closure_phase_deg, &PixelTriangle::closure_phase_noiseless_deg, &PixelTriangle::residual_deg,
-    &PixelTriangle::residual_stderr_deg, &PixelTriangle::sigma_closure_phase_deg,
-    &PixelTriangle::sigma_t3_frame_detector, &PixelTriangle::sigma_t3_frame_closed};
-double SimulationTiming::* const kTimingReals[] = {&SimulationTiming::screens, &SimulationTiming::propagation,
-                                                   &SimulationTiming::combination, &SimulationTiming::total_wall};
+// A struct's plain member lists in its state (reals, ints), in python/attributes.json's order: the
+// generated PickleOrder (bindings.hpp).
+template <class T>
+constexpr const auto& kReals = PickleOrder<T>::reals;
+template <class T>
+constexpr const auto& kInts = PickleOrder<T>::ints;
 
 // A state of these entries, read back only from one of the same size.
 template <class T, class... E>
@@ -201,12 +169,12 @@ T restored_exactly(const std::tuple<E...>& entries, const py::tuple& s, const ch
   return restored<T>(entries, s);
 }
 
-const auto kLeakState = std::tuple{as_is(&TermLeak::beam_i), as_is(&TermLeak::beam_j), reals(kLeakReals)};
+const auto kLeakState = std::tuple{as_is(&TermLeak::beam_i), as_is(&TermLeak::beam_j), reals(kReals<TermLeak>)};
 py::tuple leak_state(const TermLeak& t) { return save_state(t, kLeakState); }
 TermLeak leak_from(const py::tuple& s) { return restored_exactly<TermLeak>(kLeakState, s, "TermLeak"); }
 
 const auto kBaselineState = std::tuple{as_is(&BaselineCrosstalk::beam_i), as_is(&BaselineCrosstalk::beam_j),
-                                       reals(kBaselineReals), list(&BaselineCrosstalk::baselines, leak_state, leak_from),
+                                       reals(kReals<BaselineCrosstalk>), list(&BaselineCrosstalk::baselines, leak_state, leak_from),
                                        list(&BaselineCrosstalk::mirrored, leak_state, leak_from)};
 py::tuple baseline_state(const BaselineCrosstalk& b) { return save_state(b, kBaselineState); }
 BaselineCrosstalk baseline_from(const py::tuple& s) {
@@ -214,7 +182,7 @@ BaselineCrosstalk baseline_from(const py::tuple& s) {
 }
 
 const auto kTriangleLeakState = std::tuple{as_is(&TriangleLeak::own), as_is(&TriangleLeak::term_u),
-                                           as_is(&TriangleLeak::term_v), reals(kTriangleLeakReals)};
+                                           as_is(&TriangleLeak::term_v), reals(kReals<TriangleLeak>)};
 py::tuple triangle_leak_state(const TriangleLeak& l) { return save_state(l, kTriangleLeakState); }
 TriangleLeak triangle_leak_from(const py::tuple& s) {
   return restored_exactly<TriangleLeak>(kTriangleLeakState, s, "TriangleLeak");
@@ -223,7 +191,7 @@ TriangleLeak triangle_leak_from(const py::tuple& s) {
 // Then the object terms (#23 item 3), four lists of reals, in triangle_state.
 const auto kTriangleState = std::tuple{as_is(&TriangleClosure::beam_i),      as_is(&TriangleClosure::beam_j),
                                        as_is(&TriangleClosure::beam_k),      as_is(&TriangleClosure::independent),
-                                       reals(kTriangleReals), list(&TriangleClosure::leaks, triangle_leak_state, triangle_leak_from)};
+                                       reals(kReals<TriangleClosure>), list(&TriangleClosure::leaks, triangle_leak_state, triangle_leak_from)};
 py::tuple triangle_state(const TriangleClosure& t) {
   // object_terms and object_terms_per_bin (#23 item 3) as lists of reals: re, im, then the bins'
   std::vector<double> re, im, bins_re, bins_im;
@@ -252,11 +220,12 @@ TriangleClosure triangle_from(const py::tuple& s) {
   return t;
 }
 
-const auto kPixelNoiseState = std::tuple{as_is(&PixelNoise::pixels), as_is(&PixelNoise::frames), reals(kPixelNoiseReals)};
+// The pixel detector's figures (docs/detector.md): total_error of an unpickled evaluation has them.
+const auto kPixelNoiseState = std::tuple{as_is(&PixelNoise::pixels), as_is(&PixelNoise::frames), reals(kReals<PixelNoise>)};
 py::tuple pixel_noise_state(const PixelNoise& p) { return save_state(p, kPixelNoiseState); }
 PixelNoise pixel_noise_from(const py::tuple& s) { return restored_exactly<PixelNoise>(kPixelNoiseState, s, "PixelNoise"); }
 const auto kPixelTriangleState = std::tuple{as_is(&PixelTriangle::beam_i), as_is(&PixelTriangle::beam_j),
-                                            as_is(&PixelTriangle::beam_k), reals(kPixelTriangleReals)};
+                                            as_is(&PixelTriangle::beam_k), reals(kReals<PixelTriangle>)};
 py::tuple pixel_triangle_state(const PixelTriangle& t) { return save_state(t, kPixelTriangleState); }
 PixelTriangle pixel_triangle_from(const py::tuple& s) {
   return restored_exactly<PixelTriangle>(kPixelTriangleState, s, "PixelTriangle");
@@ -314,8 +283,8 @@ const auto kSimulationState = std::tuple{
              "SimulationResult grids", 9),  // 9: written before #19's separation given and range
     group<SR>(std::tuple{as_is(&SR::realisations), as_is(&SR::bins), as_is(&SR::bins_resumed)}, "SimulationResult run size"),
     as_is(&SR::spatial_frequency), as_is(&SR::v2), as_is(&SR::v2_stderr), as_is(&SR::v2_bins),
-    codec<SR>([](const SR& r) { return reals_of(r.timing, kTimingReals); },
-             [](SR& r, const py::handle& h) { set_reals(r.timing, kTimingReals, h); })};
+    codec<SR>([](const SR& r) { return reals_of(r.timing, kReals<SimulationTiming>); },
+             [](SR& r, const py::handle& h) { set_reals(r.timing, kReals<SimulationTiming>, h); })};
 py::tuple simulation_state(const SimulationResult& r) { return save_state(r, kSimulationState); }
 SimulationResult simulation_from(const py::tuple& s) {
   return restored_exactly<SimulationResult>(kSimulationState, s, "SimulationResult");
@@ -390,15 +359,12 @@ AssignOptions assign_options_from(const py::handle& state) {
   return restored_exactly<AssignOptions>(kAssignOptionsState, state.cast<py::tuple>(), "AssignOptions");
 }
 
-double Assignment::* const kAssignmentReals[] = {&Assignment::score, &Assignment::worst_error,
-                                                 &Assignment::worst_relative_error, &Assignment::worst_bias_mas,
-                                                 &Assignment::worst_closure_phase_error_deg};
-py::tuple assignment_state(const Assignment& a) { return py::make_tuple(a.telescope_of_position, reals_of(a, kAssignmentReals)); }
+py::tuple assignment_state(const Assignment& a) { return py::make_tuple(a.telescope_of_position, reals_of(a, kReals<Assignment>)); }
 Assignment assignment_from(const py::tuple& state) {
   const py::tuple s = fields(state, 2, "Assignment");
   Assignment a;
   a.telescope_of_position = s[0].cast<std::vector<int>>();
-  set_reals(a, kAssignmentReals, s[1]);
+  set_reals(a, kReals<Assignment>, s[1]);
   return a;
 }
 
@@ -409,18 +375,8 @@ ErrorContribution contribution_from(const py::tuple& state) {
   return restored_exactly<ErrorContribution>(kContributionState, state, "ErrorContribution");
 }
 
-int CalibratedBaseline::* const kCalibratedInts[] = {&CalibratedBaseline::position_i, &CalibratedBaseline::position_j,
-                                                     &CalibratedBaseline::telescope_i, &CalibratedBaseline::telescope_j};
-double CalibratedBaseline::* const kCalibratedReals[] = {
-    &CalibratedBaseline::spatial_frequency,  &CalibratedBaseline::u_m,
-    &CalibratedBaseline::v_m,                &CalibratedBaseline::sky_baseline_m,
-    &CalibratedBaseline::v2_true,            &CalibratedBaseline::v2_measured,
-    &CalibratedBaseline::v2_measured_stderr, &CalibratedBaseline::v2_calibrator,
-    &CalibratedBaseline::v2_calibrator_true, &CalibratedBaseline::v2_calibrated,
-    &CalibratedBaseline::v2_calibrated_stderr, &CalibratedBaseline::error,
-    &CalibratedBaseline::relative_error};
 const auto kCalibratedState = std::tuple{
-    reals(kCalibratedInts), reals(kCalibratedReals),
+    reals(kInts<CalibratedBaseline>), reals(kReals<CalibratedBaseline>),
     codec<CalibratedBaseline>([](const CalibratedBaseline& b) { return contribution_state(b.dominant); },
                               [](CalibratedBaseline& b, const py::handle& h) { b.dominant = contribution_from(h.cast<py::tuple>()); }),
     list(&CalibratedBaseline::contributions, contribution_state, contribution_from)};
@@ -429,34 +385,18 @@ CalibratedBaseline calibrated_from(const py::tuple& state) {
   return restored_exactly<CalibratedBaseline>(kCalibratedState, state, "CalibratedBaseline");
 }
 
-double DiameterFit::* const kFitReals[] = {&DiameterFit::diameter_mas, &DiameterFit::bias_mas, &DiameterFit::bias_percent,
-                                           &DiameterFit::rms_residual};
-const auto kFitState = std::tuple{as_is(&DiameterFit::fitted), reals(kFitReals)};
+const auto kFitState = std::tuple{as_is(&DiameterFit::fitted), reals(kReals<DiameterFit>)};
 py::tuple fit_state(const DiameterFit& f) { return save_state(f, kFitState); }
 DiameterFit fit_from(const py::handle& state) { return restored_exactly<DiameterFit>(kFitState, state.cast<py::tuple>(), "DiameterFit"); }
 
-int CalibratedTriangle::* const kTriangleInts[] = {
-    &CalibratedTriangle::position_i,  &CalibratedTriangle::position_j,  &CalibratedTriangle::position_k,
-    &CalibratedTriangle::telescope_i, &CalibratedTriangle::telescope_j, &CalibratedTriangle::telescope_k};
-double CalibratedTriangle::* const kCalibratedTriangleReals[] = {
-    &CalibratedTriangle::u1_m, &CalibratedTriangle::v1_m, &CalibratedTriangle::u2_m, &CalibratedTriangle::v2_m,
-    &CalibratedTriangle::longest_baseline_m, &CalibratedTriangle::t3_amplitude_true,
-    &CalibratedTriangle::closure_phase_true_deg, &CalibratedTriangle::t3_amplitude_measured,
-    &CalibratedTriangle::closure_phase_measured_deg, &CalibratedTriangle::closure_phase_calibrator_deg,
-    &CalibratedTriangle::t3_amplitude_calibrated, &CalibratedTriangle::closure_phase_calibrated_deg,
-    &CalibratedTriangle::t3_amplitude_calibrated_stderr, &CalibratedTriangle::closure_phase_calibrated_stderr_deg,
-    &CalibratedTriangle::closure_phase_error_deg, &CalibratedTriangle::t3_amplitude_relative_error};
-const auto kCalibratedTriangleState = std::tuple{reals(kTriangleInts), reals(kCalibratedTriangleReals)};
+const auto kCalibratedTriangleState = std::tuple{reals(kInts<CalibratedTriangle>), reals(kReals<CalibratedTriangle>)};
 py::tuple calibrated_triangle_state(const CalibratedTriangle& t) { return save_state(t, kCalibratedTriangleState); }
 CalibratedTriangle calibrated_triangle_from(const py::tuple& state) {
   return restored_exactly<CalibratedTriangle>(kCalibratedTriangleState, state, "CalibratedTriangle");
 }
 
-double Snapshot::* const kSnapshotReals[] = {&Snapshot::hour_angle_h, &Snapshot::wavelength_um, &Snapshot::elevation_deg,
-                                             &Snapshot::linearised_bias_mas, &Snapshot::worst_error,
-                                             &Snapshot::worst_closure_phase_error_deg};
 const auto kSnapshotState = std::tuple{
-    reals(kSnapshotReals), as_is(&Snapshot::condition), as_is(&Snapshot::worst_baseline),
+    reals(kReals<Snapshot>), as_is(&Snapshot::condition), as_is(&Snapshot::worst_baseline),
     list(&Snapshot::baselines, calibrated_state, calibrated_from),
     codec<Snapshot>([](const Snapshot& s) { return fit_state(s.fit); }, [](Snapshot& s, const py::handle& h) { s.fit = fit_from(h); }),
     as_is(&Snapshot::worst_triangle), list(&Snapshot::triangles, calibrated_triangle_state, calibrated_triangle_from)};

@@ -18,6 +18,8 @@ Checks (each failure is listed, exit 1 if any):
     python/pupilxt/__init__.pyi and the tables) declare every attribute the module binds on
     Condition, Sampling and Detector, with the type the schema gives it, and the source stub
     states none of the tables' plain fields itself (its "# fields: NAME" lines stand for them);
+    and the result classes bind python/attributes.json's attributes in its order with its
+    docstrings, the staged stub declares them with its types, the source stub none (5b);
  6. the Python functions' keyword defaults against the tables';
  7. the telescope-path table's keys in the Python functions' `paths` and the CLI's flags.
 """
@@ -223,6 +225,50 @@ for cls, table in ((pupilxt.Condition, "condition"), (pupilxt.Sampling, "samplin
         if key not in bound:
             failures.append(f"__init__.pyi: {cls.__name__}.{key} is declared but not bound")
 print(f"5. {attributes} bound attributes checked against the stubs")
+
+# 5b. The result classes' attributes, said once in python/attributes.json: the module binds exactly
+# the data file's attributes of each class, in its order and with its docstrings; the staged stub
+# declares each with the data file's type; the source stub states none of them itself.
+def declared_members(path):
+    stub = ast.parse(open(path).read())
+    out = {}
+    for c in stub.body:
+        if isinstance(c, ast.ClassDef):
+            members = {a.target.id: ast.unparse(a.annotation) for a in c.body if isinstance(a, ast.AnnAssign)}
+            members.update({f.name: ast.unparse(f.returns) for f in c.body if isinstance(f, ast.FunctionDef)
+                            and any(ast.unparse(d) == "property" for d in f.decorator_list)})
+            out[c.name] = members
+    return out
+
+
+def unquoted(annotation):
+    return ast.unparse(ast.parse(annotation.strip("\"'"), mode="eval"))
+
+
+staged_members = declared_members(os.path.join(os.path.dirname(pupilxt.__file__), "__init__.pyi"))
+source_members = declared_members(os.path.join(SOURCE, "python", "pupilxt", "__init__.pyi"))
+results = 0
+with open(os.path.join(SOURCE, "python", "attributes.json")) as f:
+    classes = json.load(f)["classes"]
+for name, entry in classes.items():
+    if "attributes" not in entry:
+        continue
+    listed = [a["name"] for a in entry["attributes"]]
+    bound = [k for k, v in vars(getattr(pupilxt, name)).items() if isinstance(v, property)]
+    if bound != listed:
+        failures.append(f"{name}: binds {bound}, python/attributes.json lists {listed}")
+    for a in entry["attributes"]:
+        results += 1
+        doc = getattr(vars(getattr(pupilxt, name)).get(a["name"]), "__doc__", None)
+        if doc != a["doc"]:
+            failures.append(f"{name}.{a['name']}: docstring {doc!r}, python/attributes.json says {a['doc']!r}")
+        declared_type = staged_members.get(name, {}).get(a["name"])
+        if declared_type is None or unquoted(declared_type) != unquoted(a["type"]):
+            failures.append(f"__init__.pyi: {name}.{a['name']}: {declared_type}, python/attributes.json says {a['type']}")
+        if a["name"] in source_members.get(name, {}):
+            failures.append(f"python/pupilxt/__init__.pyi: {name}.{a['name']} is stated by hand; python/attributes.json "
+                            "writes it")
+print(f"5b. {results} result attributes checked against python/attributes.json, the module and the stubs")
 
 # 6. The Python functions' keyword defaults against the tables' defaults (one statement of each).
 def table_defaults(name):
