@@ -19,8 +19,10 @@
 # build is then a no-op).
 # Every sanitizer aborts at its first report (abort_on_error, halt_on_error), so a report is a
 # non-zero exit and fails this script (a CLI test sees the child's abort as a wrong exit status).
-# Wall times of the build and each step are printed. On this 2-core machine, shared with other
-# builds (gcc, before the tree was shared with the harnesses): build 1865 s, tests 136 s, soak 5 s.
+# Wall times of the build and each step are printed. The tree is compiled at -O1 with line tables
+# only (CMakeLists.txt, PUPILXT_SANITIZE): on this 2-core machine, alone, the build took 440 s
+# (2026-12-21; about 30 % less per file than -O3 -g), and in the CI rehearsal the tests 333 s (275 s
+# at -O3) and the soak 2 s.
 set -euo pipefail
 if [[ $# -lt 1 ]]; then
   echo "usage: tools/sanitize.sh BUILD [--no-soak | --build-only]" >&2
