@@ -927,6 +927,17 @@ def band_error(layout, conditions=None, sampling=None, *, detector=None, physica
         reporter, handle)), comm)
 
 
+# The observation's keywords of the calls that take an evaluation's or a band's point-source
+# breakdown onto a resolved object (calibrate, object_band_error): one text.
+_OBSERVATION_DOC = """array : str, path-like or dict
+        As in :func:`assign` (station positions in metres).
+    target : str, path-like or dict
+        As in :func:`assign` (diameters and separations in mas, declinations in degrees, hour angles
+        in hours, wavelengths in micrometres).
+    telescopes : list of str or str, optional
+        As in :func:`assign`: station names, telescope k on pupil position k."""
+
+
 def object_band_error(band, array, target, *, telescopes=None):
     """The band on a resolved object, as ``pupilxt evaluate --magnitude M --channels --array --target``.
 
@@ -935,18 +946,14 @@ def object_band_error(band, array, target, *, telescopes=None):
     through that channel's point-source breakdown to its measured V^2; the bias is measured minus
     own x ``|V|^2`` (the point source's when ``|V| = 1``) and the noise the channel's detector's at
     the measured V^2 (docs/detector.md, "The band on a resolved object"). The channels' deltas are
-    the band's physical ones, not per-telescope paths.
+    the band's physical ones, not per-telescope paths. The target's own wavelengths are replaced by
+    the band's channels.
 
     Parameters
     ----------
     band : BandError
         The result of :func:`band_error` for the layout.
-    array : str, path-like or dict
-        As in :func:`assign` (station positions in metres).
-    target : str, path-like or dict
-        As in :func:`assign`; its wavelengths are replaced by the band's channels.
-    telescopes : list of str or str, optional
-        As in :func:`assign`: station names, telescope k on pupil position k.
+    {observation}
 
     Returns
     -------
@@ -977,6 +984,9 @@ def object_band_error(band, array, target, *, telescopes=None):
     if not isinstance(band, BandError):
         raise TypeError(f"band: expected a BandError, got {type(band).__name__}")
     return _pupilxt._object_band_error(band, _observation(array, target, telescopes, None))
+
+
+object_band_error.__doc__ = object_band_error.__doc__.replace("{observation}", _OBSERVATION_DOC)
 
 
 def _observation(array, target, telescopes, calibrator, paths=None):
@@ -1129,13 +1139,7 @@ def calibrate(evaluation, array, target, *, telescopes=None, calibrator=None, pa
     ----------
     evaluation : LayoutEvaluation
         The result of :func:`evaluate` for the layout.
-    array : str, path-like or dict
-        As in :func:`assign` (station positions in metres).
-    target : str, path-like or dict
-        As in :func:`assign` (diameters and separations in mas, declinations in degrees, hour angles
-        in hours, wavelengths in micrometres).
-    telescopes : list of str or str, optional
-        As in :func:`assign`: station names, telescope k on pupil position k.
+    {observation}
     calibrator : str, path-like or dict, optional
         As in :func:`assign`: default a point source.
     {paths}
@@ -1199,7 +1203,7 @@ _TRIANGLE_COLUMNS = ("closure_phase_calibrated_deg", "closure_phase_calibrated_s
                      "t3_amplitude_true", "t3_amplitude_relative_error", "longest_baseline_m")
 
 
-calibrate.__doc__ = calibrate.__doc__.replace("{paths}", _PATHS_DOC)
+calibrate.__doc__ = calibrate.__doc__.replace("{paths}", _PATHS_DOC).replace("{observation}", _OBSERVATION_DOC)
 
 
 def _closure_arrays(detail):
