@@ -75,7 +75,7 @@ struct Codec {
   Load load_from;
   py::object save(const T& v) const {
     auto out = save_as(v);
-    if constexpr (std::is_base_of_v<py::handle, decltype(out)>) return std::move(out);
+    if constexpr (std::is_base_of_v<py::handle, decltype(out)>) return out;  // moved (C++20 implicit move)
     else return py::cast(std::move(out));
   }
   void load(T& v, const py::handle& h) const { load_from(v, h); }
@@ -310,7 +310,7 @@ const auto kCheckState = std::tuple_cat(
 py::tuple check_state(const CheckResult& r) { return save_state(r, kCheckState); }
 CheckResult check_from(const py::tuple& s) {  // a CheckResult has no default (a Layout has none)
   if (s.size() != std::tuple_size_v<decltype(kCheckState)>) throw py::value_error("pickle: damaged CheckResult state");
-  CheckResult r{{}, s[1].cast<Layout>()};
+  CheckResult r{{}, s[1].cast<Layout>(), {}, {}, {}, {}};  // every field then read from the state
   load_state(r, kCheckState, s);
   return r;
 }
