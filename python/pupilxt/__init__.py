@@ -989,18 +989,31 @@ def object_band_error(band, array, target, *, telescopes=None):
 object_band_error.__doc__ = object_band_error.__doc__.replace("{observation}", _OBSERVATION_DOC)
 
 
+def _named_or_dict(value, field):
+    # An array, target or calibrator: a catalogue name, a file's path or a dict of its keys.
+    if isinstance(value, dict):
+        return value
+    try:
+        return _os.fspath(value)
+    except TypeError:
+        raise TypeError(f"{field}: expected a name, a path or a dict, got {type(value).__name__}") from None
+
+
 def _observation(array, target, telescopes, calibrator, paths=None):
     # What the binding reads (python/src/assign.cpp), named in its errors by the keywords (the keys);
     # `paths` (a dict of the telescope-path table's keys) is read there by the table.
     if isinstance(telescopes, str):
         telescopes = telescopes.split(",")
+    elif telescopes is not None and (isinstance(telescopes, (bytes, dict)) or not hasattr(telescopes, "__iter__")
+                                     or getattr(telescopes, "ndim", 1) == 0):
+        raise TypeError("telescopes: expected station names (a list, or one text with commas), got "
+                        + type(telescopes).__name__)
     if paths is not None and not isinstance(paths, dict):
         raise TypeError("paths: expected a dict of telescope-path options, got " + type(paths).__name__)
-    return {"array": array if isinstance(array, dict) else _os.fspath(array),
+    return {"array": _named_or_dict(array, "array"),
             "telescopes": [] if telescopes is None else list(telescopes),
-            "target": target if isinstance(target, dict) else _os.fspath(target),
-            "calibrator": None if calibrator is None else (
-                calibrator if isinstance(calibrator, dict) else _os.fspath(calibrator)),
+            "target": _named_or_dict(target, "target"),
+            "calibrator": None if calibrator is None else _named_or_dict(calibrator, "calibrator"),
             "paths": paths}
 
 

@@ -77,7 +77,7 @@ py::list names_of(const Array& array, const std::vector<int>& stations) {
 
 AssignOptions observation_of(const py::object& observation) {
   const nlohmann::json o = py::isinstance<py::str>(observation) ? nlohmann::json::parse(observation.cast<std::string>())
-                                                                : from_python(observation, "observation");
+                                                                : from_python(observation, "");  // its keys are the keywords
   AssignOptions options;
   const nlohmann::json& array = o.at("array");
   if (!array.is_object() && !array.is_string()) throw py::type_error("array: expected a name, a file or a dict, got " + array.dump());

@@ -142,7 +142,7 @@ nlohmann::json from_python(const py::handle& given, const std::string& field) {
     for (const auto& [key, value] : py::reinterpret_borrow<py::dict>(object)) {
       if (!PyUnicode_Check(key.ptr())) throw py::type_error(field + ": keys must be strings, got " + type_name(key));
       const std::string name = key.cast<std::string>();
-      out[name] = from_python(value, field + "." + name);
+      out[name] = from_python(value, field.empty() ? name : field + "." + name);  // "": a bag of keywords
     }
     return out;
   }

@@ -153,6 +153,10 @@ def test_the_band_on_an_object_equals_the_cli_json(tmp_path):
         pupilxt.object_band_error(band, "chara", "ud:0.6", telescopes="S1,E1,XX")
     with pytest.raises(TypeError, match="band"):
         pupilxt.object_band_error(band.channels[0], "chara", "ud:0.6")
+    for keyword in ("array", "target", "telescopes"):              # a number where a name goes names the keyword
+        arguments = {"array": "chara", "target": "ud:0.6", "telescopes": "S1,E1,W1", keyword: np.float64(3)}
+        with pytest.raises(TypeError, match=f"^{keyword}: "):
+            pupilxt.object_band_error(band, **arguments)
 
 
 def test_rank_with_the_detector_equals_the_cli_json(tmp_path):
