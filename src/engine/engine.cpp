@@ -57,7 +57,7 @@ combination::CombinerConfig combiner_config(const EngineConfig& c) {
 
 Engine::Engine(const EngineConfig& config) : config_(config) {
   const int d = config_.pupil_px;
-  pupil_half_ = disc_half(d / 2.0);
+  pupil_half_ = config_.pupil.half;
   pupil_side_ = 2 * pupil_half_ + 1;
   field_half_ = config_.field_half;
   field_side_ = 2 * field_half_ + 1;
@@ -105,7 +105,7 @@ std::size_t Engine::shared_bytes(const EngineConfig& c) {
 }
 
 std::size_t Engine::workspace_bytes(const EngineConfig& c) {
-  const std::size_t side = 2 * static_cast<std::size_t>(disc_half(c.pupil_px / 2.0)) + 1;
+  const std::size_t side = 2 * static_cast<std::size_t>(c.pupil.half) + 1;
   const std::size_t fside = 2 * static_cast<std::size_t>(c.field_half) + 1;
   const std::size_t beams = c.beams.size();
   const std::size_t screen = static_cast<std::size_t>(fft::fast_square_side(2L * static_cast<long>(side)));

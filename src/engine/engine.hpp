@@ -43,6 +43,7 @@ struct EngineConfig {
   // x outer, y inner) and the beam's amplitude on each (1 for a top-hat beam, the fibre's Gaussian
   // profile for a fibre-fed one). The lowering's pupil_samples is the one place it is drawn.
   struct Pupil {
+    int half = 0;                   // the pupil window's half width, px: the window is (2 half + 1)^2
     std::vector<int> x_px, y_px;
     std::vector<float> amplitude;
   } pupil;

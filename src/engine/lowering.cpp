@@ -28,7 +28,7 @@ std::vector<atmosphere::ZernikeFilter::Mode> removed_modes(const Condition& c) {
 // with w the 1/e^2 intensity radius.
 EngineConfig::Pupil pupil_samples(const Condition& c, int d) {
   EngineConfig::Pupil pupil;
-  const int half = disc_half(d / 2.0);
+  const int half = pupil.half = disc_half(d / 2.0);
   const double w = c.mode == BeamModel::gaussian ? c.gaussian_diameter * d / 2.0 : 0.0;
   for (int x = -half; x <= half; ++x)
     for (int y = -half; y <= half; ++y)
@@ -75,7 +75,7 @@ long propagation_grid_bound(const EngineConfig& c) {
   if (c.stop) {
     bound = propagation::no_wrap_grid(lz_max, c.beta, c.pupil_px);
   } else {
-    const int n = 2 * disc_half(c.pupil_px / 2.0) + 1;
+    const int n = 2 * c.pupil.half + 1;
     bound = (lz_max - lz_min) / 2.0 + 2.0 * c.frequencies + 2.0 * n;
   }
   return static_cast<long>(std::ceil(bound));
@@ -134,7 +134,7 @@ EngineConfig engine_config(const std::vector<int>& positions_px, const Condition
   e.frequencies_given = r.frequencies;
   e.pinhole_radius_given = c.pinhole ? c.pinhole_radius : 0;
   e.pinhole_half_px = c.pinhole ? combination::Combiner::pinhole_half_of(e.pinhole_radius_px) : 0;
-  e.field_half = e.stop ? disc_half(c.beta * d / 2.0) : disc_half(d / 2.0);
+  e.field_half = e.stop ? disc_half(c.beta * d / 2.0) : e.pupil.half;
   e.stop_support_lags = e.stop ? stop_support_lags(c, d) : 0;
   e.threads_given = s.threads;
   e.threads_used = s.thread_count();
