@@ -407,6 +407,11 @@ def shared_machine(binary, env):
     shared = tempfile.mkdtemp(prefix="pupilxt-shared-", dir="/tmp")
     try:
         os.chmod(shared, 0o1777)
+        # nobody runs a copy in the shared folder: the checkout may sit where nobody cannot reach it
+        # (a mktemp -d folder is 0700), which is not what these cases test.
+        nobody_binary = os.path.join(shared, "pupilxt")
+        shutil.copy2(binary, nobody_binary)
+        os.chmod(nobody_binary, 0o755)
         victim = os.path.join(shared, "victim")
         with open(victim, "w") as f:
             f.write("precious")
@@ -417,7 +422,8 @@ def shared_machine(binary, env):
             out = "o-%s.json" % (user or "self")
             # exec keeps the shell's pid, so $$ is pupilxt's pid.
             plant = 'for n in 0 1 2 3; do ln -s victim %s.tmp.$$.$n; done; exec "$0" "$@"' % out
-            done = subprocess.run(as_user(user, ["sh", "-c", plant, binary, "simulate", "--json", out] + small),
+            program = nobody_binary if user else binary
+            done = subprocess.run(as_user(user, ["sh", "-c", plant, program, "simulate", "--json", out] + small),
                                   cwd=shared, env=env, capture_output=True, text=True, timeout=120)
             with open(victim) as f:
                 kept = f.read() == "precious"
@@ -431,7 +437,7 @@ def shared_machine(binary, env):
             # A link to /dev/null for this user; /dev/null itself only for nobody, who could not
             # replace it even if the check regressed.
             device = "/dev/null" if user else os.path.join(shared, "to-null")
-            done = subprocess.run(as_user(user, [binary, "simulate", "--json", device] + small), cwd=shared, env=env,
+            done = subprocess.run(as_user(user, [program, "simulate", "--json", device] + small), cwd=shared, env=env,
                                   capture_output=True, text=True, timeout=120)
             lines = done.stderr.strip().splitlines()
             if done.returncode != 2 or len(lines) != 1 or "--json" not in lines[0] or not stat.S_ISCHR(os.stat("/dev/null").st_mode):
