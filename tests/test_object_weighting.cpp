@@ -186,8 +186,12 @@ TEST_CASE("object: all weights 1 is the point source; all weights 0 leaves only 
   check_same(evaluate_layout(layout, {classical(true)}, o), evaluate_layout(layout, {classical(true)}, o, ones), 1e-12);
 }
 
-TEST_CASE("object: a resolved object's direct V^2 is the point-source breakdown weighted by |V|^2") {
-  // 0,3,9,11,16 in the MROI worst case at 24 px: the disc object (V^2 0.97 .. 0.05, no null).
+namespace {
+
+// 0,3,9,11,16 in the MROI worst case at 24 px: the disc object (V^2 0.97 .. 0.05, no null). One test
+// case per pinhole setting, so that the sanitizer run's shards can take them apart (the longest
+// cases there).
+void check_object_is_weighted_breakdown(bool pinhole) {
   const Layout layout = layout_of("0,3,9,11,16");
   const int n = layout.beam_count();
   const std::vector<cdouble> v = disc_object(layout);
@@ -196,24 +200,31 @@ TEST_CASE("object: a resolved object's direct V^2 is the point-source breakdown 
   o.bins = 8;
   EvaluateControl control;
   control.curves = false;
-  for (bool pinhole : {false, true}) {
-    CAPTURE(pinhole);
-    const auto point = evaluate_layout(layout, {worst_case(pinhole)}, o, control);
-    EvaluateControl weighted = control;
-    weighted.object_visibility = v;
-    const auto object = evaluate_layout(layout, {worst_case(pinhole)}, o, weighted);
-    REQUIRE(object.baselines.size() == point.baselines.size());
-    for (std::size_t b = 0; b < point.baselines.size(); ++b) {
-      const auto& x = object.baselines[b];
-      CAPTURE(x.spatial_frequency);
-      const double model = model_of(point, v, n)[b];
-      // The piston average is the same algebra: each term weighted once.
-      CHECK(relative(x.v2_measured, model, 0) < 1e-9);
-      // The literal simulation: 3 combined standard errors or 10 %.
-      const double se = std::hypot(x.v2_measured_direct_stderr, x.v2_measured_stderr);
-      CHECK(std::abs(x.v2_measured_direct - model) <= std::max(3 * se, 0.1 * model));
-    }
+  const auto point = evaluate_layout(layout, {worst_case(pinhole)}, o, control);
+  EvaluateControl weighted = control;
+  weighted.object_visibility = v;
+  const auto object = evaluate_layout(layout, {worst_case(pinhole)}, o, weighted);
+  REQUIRE(object.baselines.size() == point.baselines.size());
+  for (std::size_t b = 0; b < point.baselines.size(); ++b) {
+    const auto& x = object.baselines[b];
+    CAPTURE(x.spatial_frequency);
+    const double model = model_of(point, v, n)[b];
+    // The piston average is the same algebra: each term weighted once.
+    CHECK(relative(x.v2_measured, model, 0) < 1e-9);
+    // The literal simulation: 3 combined standard errors or 10 %.
+    const double se = std::hypot(x.v2_measured_direct_stderr, x.v2_measured_stderr);
+    CHECK(std::abs(x.v2_measured_direct - model) <= std::max(3 * se, 0.1 * model));
   }
+}
+
+}  // namespace
+
+TEST_CASE("object: a resolved object's direct V^2 is the point-source breakdown weighted by |V|^2 (no pinhole)") {
+  check_object_is_weighted_breakdown(false);
+}
+
+TEST_CASE("object: a resolved object's direct V^2 is the point-source breakdown weighted by |V|^2 (pinhole)") {
+  check_object_is_weighted_breakdown(true);
 }
 
 TEST_CASE("object: object_visibility of the wrong size is an InputError naming it") {

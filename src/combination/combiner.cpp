@@ -69,7 +69,8 @@ struct Combiner::Workspace {
   std::vector<fft::aligned_vector<cfloat>> e;
   std::vector<double> lsf, re, im;
   std::vector<cdouble> term_lsf;                    // one term's LSF, per u
-  std::vector<cdouble> pixel_values;                // weighted image: every beam's value at one pixel
+  std::vector<cfloat> row_values;                   // every beam's phased values on one pixel row, [b][v]
+  std::vector<cdouble> pair_lsf;                    // image_terms: every pair's LSF, [pair][u]
 };
 
 Combiner::Combiner(const CombinerConfig& config)
@@ -209,12 +210,13 @@ std::size_t Combiner::workspace_bytes(const CombinerConfig& c) {
     return bytes;
   }
   // make_workspace(): the two chirp-z batches' padded rows and spectra, the transposed rows, every
-  // beam's image on the pinhole square, the LSF and its transforms.
+  // beam's image on the pinhole square, the LSF and its transforms, one row of every beam's phased
+  // values and every pair's LSF (image_terms).
   const int ni = static_cast<int>(n), nu = 2 * pinhole_half_of(c.pinhole_radius_px) + 1;
   const std::size_t u = static_cast<std::size_t>(nu);
   bytes += sizeof(cfloat) * (propagation::ToeplitzBatch::workspace_size_for(ni, nu, ni) +
                              propagation::ToeplitzBatch::workspace_size_for(ni, nu, nu) + u * n + beams * u * u);
-  return bytes + 8 * u + 16 * k + 16 * u + 16 * beams;
+  return bytes + 8 * u + 16 * k + 16 * u + 8 * beams * u + 16 * beams * (beams - 1) / 2 * u;
 }
 
 std::size_t Combiner::shared_bytes(const CombinerConfig& c) {
@@ -259,7 +261,8 @@ Combiner::WorkspacePtr Combiner::make_workspace() const {
     w->re.assign(k_count, 0.0);
     w->im.assign(k_count, 0.0);
     w->term_lsf.assign(nu, cdouble(0, 0));
-    w->pixel_values.assign(beams_, cdouble(0, 0));
+    w->row_values.assign(static_cast<std::size_t>(beams_) * nu, cfloat(0, 0));
+    w->pair_lsf.assign(static_cast<std::size_t>(beams_) * (beams_ - 1) / 2 * nu, cdouble(0, 0));
   }
   return w;
 }
@@ -462,8 +465,11 @@ void Combiner::image(const std::vector<const cfloat*>&, Workspace& work, double*
     for (int k = 0; k < k_count; ++k) slice[k] = cdouble(work.re[k], work.im[k]);
 }
 
-cdouble Combiner::beam_value(const Workspace& work, int b, int i, int v) const {
-  return cdouble(pin_plane_->value(work.e[b].data(), b, i, v));
+void Combiner::phase_row(Workspace& work, int i) const {
+  const int nu = 2 * pin_half_ + 1;
+  for (int b = 0; b < beams_; ++b)
+    for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv)
+      work.row_values[static_cast<std::size_t>(b) * nu + vv + pin_half_] = pin_plane_->value(work.e[b].data(), b, i, vv + pin_half_);
 }
 
 void Combiner::weighted_lsf(Workspace& work) const {
@@ -471,20 +477,18 @@ void Combiner::weighted_lsf(Workspace& work) const {
   // double from the same products as image_terms (pair (i < j): e_i conj(e_j) is the baseline term),
   // so the slice is sum_t w_t X_t to rounding.
   const int nu = 2 * pin_half_ + 1;
-  std::vector<cdouble>& values = work.pixel_values;
+  const auto value = [&](int b, int v) { return cdouble(work.row_values[static_cast<std::size_t>(b) * nu + v]); };
   for (int i = 0; i < nu; ++i) {
+    phase_row(work, i);
     double sum = 0;
     for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv) {
       const int v = vv + pin_half_;
       double own = 0;
-      for (int b = 0; b < beams_; ++b) {
-        own += std::norm(work.e[b][static_cast<std::size_t>(i) * nu + v]);
-        values[b] = beam_value(work, b, i, v);
-      }
+      for (int b = 0; b < beams_; ++b) own += std::norm(work.e[b][static_cast<std::size_t>(i) * nu + v]);
       double fringes = 0;
       for (int bi = 0; bi < beams_; ++bi)
         for (int bj = bi + 1; bj < beams_; ++bj)
-          fringes += (config_.pair_weights[pair_index(bi, bj, beams_)] * values[bi] * std::conj(values[bj])).real();
+          fringes += (config_.pair_weights[pair_index(bi, bj, beams_)] * value(bi, v) * std::conj(value(bj, v))).real();
       sum += own + 2 * fringes;
     }
     work.lsf[i] = sum;
@@ -504,17 +508,23 @@ void Combiner::image_terms(Workspace& work, cdouble* terms) const {
     lsf_transform(work.term_lsf.data(), terms + b * q_count, nullptr);
   }
   // Pair (i < j): LSF = sum E_i conj(E_j), centred at +(x_j - x_i); its conjugate gives the mirror.
-  for (int bi = 0; bi < beams_; ++bi)
-    for (int bj = bi + 1; bj < beams_; ++bj) {
-      for (int i = 0; i < nu; ++i) {
+  // Row by row: every beam's phased values along row i once, then each pair's sum over them (each
+  // pair phasing both of its beams at every pixel was most of a pinhole evaluation's time).
+  for (int i = 0; i < nu; ++i) {
+    phase_row(work, i);
+    for (int bi = 0; bi < beams_; ++bi)
+      for (int bj = bi + 1; bj < beams_; ++bj) {
+        const cfloat* ei = work.row_values.data() + static_cast<std::size_t>(bi) * nu + pin_half_;
+        const cfloat* ej = work.row_values.data() + static_cast<std::size_t>(bj) * nu + pin_half_;
         cdouble sum(0, 0);
-        for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv)
-          sum += beam_value(work, bi, i, vv + pin_half_) * std::conj(beam_value(work, bj, i, vv + pin_half_));
-        work.term_lsf[i] = sum;
+        for (int vv = -pin_rows_[i]; vv <= pin_rows_[i]; ++vv) sum += cdouble(ei[vv]) * std::conj(cdouble(ej[vv]));
+        work.pair_lsf[static_cast<std::size_t>(pair_index(bi, bj, beams_)) * nu + i] = sum;
       }
-      cdouble* plus = terms + static_cast<std::size_t>(beams_ + 2 * pair_index(bi, bj, beams_)) * q_count;
-      lsf_transform(work.term_lsf.data(), plus, plus + q_count);
-    }
+  }
+  for (int p = 0; p < beams_ * (beams_ - 1) / 2; ++p) {
+    cdouble* plus = terms + static_cast<std::size_t>(beams_ + 2 * p) * q_count;
+    lsf_transform(work.pair_lsf.data() + static_cast<std::size_t>(p) * nu, plus, plus + q_count);
+  }
 }
 
 void Combiner::lsf_transform(const cdouble* lsf, cdouble* plus, cdouble* minus) const {

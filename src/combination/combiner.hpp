@@ -120,8 +120,9 @@ class Combiner {
   void image_terms(Workspace& work, fft::cdouble* terms) const;
   // The pinhole's LSF of a resolved object (pair_weights), into work.lsf.
   void weighted_lsf(Workspace& work) const;
-  // Beam b's image value at pinhole pixel (i, v), its position and propagation phases applied.
-  fft::cdouble beam_value(const Workspace& work, int b, int i, int v) const;
+  // Every beam's image values along pinhole pixel row i, their position and propagation phases
+  // applied, into work.row_values.
+  void phase_row(Workspace& work, int i) const;
   // The transform onto the image pixels u, v = step (i - half), and every beam carried by it.
   std::unique_ptr<ImagePlane> image_plane(int half, int step) const;
   void beam_images(const std::vector<const fft::cfloat*>& fields, Workspace& work) const;
