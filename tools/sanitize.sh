@@ -8,8 +8,8 @@
 # MPI): one tree serves the sanitizer run and the libFuzzer harnesses (tools/fuzz.sh BUILD S), so CI
 # compiles the instrumented library once. It builds pupilxt, pupilxt_tests, soak_evaluate and the
 # harnesses (-j2), then runs
-#   1. the unit and CLI doctest suite, less the long validations ('*[long]*'), in two shards run
-#      side by side; the CLI tests run this tree's pupilxt (PUPILXT_BINARY), so the sanitizers
+#   1. the unit and CLI doctest suite, less the long validations ('*[long]*'), in chunks of 6 cases
+#      run two at a time; the CLI tests run this tree's pupilxt (PUPILXT_BINARY), so the sanitizers
 #      watch every command they start;
 #   2. soak_evaluate --runs 100 --warmup 10 (LeakSanitizer over 100 evaluations in one process;
 #      the resident-memory limit is not applied here: ASan's quarantine of freed memory grows it
@@ -54,21 +54,39 @@ built=$(date +%s)
 echo "sanitize: build ${targets[*]}: $((built - start)) s"
 [[ $build_only == 1 ]] && exit 0
 
-# Two shards of the test cases side by side (by file order; most cases run one thread, so two
-# cores finish them in about half the time); each shard's output is printed when it ends, and a
-# report in either fails the step.
+# The test cases in chunks of a few, two chunks running at a time (PUPILXT_SANITIZE_JOBS), the next
+# chunk starting whenever one ends: the cases' times range from milliseconds to a minute, so two
+# fixed halves finished far apart (125 s and 319 s, 2026-12-21). A failed chunk's output is printed
+# whole at the end (in order), and a report in any fails the step.
 filter=(--test-case-exclude='*[long]*' --order-by=file)
 cases=$("$build/pupilxt_tests" "${filter[@]}" --count | sed -n 's/.*unskipped test cases passing the current filters: \([0-9]*\).*/\1/p')
-half=$(( (cases + 1) / 2 ))
-# Each shard has its own TMPDIR: the tests' scratch names are fixed within one suite.
+chunk=${PUPILXT_SANITIZE_CHUNK:-6}
+jobs=${PUPILXT_SANITIZE_JOBS:-2}
 logs=$(mktemp -d "${TMPDIR:-/tmp}/pupilxt-sanitize.XXXXXX")
-mkdir "$logs/tmp1" "$logs/tmp2"
-TMPDIR=$logs/tmp1 "$build/pupilxt_tests" "${filter[@]}" --first=1 --last="$half" >"$logs/1" 2>&1 & first=$!
-TMPDIR=$logs/tmp2 "$build/pupilxt_tests" "${filter[@]}" --first=$((half + 1)) --last="$cases" >"$logs/2" 2>&1 & second=$!
+run_chunk() {  # cases $1 .. $2, in their own TMPDIR: the tests' scratch names are fixed within one suite
+  mkdir "$logs/tmp$1"
+  local rc=0
+  TMPDIR=$logs/tmp$1 "$build/pupilxt_tests" "${filter[@]}" --first="$1" --last="$2" >"$logs/log$1" 2>&1 || rc=$?
+  echo "$rc" >"$logs/rc$1"
+}
+running=0
+for ((first = 1; first <= cases; first += chunk)); do
+  run_chunk "$first" $((first + chunk - 1 < cases ? first + chunk - 1 : cases)) &
+  running=$((running + 1))
+  if ((running >= jobs)); then wait -n; running=$((running - 1)); fi
+done
+wait
 status=0
-wait "$first" || status=1
-wait "$second" || status=1
-cat "$logs/1" "$logs/2"
+passed=0
+for ((first = 1; first <= cases; first += chunk)); do
+  if [[ $(cat "$logs/rc$first" 2>/dev/null) == 0 ]]; then
+    passed=$((passed + $(sed -n 's/^\[doctest\] test cases: *\([0-9]*\).*/\1/p' "$logs/log$first")))
+  else
+    cat "$logs/log$first"
+    status=1
+  fi
+done
+echo "sanitize: $passed of $cases test cases passed in chunks of $chunk"
 rm -rf "$logs"
 [[ $status == 0 ]] || { echo "sanitize: the unit and CLI tests failed" >&2; exit 1; }
 tested=$(date +%s)
