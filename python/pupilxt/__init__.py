@@ -125,6 +125,14 @@ def _integer(value, field):
     return int(text)
 
 
+def _flag(value, field):
+    # A bool from a bool or a numpy bool; TypeError otherwise: a Quantity's truth value is
+    # ambiguous (astropy warns) and a string's is always True, so neither is a yes or a no.
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        return bool(value)
+    raise TypeError(f"{field}: expected True or False, got {type(value).__name__} {value!r}")
+
+
 def _real(value, field):
     # A float from any real number type (numpy, dimensionless Quantity); TypeError otherwise.
     value = _pupilxt._plain(value, field)
@@ -650,8 +658,8 @@ def evaluate(layout, conditions=None, sampling=None, *, curves=True, progress=Fa
     name = getattr(layout_value, "name", "") or ""
     handle = _processes(comm)
     return _on_root(_run_with_progress(progress, lambda reporter: _pupilxt._evaluate(
-        layout_value, conditions, sampling, bool(curves), name,
-        "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle, bool(closure_terms),
+        layout_value, conditions, sampling, _flag(curves, "curves"), name,
+        "" if checkpoint is None else _os.fspath(checkpoint), reporter, handle, _flag(closure_terms, "closure_terms"),
         _detector(pixel_detector, "pixel_detector"))), comm)
 
 
@@ -766,7 +774,7 @@ def rank(beams=5, *, grid=1, min_spacing=None, min_baseline=None, gap=None, max_
     >>> result.ranking[0].evaluation.layout  # doctest: +SKIP
     """
     names, layouts = [], []
-    for item in candidates or []:
+    for item in [] if candidates is None else candidates:
         value = _as_layout(item)
         layouts.append(value)
         names.append(getattr(value, "name", "") or "")
@@ -1200,6 +1208,7 @@ def calibrate(evaluation, array, target, *, telescopes=None, calibrator=None, pa
     >>> frame = pupilxt.calibrate(evaluation, "chara", "ud:2", as_frame=True)  # doctest: +SKIP
     >>> frame.groupby("hour_angle_h")["error"].max()  # doctest: +SKIP
     """
+    as_frame = _flag(as_frame, "as_frame")
     observation = _observation(array, target, telescopes, calibrator, paths)
     document = _run_with_progress(progress, lambda reporter: _pupilxt._calibrate(evaluation, observation, reporter))
     if as_frame:

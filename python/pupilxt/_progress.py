@@ -44,8 +44,6 @@ class _LineReporter:
 def progress_reporter(progress):
     """None for progress=False; a callable (what, done, total) with .close() otherwise. A
     callable given as `progress` is used as it is (it gets no close)."""
-    if not progress:
-        return None
     if callable(progress):
         class _Callable:
             def __call__(self, what, done, total):
@@ -54,6 +52,11 @@ def progress_reporter(progress):
             def close(self):
                 pass
         return _Callable()
+    # True or False (numpy's bools too); anything else is a TypeError, not a truth value.
+    if not (isinstance(progress, bool) or type(progress).__name__ == "bool_"):
+        raise TypeError(f"progress: expected True, False or a callable, got {type(progress).__name__} {progress!r}")
+    if not progress:
+        return None
     try:
         from tqdm.auto import tqdm
     except ImportError:

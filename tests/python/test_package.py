@@ -10,6 +10,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 
 import numpy as np
 import pytest
@@ -407,6 +408,28 @@ def test_wrong_types_raise_type_error():
         pupilxt.assign("chara-mirc-x", "chara", "ud:2", telescopes=["S1", 2])
     with pytest.raises(TypeError):
         pupilxt.assign("chara-mirc-x", "chara", 2.0)
+
+
+def test_flags_are_bools():
+    # A flag is True or False (numpy's bools too); a string, an int or a Quantity is a TypeError
+    # naming the keyword, never a truth value (astropy warns that a Quantity's is ambiguous).
+    small = small_sampling(16)
+    for keyword, value in (("curves", "no"), ("closure_terms", 1), ("progress", "yes")):
+        with pytest.raises(TypeError, match="^%s: expected True" % keyword):
+            pupilxt.evaluate("0,2,6", sampling=small, **{keyword: value})
+    with pytest.raises(TypeError, match="^progress: "):
+        pupilxt.simulate(sampling=small, progress=[1])
+    try:
+        import astropy.units as u
+    except ImportError:
+        u = None
+    if u is not None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with pytest.raises(TypeError, match="^curves: "):
+                pupilxt.evaluate("0,2,6", sampling=small, curves=1 * u.m)
+    result = pupilxt.evaluate("0,2,6", sampling=small, curves=np.bool_(False), progress=np.bool_(False))
+    assert all(len(curve["v2"]) == 0 for curve in result.curves)
 
 
 def test_help_states_units():
