@@ -290,6 +290,12 @@ pupilxt_precompile(pupilxt_tests <doctest/doctest.h> <nlohmann/json.hpp> <cmath>
 # main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest's header: it must see it first.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_dependencies(pupilxt_tests pupilxt_data)
+# The test files at -O1 (after the build type's -O3, so it wins): they are checks around library
+# calls, and the library, where the work is, keeps its -O3. Measured on this 2-core machine (GCC 12,
+# no precompiled headers): their compile 539 -> 273 CPU-s, the unit run 40 -> 64 s, a net ~100 s of
+# CI's wall time (issue #21). No published number comes from this binary (the golden numbers are the
+# command line's), and without -ffast-math the optimisation level does not change a result.
+target_compile_options(pupilxt_tests PRIVATE -O1)
 target_compile_definitions(pupilxt_tests PRIVATE
   PUPILXT_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   PUPILXT_BINARY="$<TARGET_FILE:pupilxt>"
