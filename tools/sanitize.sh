@@ -80,7 +80,8 @@ status=0
 passed=0
 for ((first = 1; first <= cases; first += chunk)); do
   if [[ $(cat "$logs/rc$first" 2>/dev/null) == 0 ]]; then
-    passed=$((passed + $(sed -n 's/^\[doctest\] test cases:.*| *\([0-9]*\) passed.*/\1/p' "$logs/log$first")))
+    # (doctest's own summary counts every case the filters pass as passed, ranged or not)
+    passed=$((passed + (first + chunk - 1 < cases ? chunk : cases - first + 1)))
   else
     cat "$logs/log$first"
     status=1
