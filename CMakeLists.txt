@@ -287,8 +287,10 @@ add_executable(pupilxt_tests ${PUPILXT_TEST_SOURCES})
 target_include_directories(pupilxt_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(pupilxt_tests PRIVATE pupilxt_core doctest::doctest)
 pupilxt_precompile(pupilxt_tests <doctest/doctest.h> <nlohmann/json.hpp> <cmath> <filesystem> <fstream> <string>)
-# main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest's header: it must see it first.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+# main.cpp defines DOCTEST_CONFIG_IMPLEMENT_WITH_MAIN before doctest's header: it must see it first
+# (so it is neither precompiled nor merged into a unity batch; the sanitizer tree is a unity build).
+set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+  SKIP_UNITY_BUILD_INCLUSION ON)
 add_dependencies(pupilxt_tests pupilxt_data)
 # The test files at -O1 (after the build type's -O3, so it wins): they are checks around library
 # calls, and the library, where the work is, keeps its -O3. Measured on this 2-core machine (GCC 12,
@@ -397,9 +399,11 @@ if(PUPILXT_PYTHON_TESTS)
     set_tests_properties(gb2012_validation PROPERTIES LABELS long TIMEOUT 300
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
   endif()
-  # Every public function's arguments swept by hypothesis, 2,000 examples each; a crash of this
-  # process fails the test (python3-hypothesis).
-  add_test(NAME python_sweep COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/sweep_arguments.py 2000)
+  # Every public function's arguments swept by hypothesis, 1,000 examples each; a crash of this
+  # process fails the test (python3-hypothesis). 1,000 rather than 2,000: the sweep was ctest's
+  # critical path (287 s of a 323-s ctest -j2 in the CI rehearsal, issue #21); a deeper sweep is
+  # `python3 tests/python/sweep_arguments.py 5000` by hand (derandomized: the same examples each run).
+  add_test(NAME python_sweep COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/python/sweep_arguments.py 1000)
   # COST: the longest test is started first under ctest -j2 even without a previous run's timings
   # (a fresh clone, CI), so it runs beside the others instead of alone at the end.
   set_tests_properties(python_sweep PROPERTIES COST 1000 LABELS unit TIMEOUT 900

@@ -12,6 +12,7 @@
 
 #include <doctest/doctest.h>
 
+#include "cli_runner.hpp"
 #include "images/fits.hpp"
 #include "images/snapshot.hpp"
 #include "pupilxt/io.hpp"
@@ -26,13 +27,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A fresh, empty folder under the system temporary folder.
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("pupilxt_test_images_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+// A fresh, empty folder under the system temporary folder (cli_runner.hpp's rule).
+fs::path fresh_dir(const std::string& name) { return fresh_temp_folder("images_" + name); }
 
 // d = 24 px, beams at 0 and 48 px, no atmosphere, no propagation (lambda z = 0). N = 129 image
 // pixels per period, so a 129-pixel PSF is one whole period of the discrete transform.

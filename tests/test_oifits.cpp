@@ -17,6 +17,7 @@
 #include <fitsio.h>
 #endif
 
+#include "cli_runner.hpp"
 #include "pupilxt/io.hpp"
 #include "pupilxt/oifits.hpp"
 
@@ -25,12 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("pupilxt_test_oifits_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path oifits_dir(const std::string& name) { return fresh_temp_folder("oifits_" + name + "_" + std::to_string(::getpid())); }
 
 std::vector<std::string> entries(const fs::path& folder) {
   std::vector<std::string> names;
@@ -247,7 +243,7 @@ void check_columns(Fits& fits, const std::vector<ColumnSpec>& columns) {
 }  // namespace
 
 TEST_CASE("oifits: a synthetic file read back with cfitsio, HDU by HDU, bit for bit") {
-  const fs::path dir = fresh_dir("roundtrip");
+  const fs::path dir = oifits_dir("roundtrip");
   const std::string path = (dir / "synthetic.fits").string();
   const OifitsFile f = synthetic();
   write_oifits(path, f);
@@ -375,7 +371,7 @@ TEST_CASE("oifits: a synthetic file read back with cfitsio, HDU by HDU, bit for 
 }
 
 TEST_CASE("oifits: long names widen their columns, an empty PROCSOFT names pupilxt") {
-  const fs::path dir = fresh_dir("widths");
+  const fs::path dir = oifits_dir("widths");
   const std::string path = (dir / "wide.fits").string();
   OifitsFile f = synthetic();
   f.target = std::string(40, 'x');
@@ -397,7 +393,7 @@ TEST_CASE("oifits: long names widen their columns, an empty PROCSOFT names pupil
 }
 
 TEST_CASE("oifits: an unwritable target throws OutputError and leaves no temporary file") {
-  const fs::path dir = fresh_dir("unwritable");
+  const fs::path dir = oifits_dir("unwritable");
   // A folder that does not exist.
   CHECK_THROWS_AS(write_oifits((dir / "missing" / "a.fits").string(), synthetic()), OutputError);
   CHECK(entries(dir).empty());
@@ -421,7 +417,7 @@ TEST_CASE("oifits: an unwritable target throws OutputError and leaves no tempora
 #else  // !PUPILXT_HAVE_CFITSIO
 
 TEST_CASE("oifits: without cfitsio write_oifits refuses with an InputError") {
-  const fs::path dir = fresh_dir("no_cfitsio");
+  const fs::path dir = oifits_dir("no_cfitsio");
   const std::string what = input_error([&] { write_oifits((dir / "a.fits").string(), synthetic()); });
   CHECK(what.find("oifits") != std::string::npos);
   CHECK(what.find("without cfitsio") != std::string::npos);
@@ -432,7 +428,7 @@ TEST_CASE("oifits: without cfitsio write_oifits refuses with an InputError") {
 #endif
 
 TEST_CASE("oifits: an inconsistent description is refused before anything is created") {
-  const fs::path dir = fresh_dir("refused");
+  const fs::path dir = oifits_dir("refused");
   const std::string path = (dir / "a.fits").string();
   auto refused = [&](const char* says, auto change) {
     OifitsFile f = synthetic();
@@ -488,7 +484,7 @@ TEST_CASE("oifits writes a synthetic file for the astropy checker") {
   // tests/oifits/test_oifits_file.py sets PUPILXT_OIFITS_OUT and checks the file and <file>.json
   // (the numbers it must hold) with check_oifits.py; alone, the case writes to its own folder.
   const char* out = std::getenv("PUPILXT_OIFITS_OUT");
-  const fs::path dir = fresh_dir("synthetic");
+  const fs::path dir = oifits_dir("synthetic");
   const fs::path path = out && *out ? fs::path(out) : dir / "pupilxt-oifits-synthetic.fits";
   const OifitsFile f = synthetic();
 #ifdef PUPILXT_HAVE_CFITSIO

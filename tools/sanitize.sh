@@ -45,8 +45,11 @@ export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
 
 start=$(date +%s)
+# A unity build (CMake merges each target's sources 8 to a file): the headers and their templates are
+# compiled once per batch instead of once per file, about 18 % less CPU for this tree (614 against
+# 747 CPU-s). The Release tree is not one: its files stay separate, as the project is written.
 CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPUPILXT_SANITIZE=ON -DPUPILXT_FUZZ=ON \
-  -DPUPILXT_PYTHON=OFF -DPUPILXT_MPI=OFF >/dev/null
+  -DPUPILXT_PYTHON=OFF -DPUPILXT_MPI=OFF -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 >/dev/null
 targets=(pupilxt pupilxt_tests pupilxt_fuzz)
 [[ $soak == 1 ]] && targets+=(soak_evaluate)
 cmake --build "$build" -j2 --target "${targets[@]}"

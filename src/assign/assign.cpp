@@ -16,7 +16,7 @@ namespace pupilxt {
 namespace {
 
 // The assign verb's own fields, once (the array, target and calibrator have their own tables).
-constexpr Field<AssignOptions> kFields[] = {
+constexpr Field<AssignOptions> kAssignFields[] = {
     {"metric", {}, {}, "what an assignment is scored by: the worst calibrated V^2 error over baselines, hour angles "
      "and wavelengths (absolute_error), that error over the target's V^2 (relative_error), or the uniform-disk "
      "diameter's bias (diameter_bias), or the worst calibrated closure-phase error over triangles (closure_phase)",
@@ -52,7 +52,7 @@ std::vector<LeakMatrix> leaks_of(const LayoutEvaluation& evaluation) {
 
 }  // namespace
 
-Table<AssignOptions> AssignOptions::field_table() { return kFields; }
+Table<AssignOptions> AssignOptions::field_table() { return kAssignFields; }
 
 std::vector<Condition> calibrator_conditions(const std::vector<Condition>& envelope, const std::string& alpha_factor) {
   const double factor = parse_real(alpha_factor, "calibrator_alpha_factor", kCalibratorAlphaFactor.text());

@@ -14,7 +14,7 @@ namespace {
 bool without_deltas(const Condition& c) { return c.deltas.empty(); }
 
 // Every field of a Condition, once: the JSON keys are the member names.
-constexpr Field<Condition> kFields[] = {
+constexpr Field<Condition> kConditionFields[] = {
     {"name", &Condition::name, {}, "label for reports; \"\" = described by its parameters", "", false, ""},
     {"mode", {}, {}, "beam model: atmosphere (top-hat beams through Von Karman screens), classical (no atmosphere, "
      "no propagation: the textbook MTF) or gaussian (fibre-fed beams, flat wavefront)",
@@ -102,7 +102,7 @@ std::vector<double> Condition::beam_deltas(int beams) const {
   return out;
 }
 
-Table<Condition> Condition::field_table() { return kFields; }
+Table<Condition> Condition::field_table() { return kConditionFields; }
 
 void Condition::validate(int beams, const std::string& prefix) const {
   fields::check(field_table(), *this, prefix);

@@ -20,7 +20,7 @@ constexpr double kArcsecInRadians = std::numbers::pi / (180.0 * 3600.0);
 bool seeing_from_fwhm(const PhysicalConditions& c) { return !(c.r0_at_500nm_m > 0); }
 
 // Every field of the physical conditions and of a path leg, once (keys: snake case, units in them).
-constexpr Field<PhysicalConditions> kFields[] = {
+constexpr Field<PhysicalConditions> kPhysicalFields[] = {
     {"telescope_diameter_m", &PhysicalConditions::telescope_diameter_m, {.lo = 1e-3, .hi = 100, .unit = "m"},
      "D, the telescope (beam) diameter on the sky", "", false, "--telescope-diameter"},
     {"seeing_fwhm_arcsec", &PhysicalConditions::seeing_fwhm_arcsec, {.lo = 0.05, .hi = 10, .unit = "arcsec"},
@@ -75,7 +75,7 @@ int PhysicalConditions::beam_count() const {
   return static_cast<int>(count);
 }
 
-Table<PhysicalConditions> PhysicalConditions::field_table() { return kFields; }
+Table<PhysicalConditions> PhysicalConditions::field_table() { return kPhysicalFields; }
 Table<PathLeg> PathLeg::field_table() { return kLegFields; }
 
 void PhysicalConditions::validate() const {

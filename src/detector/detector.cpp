@@ -43,7 +43,7 @@ namespace {
 
 // Every field of the detector, once (an open lower end where zero is meaningless). The resolution
 // has no flag of its own: evaluate's --resolution (the observation's channels) sets it.
-constexpr Field<Detector> kFields[] = {
+constexpr Field<Detector> kDetectorFields[] = {
     {"magnitude", &Detector::magnitude, {.lo = -5, .hi = 25, .unit = "mag"}, "the target's magnitude in the band"},
     {"band", {}, {}, "J, H or K (2MASS zero points, Cohen et al. 2003)", R"({"enum": ["J", "H", "K"], "default": "H"})"},
     {"resolution", &Detector::resolution, {.lo = 1, .hi = 1e5}, "R = lambda / channel bandwidth", "", false, ""},
@@ -73,7 +73,7 @@ void check_frames(const Detector& d, const std::string& name) {
 
 }  // namespace
 
-Table<Detector> Detector::field_table() { return kFields; }
+Table<Detector> Detector::field_table() { return kDetectorFields; }
 
 void Detector::validate(const std::string& prefix) const {
   fields::check(field_table(), *this, prefix);

@@ -199,7 +199,7 @@ void candidates_from_json(const nlohmann::json& doc, const std::string& path, Ra
 namespace {
 
 // The rank verb's own fields, once (the search, conditions, sampling and assignment have theirs).
-constexpr Field<RankOptions> kFields[] = {
+constexpr Field<RankOptions> kRankFields[] = {
     {"top", &RankOptions::top, {.lo = 1, .hi = 100000}, "layouts listed in full"},
     {"verify", &RankOptions::verify, {.lo = 0, .hi = 1000}, "best screened layouts verified by the full simulation"},
     {"cache_directory", &RankOptions::cache_directory, {}, "the screening cache's folder (shared by runs)", "", false, "--cache"},
@@ -213,7 +213,7 @@ constexpr const char* kMetricNames[] = {"delta_v2", "closure_phase", "both"};
 
 }  // namespace
 
-Table<RankOptions> RankOptions::field_table() { return kFields; }
+Table<RankOptions> RankOptions::field_table() { return kRankFields; }
 
 const char* to_string(RankMetric metric) { return kMetricNames[static_cast<int>(metric)]; }
 

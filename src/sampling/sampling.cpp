@@ -14,7 +14,7 @@ namespace pupilxt {
 namespace {
 
 // Every field of a Sampling, once: the JSON keys are the member names.
-constexpr Field<Sampling> kFields[] = {
+constexpr Field<Sampling> kSamplingFields[] = {
     {"pupil_px", &Sampling::pupil_px, {.lo = 8, .hi = 1024, .unit = "px"}, "d, pixels across a beam"},
     {"propagation_grid", &Sampling::propagation_grid,
      {.lo = 16, .hi = 2e9, .unit = "px", .special = 0, .special_text = "automatic: 16x the no-wrap bound, >= 8192"},
@@ -37,7 +37,7 @@ constexpr Field<Sampling> kFields[] = {
 
 }  // namespace
 
-Table<Sampling> Sampling::field_table() { return kFields; }
+Table<Sampling> Sampling::field_table() { return kSamplingFields; }
 
 void Sampling::validate(const std::string& prefix) const {
   fields::check(field_table(), *this, prefix);

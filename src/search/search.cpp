@@ -180,7 +180,7 @@ namespace {
 
 // The search's parameters, once. The lengths and spacings are exact rationals (a value the grid
 // holds), read by their front ends: their rows give the key, help and schema only.
-constexpr Field<SearchOptions> kFields[] = {
+constexpr Field<SearchOptions> kSearchFields[] = {
     {"beams", &SearchOptions::beams, {.lo = 2, .hi = kMaxSearchBeams}, "number of beams (marks of the ruler)"},
     {"grid", {}, {}, "grid step of the positions, beam diameters (e.g. 1 or 0.5)", R"({"type": "number", "exclusiveMinimum": 0})"},
     {"min_spacing", {}, {}, "smallest adjacent spacing, beam diameters (unset: one grid step)", R"({"type": "number", "exclusiveMinimum": 0})"},
@@ -197,7 +197,7 @@ constexpr Field<SearchOptions> kFields[] = {
 
 }  // namespace
 
-Table<SearchOptions> SearchOptions::field_table() { return kFields; }
+Table<SearchOptions> SearchOptions::field_table() { return kSearchFields; }
 
 void SearchOptions::validate() const {
   fields::check(field_table(), *this, "");

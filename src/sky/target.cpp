@@ -30,7 +30,7 @@ constexpr double kHourAngleTolerance_h = 1e-9;
 constexpr double kMinWavelength_um = 0.3, kMaxWavelength_um = 30;
 
 // Every field of a target, once. The wavelengths' count and the hour-angle order follow in validate().
-constexpr Field<Target> kFields[] = {
+constexpr Field<Target> kTargetFields[] = {
     {"name", &Target::name, {}, "the target's name (OIFITS TARGET)"},
     {"model", {}, {}, "point, uniform_disk, limb_darkened_disk or binary",
      R"({"enum": ["point", "uniform_disk", "limb_darkened_disk", "binary"], "default": "uniform_disk"})"},
@@ -124,7 +124,7 @@ const char* to_string(TargetModel model) {
   }
 }
 
-Table<Target> Target::field_table() { return kFields; }
+Table<Target> Target::field_table() { return kTargetFields; }
 
 void Target::validate(const std::string& prefix) const {
   fields::check(field_table(), *this, prefix);
