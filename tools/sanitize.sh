@@ -20,9 +20,8 @@
 # Every sanitizer aborts at its first report (abort_on_error, halt_on_error), so a report is a
 # non-zero exit and fails this script (a CLI test sees the child's abort as a wrong exit status).
 # Wall times of the build and each step are printed. The tree is compiled at -O1 with line tables
-# only (CMakeLists.txt, PUPILXT_SANITIZE): on this 2-core machine, alone, the build took 440 s
-# (2026-12-21; about 30 % less per file than -O3 -g), and in the CI rehearsal the tests 333 s (275 s
-# at -O3) and the soak 2 s.
+# only (CMakeLists.txt, PUPILXT_SANITIZE; about 30 % less per file than -O3 -g); in the CI rehearsal
+# (2026-12-21) the tests took 221 s and the soak 2 s.
 set -euo pipefail
 if [[ $# -lt 1 ]]; then
   echo "usage: tools/sanitize.sh BUILD [--no-soak | --build-only]" >&2
@@ -46,8 +45,9 @@ export OMP_NUM_THREADS=${OMP_NUM_THREADS:-2}
 
 start=$(date +%s)
 # A unity build (CMake merges each target's sources 8 to a file): the headers and their templates are
-# compiled once per batch instead of once per file, about 18 % less CPU for this tree (614 against
-# 747 CPU-s). The Release tree is not one: its files stay separate, as the project is written.
+# compiled once per batch instead of once per file: the tree alone on this 2-core machine took
+# 279 s wall, 483 CPU-s (2026-12-21), against 440 s and 747 CPU-s file by file. The Release tree is
+# not one: its files stay separate, as the project is written.
 CC=clang CXX=clang++ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DPUPILXT_SANITIZE=ON -DPUPILXT_FUZZ=ON \
   -DPUPILXT_PYTHON=OFF -DPUPILXT_MPI=OFF -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 >/dev/null
 targets=(pupilxt pupilxt_tests pupilxt_fuzz)
