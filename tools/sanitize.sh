@@ -66,6 +66,7 @@ cases=$("$build/pupilxt_tests" "${filter[@]}" --count | sed -n 's/.*unskipped te
 chunk=${PUPILXT_SANITIZE_CHUNK:-6}
 jobs=${PUPILXT_SANITIZE_JOBS:-2}
 logs=$(mktemp -d "${TMPDIR:-/tmp}/pupilxt-sanitize.XXXXXX")
+last_of() { echo $(($1 + chunk - 1 < cases ? $1 + chunk - 1 : cases)); }  # a chunk's last case
 run_chunk() {  # cases $1 .. $2, in their own TMPDIR: the tests' scratch names are fixed within one suite
   mkdir "$logs/tmp$1"
   local rc=0
@@ -74,7 +75,7 @@ run_chunk() {  # cases $1 .. $2, in their own TMPDIR: the tests' scratch names a
 }
 running=0
 for ((first = 1; first <= cases; first += chunk)); do
-  run_chunk "$first" $((first + chunk - 1 < cases ? first + chunk - 1 : cases)) &
+  run_chunk "$first" "$(last_of "$first")" &
   running=$((running + 1))
   if ((running >= jobs)); then wait -n; running=$((running - 1)); fi
 done
@@ -84,7 +85,7 @@ passed=0
 for ((first = 1; first <= cases; first += chunk)); do
   if [[ $(cat "$logs/rc$first" 2>/dev/null) == 0 ]]; then
     # (doctest's own summary counts every case the filters pass as passed, ranged or not)
-    passed=$((passed + (first + chunk - 1 < cases ? chunk : cases - first + 1)))
+    passed=$((passed + $(last_of "$first") - first + 1))
   else
     cat "$logs/log$first"
     status=1

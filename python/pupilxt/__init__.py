@@ -89,7 +89,7 @@ from ._pupilxt import (  # noqa: E402,F401
     TermLeak,
     TotalError,
 )
-from ._progress import progress_reporter as _progress_reporter  # noqa: E402
+from ._progress import is_bool as _is_bool, progress_reporter as _progress_reporter  # noqa: E402
 
 __version__ = _pupilxt.__version__
 __all__ = [
@@ -128,7 +128,7 @@ def _integer(value, field):
 def _flag(value, field):
     # A bool from a bool or a numpy bool; TypeError otherwise: a Quantity's truth value is
     # ambiguous (astropy warns) and a string's is always True, so neither is a yes or a no.
-    if isinstance(value, bool) or type(value).__name__ == "bool_":
+    if _is_bool(value):
         return bool(value)
     raise TypeError(f"{field}: expected True or False, got {type(value).__name__} {value!r}")
 

@@ -41,6 +41,11 @@ class _LineReporter:
             self._stream.flush()
 
 
+def is_bool(value):
+    """True for a bool or a numpy bool: what a flag accepts (pupilxt's flags and progress=)."""
+    return isinstance(value, bool) or type(value).__name__ == "bool_"
+
+
 def progress_reporter(progress):
     """None for progress=False; a callable (what, done, total) with .close() otherwise. A
     callable given as `progress` is used as it is (it gets no close)."""
@@ -53,7 +58,7 @@ def progress_reporter(progress):
                 pass
         return _Callable()
     # True or False (numpy's bools too); anything else is a TypeError, not a truth value.
-    if not (isinstance(progress, bool) or type(progress).__name__ == "bool_"):
+    if not is_bool(progress):
         raise TypeError(f"progress: expected True, False or a callable, got {type(progress).__name__} {progress!r}")
     if not progress:
         return None

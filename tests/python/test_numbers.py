@@ -35,11 +35,10 @@ COMMANDS = {
     "evaluate-classical": ["evaluate", "--layout", "0,1,4,6", "--classical", "--beta", "inf", "--pupil-px", "32"],
     "evaluate-gaussian": ["evaluate", "--layout", "0,2,5", "--gaussian-beam", "0.8", "--pupil-px", "32"],
     "rank-small": ["rank", "--beams", "4", "--max-length", "12", "--verify", "2", "--no-cache"] + SMALL,
-    # A validation tool beside the binary (the first argument names it): a resolved object's weighted
+    # A validation tool beside the binary (a first argument validate_*): a resolved object's weighted
     # pinhole image, which no verb reaches (recorded before the pinhole's row-by-row terms).
     "object-pinhole": ["validate_object", "--pinhole", "--realisations", "24", "--bins", "4", "--pupil-px", "16"],
 }
-TOOLS = {"validate_object"}
 
 # Keys that describe the run, not its results (at any depth). "parameters" is simulate's echo of its
 # options before the one envelope moved it into "query".
@@ -91,7 +90,7 @@ def load_exact(path):
 
 
 def run(binary, name, arguments, out_path, env):
-    if arguments[0] in TOOLS:
+    if arguments[0].startswith("validate_"):
         command = [os.path.join(os.path.dirname(binary), arguments[0])] + arguments[1:] + ["--json", out_path]
     else:
         command = [binary] + arguments + ["--json", out_path]
